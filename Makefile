@@ -1,0 +1,36 @@
+# Two entry points work on a fresh machine: `make demo` and `make test`.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+EXT     := vscode-extension
+
+.PHONY: setup demo test lint bench ext clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[dev]'
+	@touch $(STAMP)
+
+setup: $(STAMP) ext
+
+# The extension is installed only where its package.json exists.
+ext:
+	@if [ -f $(EXT)/package.json ]; then cd $(EXT) && npm ci --no-audit --no-fund; fi
+
+demo: setup
+	$(BIN)/fddc check examples/thesis_demo.fdd
+	$(BIN)/fddc compile examples/thesis_demo.fdd -o build/demo/thesis_demo.json
+	@echo "demo: compiled IR written to build/demo/thesis_demo.json"
+
+# pytest exits 5 when it collected no test: that is a failure here, not a pass.
+test: setup
+	$(BIN)/ruff check .
+	@$(BIN)/pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest ran no tests" >&2; exit 1; fi; exit $$rc
+
+bench: setup
+	$(BIN)/python -m benchmarks
+
+clean:
+	rm -rf $(VENV) build .pytest_cache

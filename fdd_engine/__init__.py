@@ -1,0 +1,1 @@
+"""The FDD engine: space (coordinate systems), time (tracks, positioning), rendering, export."""

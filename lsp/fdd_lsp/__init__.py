@@ -1,0 +1,1 @@
+"""The FDD language server (pygls 2.x)."""

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field, fields, is_dataclass
-from typing import Any, Literal, Union
+from typing import Any, Literal
 
 from fdd_lang.span import NO_SPAN, Span
 
@@ -120,7 +120,7 @@ class ParabolaChain:
     kind: Literal["parabola"] = "parabola"
 
 
-Geometry = Union[Sphere, Cylinder, Plane, Light, Camera, Key, HermiteCurve, BSplineCurve, ParabolaChain]
+Geometry = Sphere | Cylinder | Plane | Light | Camera | Key | HermiteCurve | BSplineCurve | ParabolaChain
 PATH_KINDS = frozenset({"hermite", "bspline", "parabola"})
 
 
@@ -143,7 +143,7 @@ class RefPosition:
     span: Span = _span()
 
 
-Position = Union[PointPosition, RefPosition]
+Position = PointPosition | RefPosition
 
 
 @dataclass(frozen=True)

@@ -270,7 +270,9 @@ class Scene:
     def _index(self) -> dict[str, Object]:
         idx = self.__dict__.get("_idx")
         if idx is None:
-            idx = {o.name: o for o in self.objects}
+            idx = {}
+            for o in self.objects:  # a name means its first declaration (later ones are E211)
+                idx.setdefault(o.name, o)
             object.__setattr__(self, "_idx", idx)
         return idx
 

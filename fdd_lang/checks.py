@@ -1,0 +1,582 @@
+"""Semantic checks over a lowered scene: names, kinds, causality, tracks, values, files, warnings.
+
+The parser and lowering (E1xx, E201-E206, E304, E306, E401, E402) keep mistakes in the IR; this
+module finds the rest. Each mistake gives one diagnostic at the narrowest span the IR holds
+(docs/diagnostics.md lists every code, its rule and its range). Everything is one pass or a sort
+over objects and states, so a 10,000-line scene is checked in a few tens of milliseconds
+(benchmarks/bench_checks.py); nothing here is quadratic.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from fdd_lang import graph, ir
+from fdd_lang.diagnostics import Diagnostic, error, warning
+from fdd_lang.span import NO_SPAN, Span
+
+__all__ = ["VELOCITY_RANGE", "check_scene"]
+
+#: va/vb inside this range keep the time warp between two states monotonic whatever the
+#: neighbour's velocity (Fritsch-Carlson); outside it the warp can run backwards.
+VELOCITY_RANGE = (0.0, 3.0)
+
+#: A direction whose sine with the parent's z axis is below this counts as vertical (W502): the
+#: engine's threshold for replacing (2.17) (fdd_engine.time.positioning._VERTICAL).
+_VERTICAL_SINE = 1e-6
+
+_isfinite = math.isfinite
+
+
+def check_scene(scene: ir.Scene) -> list[Diagnostic]:
+    """All semantic diagnostics of a lowered scene, sorted by file and position."""
+    c = _Checker(scene)
+    c.run()
+    return sorted(c.out, key=lambda d: (d.span.file, d.span.start, d.span.end, d.code))
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _site(*spans: Span) -> Span:
+    """The first real span: hand-built or synthesized IR may lack the narrower ones."""
+    for s in spans:
+        if s.file or s != NO_SPAN:
+            return s
+    return NO_SPAN
+
+
+def _where(span: Span, here: Span) -> str:
+    """'line N' (1-based, for people), with the file when it is not the one being reported."""
+    if span == NO_SPAN:
+        return "elsewhere"
+    if span.file and span.file != here.file:
+        return f"{span.file}:{span.start.line + 1}"
+    if span.start.line == here.start.line:
+        return f"line {span.start.line + 1}, column {span.start.character + 1}"
+    return f"line {span.start.line + 1}"
+
+
+def _num(x: float) -> str:
+    return f"{x:g}"
+
+
+def _finite(values: Iterable[float]) -> bool:
+    return all(map(_isfinite, values))
+
+
+def _finite_vecs(vecs: Iterable[Sequence[float]]) -> bool:
+    return all(all(map(_isfinite, v)) for v in vecs)
+
+
+@dataclass(slots=True)
+class _StaticPoint:
+    """A point known for all time in the CS of `frame` (an object name, or None for the world)."""
+
+    frame: str | None
+    point: tuple[float, float, float]
+
+
+# --------------------------------------------------------------------------- the checker
+
+Where = tuple[Span, ...]
+"""Candidate spans, narrowest first; only resolved (by `_site`) when something is reported."""
+
+
+class _Checker:
+    def __init__(self, scene: ir.Scene) -> None:
+        self.scene = scene
+        self.out: list[Diagnostic] = []
+        self.first = graph.declared(scene)
+        self.lower = {n.lower(): n for n in self.first}
+        self.used: set[str] = set()
+        self.pictures: dict[str, bool] = {}
+        #: name -> names it depends on (first declarations, defined targets), filled by `run`
+        self.deps: dict[str, list[str]] = {n: [] for n in self.first}
+        self.static: dict[str, _StaticPoint | None] = {}
+        self.translating: dict[str, bool] = {}
+        self.duration = scene.settings.duration
+        if self.duration is not None and not (_isfinite(self.duration) and self.duration > 0):
+            self.duration = None  # reported as E404/E405; no W503 against a meaningless end
+
+    def err(self, code: str, message: str, where: Where) -> None:
+        self.out.append(error(code, message, _site(*where)))
+
+    def warn(self, code: str, message: str, where: Where) -> None:
+        self.out.append(warning(code, message, _site(*where)))
+
+    def run(self) -> None:
+        self.check_names()
+        seen: set[str] = set()
+        for obj in self.scene.objects:
+            # Only a name's first declaration takes part in the graph (later ones are E211).
+            if obj.name in seen:
+                deps: list[str] = []
+            else:
+                seen.add(obj.name)
+                deps = self.deps[obj.name]
+            self.check_parent(obj, deps)
+            self.check_geometry(obj)
+            if obj.track:
+                self.check_at_track(obj, deps)
+            if obj.surface:
+                self.check_surface_track(obj)
+        self.check_cuts()
+        self.check_causality()
+        self.check_settings()
+        self.check_unused_keys()
+
+    # ----------------------------------------------------------------- names and kinds
+
+    def check_names(self) -> None:
+        first = self.first
+        seen: set[str] = set()
+        for obj in self.scene.objects:
+            if obj.name not in seen:
+                seen.add(obj.name)
+            else:
+                orig = first[obj.name]
+                here = _site(obj.name_span, obj.span)
+                self.err("E211", f"duplicate name '{obj.name}': first declared at "
+                         f"{_where(_site(orig.name_span, orig.span), here)}", (here,))
+
+    def resolve(self, ref: ir.Ref, where: Where) -> ir.Object | None:
+        """The first declaration `ref` names, or None after reporting E210."""
+        obj = self.first.get(ref.name)
+        if obj is None:
+            hint = self.lower.get(ref.name.lower())
+            extra = f" (did you mean '{hint}'?)" if hint is not None else ""
+            self.err("E210", f"undefined object name '{ref.name}'{extra}", (ref.span, *where))
+        return obj
+
+    def check_parent(self, obj: ir.Object, deps: list[str]) -> None:
+        if obj.parent is not None:
+            target = self.resolve(obj.parent, (obj.span,))
+            if target is not None:
+                deps.append(target.name)
+                if target.name != obj.name:
+                    self.used.add(target.name)
+
+    def check_key_derivative(self, obj: ir.Object, st: ir.ATState, la: ir.LookAt, target: ir.Object) -> None:
+        self.err("E212", f"'l {target.name} derivative' needs something that moves along a path, but "
+                 f"'{target.name}' is a key (a fixed position); use 'l {target.name} target' to aim at "
+                 "it, or follow a curve", (la.target.span, la.span, st.span, obj.span))
+
+    def check_cuts(self) -> None:
+        for cut in self.scene.cuts:
+            if not _isfinite(cut.time):
+                self.err("E405", f"cut time is not finite ({cut.time})", (cut.span, cut.camera.span))
+            target = self.resolve(cut.camera, (cut.span,))
+            if target is None:
+                continue
+            self.used.add(target.name)
+            if target.kind != "camera":
+                self.err("E212", f"a cut needs a camera but '{target.name}' is a {target.kind}",
+                         (cut.camera.span, cut.span))
+
+    # ----------------------------------------------------------------- causality
+
+    def check_causality(self) -> None:
+        """E213 for parenting cycles, E214 for cycles through positioning or aiming."""
+        first = self.first
+        names = list(first)
+        parents = {n: [o.parent.name] if o.parent is not None and o.parent.name in first else []
+                   for n, o in first.items()}
+        in_parent_cycle: set[str] = set()
+        for cyc in graph.find_cycles(parents, names):
+            in_parent_cycle.update(cyc)
+            closer = first[cyc[0]]
+            assert closer.parent is not None
+            chain = " -> ".join([*cyc, cyc[0]])
+            msg = (f"'{cyc[0]}' is its own parent" if len(cyc) == 1
+                   else f"cycle in parenting: {chain} (each is a child of the next)")
+            self.err("E213", msg, (closer.parent.span, closer.span))
+
+        deps = self.deps
+        # Parent edges of a parenting cycle are reported already; the rest can still tangle.
+        for n in in_parent_cycle:
+            deps[n] = [e.target for e in graph.object_edges(first[n])
+                       if e.relation != "child of" and e.target in first]
+        for cyc in graph.find_cycles(deps, names):
+            steps = [self.edge(cyc[i], cyc[(i + 1) % len(cyc)], in_parent_cycle) for i in range(len(cyc))]
+            closing = steps[0]
+            if len(cyc) == 1:
+                verb = "positions itself" if closing.relation == "positioned by" else "aims at itself"
+                msg = f"'{cyc[0]}' {verb}: an object cannot depend on its own position"
+            else:
+                story = ", ".join(f"'{s.source}' {s.relation} '{s.target}'" for s in steps)
+                msg = f"causality cycle: {story}; '{cyc[0]}' would need its own position first"
+            self.err("E214", msg, (closing.ref.span, first[cyc[0]].span))
+
+    def edge(self, source: str, target: str, skip_parent: set[str]) -> graph.Edge:
+        """The first reference that makes `source` depend on `target` (only looked up for cycles)."""
+        for e in graph.object_edges(self.first[source]):
+            if e.target == target and not (e.relation == "child of" and source in skip_parent):
+                return e
+        raise AssertionError(f"no edge {source} -> {target}")  # pragma: no cover
+
+    # ----------------------------------------------------------------- geometry and values
+
+    def positive(self, obj: ir.Object, value: float, what: str, allow_zero: bool = False) -> None:
+        if value > 0 or (allow_zero and value == 0):
+            if value != math.inf:
+                return
+        at = (obj.name_span, obj.span)
+        if not _isfinite(value):
+            self.err("E405", f"{what} of '{obj.name}' is not finite ({value})", at)
+        else:
+            bound = "must not be negative" if allow_zero else "must be positive"
+            self.err("E404", f"{what} of '{obj.name}' {bound}, got {_num(value)}", at)
+
+    def check_geometry(self, obj: ir.Object) -> None:
+        g = obj.geometry
+        kind = g.kind
+        if kind == "sphere":
+            self.positive(obj, g.radius, "sphere radius")  # type: ignore[union-attr]
+        elif kind == "key":
+            pass
+        elif kind == "cylinder":
+            self.positive(obj, g.radius, "cylinder radius")  # type: ignore[union-attr]
+            self.positive(obj, g.height, "cylinder height")  # type: ignore[union-attr]
+        elif kind == "plane":
+            self.positive(obj, g.width, "plane width")  # type: ignore[union-attr]
+            self.positive(obj, g.depth, "plane depth")  # type: ignore[union-attr]
+        elif kind == "camera":
+            self.positive(obj, g.distance, "camera distance")  # type: ignore[union-attr]
+            self.positive(obj, g.magnification, "camera magnification")  # type: ignore[union-attr]
+        elif kind == "light":
+            self.positive(obj, g.intensity, "light intensity", allow_zero=True)  # type: ignore[union-attr]
+            self.check_colour(g.color, "light colour", (obj.name_span, obj.span), obj.name)  # type: ignore[union-attr]
+        else:
+            self.check_curve(obj, g)
+
+    def check_curve(self, obj: ir.Object, g: ir.Geometry) -> None:
+        at = (obj.name_span, obj.span)
+        name = obj.name
+        match g:
+            case ir.HermiteCurve():
+                self.check_points(obj, g.points, at)
+                if not _finite_vecs(g.tangents):
+                    self.err("E405", f"a tangent of '{name}' is not finite", at)
+                if len(g.tangents) != len(g.points):
+                    self.err("E404", f"hermite curve '{name}' needs one tangent per point: "
+                             f"{len(g.points)} points, {len(g.tangents)} tangents", at)
+            case ir.BSplineCurve():
+                self.check_points(obj, g.points, at)
+                if g.degree < 1:
+                    self.err("E404", f"bspline degree of '{name}' must be at least 1, got {g.degree}", at)
+            case ir.ParabolaChain():
+                self.check_points(obj, g.points, at)
+                arcs = max(len(g.points) - 1, 0)
+                if len(g.times) != arcs:
+                    self.err("E404", f"parabola '{name}' needs one throw time per arc: {len(g.points)} "
+                             f"points make {arcs} arcs, got {len(g.times)} times", at)
+                if not _finite(g.times):
+                    self.err("E405", f"a throw time of '{name}' is not finite", at)
+                else:
+                    bad = [t for t in g.times if t <= 0]
+                    if bad:
+                        self.err("E404", f"throw times of '{name}' must be positive, got {_num(bad[0])}", at)
+            case _:
+                pass
+
+    def check_points(self, obj: ir.Object, points: Sequence[ir.Vec3], at: Where) -> None:
+        if not _finite_vecs(points):
+            self.err("E405", f"a point of '{obj.name}' is not finite", at)
+        if len(points) < 2:
+            self.err("E404", f"{obj.kind} curve '{obj.name}' needs at least 2 points, got {len(points)}", at)
+
+    def check_colour(self, colour: Sequence[float], what: str, at: Where, owner: str = "") -> None:
+        if len(colour) == 3 and colour[0] >= 0 and colour[1] >= 0 and colour[2] >= 0 and (
+                colour[0] + colour[1] + colour[2] < math.inf):  # NaN fails every comparison
+            return
+        what = f"{what} of '{owner}'" if owner else what
+        if not _finite(colour):
+            self.err("E405", f"{what} is not finite {tuple(colour)}", at)
+        elif any(c < 0 for c in colour):
+            self.err("E404", f"{what} must not be negative, got ({', '.join(map(_num, colour))})", at)
+
+    # ----------------------------------------------------------------- tracks
+
+    def check_times(self, obj: ir.Object, states: Sequence[ir.ATState | ir.SurfaceState],
+                    what: str) -> None:
+        """E405, E301, E303, E302 and W503 for one track (AT or surface)."""
+        valid: list[tuple[float, float, int, ir.ATState | ir.SurfaceState]] = []
+        prev: ir.ATState | ir.SurfaceState | None = None
+        duration = self.duration
+        for i, st in enumerate(states):
+            ta, tb = st.ta, st.tb
+            if not (_isfinite(ta) and _isfinite(tb)):
+                self.err("E405", f"{what} time is not finite ({ta}, {tb})", (st.span, obj.span))
+                continue
+            if ta > tb:
+                self.err("E301", f"{what} starts at {_num(ta)} after it ends at {_num(tb)}",
+                         (st.span, obj.span))
+                continue
+            if prev is not None and ta < prev.ta:
+                here = _site(st.span, obj.span)
+                self.err("E303", f"{what}s of '{obj.name}' are not sorted by time: this one starts at "
+                         f"{_num(ta)}, before the one at {_where(_site(prev.span, obj.span), here)} "
+                         f"(starts at {_num(prev.ta)})", (here,))
+            if duration is not None and ta > duration:
+                self.warn("W503", f"{what} starts at {_num(ta)}, after the scene's end "
+                          f"(duration {_num(duration)}): it is never shown", (st.span, obj.span))
+            prev = st
+            valid.append((ta, tb, i, st))
+        if len(valid) < 2:
+            return
+        # Overlaps in time order, against the state that reaches furthest so far.
+        valid.sort(key=lambda v: v[:3])
+        h_ta, h_tb, _, holder = valid[0]
+        for ta, tb, _, st in valid[1:]:
+            if ta < h_tb or (ta == h_tb and (ta == tb or h_ta == h_tb)):
+                here = _site(st.span, obj.span)
+                self.err("E302", f"{what} [{_num(ta)}, {_num(tb)}] overlaps the {what} "
+                         f"[{_num(h_ta)}, {_num(h_tb)}] at {_where(_site(holder.span, obj.span), here)}",
+                         (here,))
+            if tb > h_tb:
+                h_ta, h_tb, holder = ta, tb, st
+
+    def check_at_track(self, obj: ir.Object, deps: list[str]) -> None:
+        """References (E210, E212), velocities (E305), values (E404, E405) and W502, one pass."""
+        self.check_times(obj, obj.track, "state")
+        lo, hi = VELOCITY_RANGE
+        name = obj.name
+        first = self.first
+        used = self.used
+        for st in obj.track:
+            va, vb = st.va, st.vb
+            if not (lo <= va <= hi and lo <= vb <= hi):  # NaN fails every comparison
+                self.check_velocity(obj, st)
+            pos = st.position
+            if pos is not None:
+                if pos.__class__ is ir.RefPosition:
+                    target = first.get(pos.target.name)  # type: ignore[union-attr]
+                    if target is None:
+                        self.resolve(pos.target, (pos.span, st.span, obj.span))  # type: ignore[union-attr]
+                    else:
+                        deps.append(target.name)
+                        if target.name != name:
+                            used.add(target.name)
+                elif not _finite(pos.point):  # type: ignore[union-attr]
+                    self.err("E405", f"position is not finite {pos.point}",  # type: ignore[union-attr]
+                             (pos.span, st.span, obj.span))
+            for d in st.displacements:
+                params = d.params
+                if not _finite(params) or (len(params) >= 3 and d.kind != "translation"
+                                           and not (params[0] or params[1] or params[2])):
+                    self.check_displacement(obj, st, d)
+            la = st.look_at
+            if la is not None:
+                target = first.get(la.target.name)
+                if target is None:
+                    self.resolve(la.target, (la.span, st.span, obj.span))
+                    continue
+                deps.append(target.name)
+                if la.manner == "derivative" and target.geometry.kind == "key":
+                    self.check_key_derivative(obj, st, la, target)
+                    if target.name != name:
+                        used.add(target.name)
+                elif target.name != name:
+                    used.add(target.name)
+                    self.check_vertical(obj, st, la, target)
+
+    def check_velocity(self, obj: ir.Object, st: ir.ATState) -> None:
+        lo, hi = VELOCITY_RANGE
+        va, vb = st.va, st.vb
+        if not (_isfinite(va) and _isfinite(vb)):
+            self.err("E405", f"state velocity is not finite (va {va}, vb {vb})", (st.span, obj.span))
+            return
+        bad = [f"{n} {_num(v)}" for n, v in (("va", va), ("vb", vb)) if not lo <= v <= hi]
+        self.err("E305", f"state velocity {' and '.join(bad)} is outside "
+                 f"[{_num(lo)}, {_num(hi)}]: time could run backwards between states", (st.span, obj.span))
+
+    def check_displacement(self, obj: ir.Object, st: ir.ATState, d: ir.Displacement) -> None:
+        params = d.params
+        if not _finite(params):
+            self.err("E405", f"{d.kind} parameter is not finite {params}", (d.span, st.span, obj.span))
+        elif d.kind != "translation" and len(params) >= 3 and not (params[0] or params[1] or params[2]):
+            self.err("E404", f"{d.kind} axis must have a positive length, got (0, 0, 0)",
+                     (d.span, st.span, obj.span))
+
+    def check_surface_track(self, obj: ir.Object) -> None:
+        self.check_times(obj, obj.surface, "surface state")
+        for st in obj.surface:
+            at = (st.span, obj.span)
+            for colour, what in ((st.diffuse, "diffuse colour"), (st.specular, "specular colour"),
+                                 (st.emission, "emission colour")):
+                self.check_colour(colour, what, at)
+            if not _isfinite(st.exponent):
+                self.err("E405", f"specular exponent is not finite ({st.exponent})", at)
+            elif st.exponent < 0:
+                self.err("E404", f"specular exponent must not be negative, got {_num(st.exponent)}", at)
+            if not _isfinite(st.scale):
+                self.err("E405", f"texture scale is not finite ({st.scale})", at)
+            elif st.scale <= 0:
+                self.err("E404", f"texture scale must be positive, got {_num(st.scale)}", at)
+            if st.kind == "picture" and st.picture:
+                self.check_picture(st.picture, at)
+
+    def check_picture(self, path: str, at: Where) -> None:
+        full = path
+        here = _site(*at)
+        if not os.path.isabs(full) and here.file:
+            full = os.path.join(os.path.dirname(os.path.abspath(here.file)), path)
+        found = self.pictures.get(full)
+        if found is None:
+            try:
+                found = os.path.isfile(full)
+            except (OSError, ValueError):  # an embedded NUL, a name too long for the OS
+                found = False
+            self.pictures[full] = found
+        if not found:
+            self.err("E403", f"picture file not found: {path}", (here,))
+
+    # ----------------------------------------------------------------- W502 vertical look-at
+
+    def static_point(self, obj: ir.Object) -> _StaticPoint | None:
+        """Where `obj`'s origin is for all time after its first state, when the track proves it.
+
+        Only an empty track (the parent's origin) or tracks whose every state is the same `p x y z`
+        with no displacement qualify; anything else (references, interpolation between different
+        points, displacements) may move it.
+        Memoised: many objects may aim at one key.
+        """
+        if obj.name in self.static:
+            return self.static[obj.name]
+        result: _StaticPoint | None = None
+        frame = obj.parent.name if obj.parent is not None else None
+        if not obj.track:
+            result = _StaticPoint(frame, (0.0, 0.0, 0.0))  # no state: it sits at its parent's origin
+        else:
+            point: ir.Vec3 | None = None
+            for st in obj.track:
+                pos = st.position
+                if not isinstance(pos, ir.PointPosition) or st.displacements or (
+                        point is not None and pos.point != point):
+                    break
+                point = pos.point
+            else:
+                assert point is not None
+                result = _StaticPoint(frame, point)
+        self.static[obj.name] = result
+        return result
+
+    def point_in(self, name: str, frame: str | None, when: float) -> ir.Vec3 | None:
+        """The origin of object `name` in the CS `frame`, if it is provably fixed from `when` on."""
+        target = self.first.get(name)
+        if target is None or target.is_path:  # a path gives its curve point, which moves
+            return None
+        if name == frame:
+            return (0.0, 0.0, 0.0)
+        sp = self.static_point(target)
+        if sp is None or sp.frame != frame or (target.track and target.track[0].ta > when):
+            return None
+        return sp.point
+
+    def translation_only(self, obj: ir.Object) -> bool:
+        """The object's axes stay parallel to its parent's: its states only translate it."""
+        found = self.translating.get(obj.name)
+        if found is None:
+            found = self.translating[obj.name] = all(
+                isinstance(st.position, ir.PointPosition | None) and not st.displacements
+                and st.look_at is None for st in obj.track)
+        return found
+
+    def check_vertical(self, obj: ir.Object, st: ir.ATState, la: ir.LookAt, target: ir.Object) -> None:
+        where = (la.span, la.target.span, st.span, obj.span)
+        frame = obj.parent.name if obj.parent is not None else None
+        if la.manner == "derivative":
+            if not target.is_path:
+                # The engine aims along the target's trajectory; a target fixed in the world has none.
+                sp = self.static_point(target)
+                if sp is not None and sp.frame is None and (not target.track or target.track[0].ta <= st.ta):
+                    self.warn("W502", f"'{target.name}' does not move, so 'l {target.name} derivative' "
+                              "has no direction: the look direction is undefined", where)
+                return
+            axes_parallel = target.name == frame or (
+                (target.parent.name if target.parent is not None else None) == frame
+                and self.translation_only(target))
+            if axes_parallel and _vertical_path(target.geometry):
+                self.warn("W502", f"the path '{target.name}' is vertical, so its derivative points along "
+                          "the parent's z axis: the up-vector is undefined", where)
+            return
+        if st.displacements:
+            return
+        pos = st.position
+        if isinstance(pos, ir.RefPosition) and pos.target.name == la.target.name:
+            if pos.target.name in self.first:
+                self.warn("W502", f"'{obj.name}' is positioned at '{la.target.name}' and aims at it: "
+                          "the look direction is undefined", where)
+            return
+        if isinstance(pos, ir.PointPosition):
+            here: ir.Vec3 | None = pos.point
+        elif isinstance(pos, ir.RefPosition):
+            here = self.point_in(pos.target.name, frame, st.ta)
+        else:
+            return
+        there = self.point_in(la.target.name, frame, st.ta)
+        if (here is None or there is None or len(here) != 3 or len(there) != 3
+                or not (_finite(here) and _finite(there))):
+            return
+        dx, dy, dz = (there[0] - here[0], there[1] - here[1], there[2] - here[2])
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if length == 0:
+            self.warn("W502", f"'{la.target.name}' is at the same point as '{obj.name}': "
+                      "the look direction is undefined", where)
+        elif math.hypot(dx, dy) < _VERTICAL_SINE * length:
+            way = "straight up" if dz > 0 else "straight down"
+            self.warn("W502", f"'{obj.name}' looks {way} at '{la.target.name}' (along the parent's z "
+                      "axis): the up-vector is undefined", where)
+
+    # ----------------------------------------------------------------- settings and warnings
+
+    def check_settings(self) -> None:
+        s = self.scene.settings
+        at = (s.span,)
+        values: list[tuple[str, float | None]] = [
+            ("duration", s.duration), ("fps", s.fps), ("frames", s.frames),
+            ("width", s.width), ("height", s.height), ("spp", s.spp)]
+        for what, value in values:
+            if value is None:
+                continue
+            if not _isfinite(value):
+                self.err("E405", f"scene {what} is not finite ({value})", at)
+            elif value <= 0:
+                self.err("E404", f"scene {what} must be positive, got {_num(value)}", at)
+        if s.ambient is not None:
+            self.check_colour(s.ambient, "ambient colour", at)
+        if s.shading == "phong":
+            objs = self.scene.objects
+            kinds = {o.geometry.kind for o in objs}
+            if "light" not in kinds and kinds & {"sphere", "cylinder", "plane"}:
+                self.warn("W501", "no light in the scene: a Phong render shows only ambient light and "
+                          "emission (add a light, or use 'shading wireframe')",
+                          (s.span, objs[0].span))
+
+    def check_unused_keys(self) -> None:
+        used = self.used
+        for name, obj in self.first.items():
+            if name not in used and obj.geometry.kind == "key":
+                self.warn("W504", f"key '{name}' is never used (no p, l, parent or cut refers to it)",
+                          (obj.name_span, obj.span))
+
+
+def _vertical_path(g: ir.Geometry) -> bool:
+    """Every point of the path lies on one vertical line, so its derivative is vertical (or zero)."""
+    match g:
+        case ir.HermiteCurve():
+            pts, tangents = g.points, g.tangents
+            if any(t[0] != 0 or t[1] != 0 for t in tangents):
+                return False
+        case ir.BSplineCurve() | ir.ParabolaChain():
+            pts = g.points
+        case _:
+            return False
+    if len(pts) < 2 or not _finite_vecs(pts):
+        return False
+    x, y = pts[0][0], pts[0][1]
+    return all(p[0] == x and p[1] == y for p in pts)

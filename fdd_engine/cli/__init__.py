@@ -12,7 +12,7 @@ import os
 import sys
 
 # Subcommand modules; each defines register(subparsers) and sets `func` on its parser.
-_COMMANDS = ("check", "eval")
+_COMMANDS = ("check", "eval", "render", "film", "mitsuba")
 
 
 class UsageError(Exception):
@@ -41,6 +41,12 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as exc:
         print(f"fddc: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `fddc ... | head`: the reader left; not an error of ours
+        try:
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keep interpreter shutdown from flushing again
+        except OSError:
+            pass
+        return 0
     except KeyboardInterrupt:
         print("fddc: interrupted", file=sys.stderr)
         return 130

@@ -1,0 +1,174 @@
+"""`fddc eval`: world transforms of every declared object at one time, or over a frame range.
+
+    fddc eval FILE --time T [--json]
+    fddc eval FILE --frames A:B:N --out PATH.npz
+
+FILE is FDD source, or the IR JSON that `fddc compile` writes (a `.json` file). The frame range
+is sampled like a film (docs/engine.md): A and B inclusive, unless the scene is cyclic, where B is
+left out so the film does not repeat its first frame.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from fdd_engine.cli import UsageError
+from fdd_engine.time import EvalError, active_camera, evaluate_frames, frame_times
+from fdd_lang import ir
+
+__all__ = ["load_scene", "parse_frames", "register"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("eval", help="world transform of every object at a time or over frames",
+                       description="Evaluate the scene: every declared object's world transform.")
+    p.add_argument("file", metavar="FILE", help="an .fdd scene or the IR JSON of `fddc compile`")
+    when = p.add_mutually_exclusive_group(required=True)
+    when.add_argument("--time", metavar="T", help="one time, in seconds")
+    when.add_argument("--frames", metavar="A:B:N", help="N frames from A to B seconds (needs --out)")
+    p.add_argument("--json", action="store_true", help="with --time: print JSON instead of a table")
+    p.add_argument("--out", metavar="PATH.npz", help="with --frames: where to write the arrays")
+    p.set_defaults(func=run)
+
+
+def _finite(text: str, what: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise UsageError(f"{what} must be a number, got {text!r}") from None
+    if not math.isfinite(v):
+        raise UsageError(f"{what} must be a finite number, got {text!r}")
+    return v
+
+
+def parse_frames(spec: str) -> tuple[float, float, int]:
+    """'A:B:N' -> (A, B, N); raises UsageError with what is wrong."""
+    parts = spec.split(":")
+    if len(parts) != 3:
+        raise UsageError(f"--frames wants START:END:COUNT (for example 0:10:25), got {spec!r}")
+    a = _finite(parts[0], "--frames START")
+    b = _finite(parts[1], "--frames END")
+    try:
+        n = int(parts[2])
+    except ValueError:
+        raise UsageError(f"--frames COUNT must be a whole number, got {parts[2]!r}") from None
+    if n < 1:
+        raise UsageError(f"--frames COUNT must be at least 1, got {n}")
+    if b < a:
+        raise UsageError(f"--frames END ({parts[1]}) is before START ({parts[0]})")
+    return a, b, n
+
+
+def load_scene(path: str) -> ir.Scene | None:
+    """The scene in `path`, or None after printing its errors (exit 1). Unreadable -> UsageError."""
+    p = Path(path)
+    if not p.is_file():
+        raise UsageError(f"cannot read {path}: no such file")
+    if p.suffix == ".json":
+        try:
+            return ir.Scene.loads(p.read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise UsageError(f"cannot read {path}: {exc.strerror}") from None
+        except (ValueError, KeyError, TypeError) as exc:
+            print(f"{path}: not a valid FDD IR file: {exc}", file=sys.stderr)
+            return None
+    from fdd_engine.cli.check import print_human
+    from fdd_lang import compile_file
+
+    try:
+        result = compile_file(path)
+    except OSError as exc:
+        raise UsageError(f"cannot read {path}: {exc.strerror or exc}") from None
+    print_human(result.diagnostics, sys.stderr)  # warnings too, as `fddc check` shows them
+    return result.scene if result.ok else None
+
+
+def _kind_parent(scene: ir.Scene) -> dict[str, tuple[str, str | None]]:
+    out: dict[str, tuple[str, str | None]] = {}
+    for o in scene.objects:
+        out.setdefault(o.name, (o.kind, o.parent.name if o.parent is not None else None))
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.frames is not None:
+        if args.out is None:
+            raise UsageError("--frames needs --out PATH.npz")
+        if args.json:
+            raise UsageError("--json goes with --time; --frames writes arrays to --out")
+        a, b, n = parse_frames(args.frames)
+    else:
+        if args.out is not None:
+            raise UsageError("--out goes with --frames")
+        t = _finite(args.time, "--time")
+    scene = load_scene(args.file)
+    if scene is None:
+        return 1
+    try:
+        return _evaluate(args, scene, a, b, n) if args.frames is not None else _evaluate_at(args, scene, t)
+    except EvalError as exc:
+        print(f"{args.file}: {exc}", file=sys.stderr)
+        return 1
+
+
+def _evaluate(args: argparse.Namespace, scene: ir.Scene, a: float, b: float, n: int) -> int:
+    arrays = evaluate_frames(scene, frame_times(a, b, n, scene.settings.cyclic))
+    _write_npz(args.out, names=np.array(arrays.names, dtype=str), times=arrays.times,
+               world=arrays.world, exists=arrays.exists)
+    print(f"wrote {len(arrays.times)} frames x {len(arrays.names)} objects to {args.out}")
+    return 0
+
+
+def _evaluate_at(args: argparse.Namespace, scene: ir.Scene, t: float) -> int:
+    arrays = evaluate_frames(scene, np.array([t]))
+    info = _kind_parent(scene)
+    camera = active_camera(scene, t)
+    rows = []
+    for j, name in enumerate(arrays.names):
+        kind, parent = info[name]
+        rows.append({"name": name, "kind": kind, "parent": parent, "exists": bool(arrays.exists[0, j]),
+                     "matrix": arrays.world[0, j].tolist()})
+    if args.json:
+        print(json.dumps({"time": t, "camera": camera, "objects": rows}))
+    else:
+        _print_table(t, camera, rows)
+    return 0
+
+
+def _print_table(t: float, camera: str | None, rows: list[dict]) -> None:
+    print(f"time {t:g} s   camera {camera if camera is not None else '(default)'}")
+    w = max([len("object"), *(len(r["name"]) for r in rows)])
+    print(f"{'object':<{w}}  {'kind':<9} {'parent':<12} exists  {'origin':<30} x axis")
+    for r in rows:
+        m = np.asarray(r["matrix"])
+        origin = "(" + ", ".join(f"{v:.4g}" for v in m[:3, 3]) + ")"
+        xaxis = "(" + ", ".join(f"{v:.4g}" for v in m[:3, 0]) + ")"
+        exists = "yes" if r["exists"] else "no"
+        print(f"{r['name']:<{w}}  {r['kind']:<9} {r['parent'] or '-':<12} {exists:<7} {origin:<30} {xaxis}")
+
+
+def _write_npz(out: str, **arrays: np.ndarray) -> None:
+    """Write atomically: a temporary file in the target folder, then a rename."""
+    target = Path(out)
+    if target.suffix != ".npz":
+        raise UsageError(f"--out must end in .npz, got {out!r}")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise UsageError(f"cannot write {out}: folder {folder} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".npz", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

@@ -1,0 +1,98 @@
+"""Interpolating rigid transforms between two states (thesis §2.2.4, 2.12-2.16, 2.22, B.2.3.4).
+
+`PairEnds` holds the two end poses and their time derivatives; `interpolate` evaluates the motion
+at an array of times. Translation is interpolated componentwise (linear for C0, cubic Hermite for
+C1). Orientation stays on SO(3): C0 is the geodesic (slerp) R0 exp(s r); C1 is R0 exp(H(s)) with
+H a cubic Hermite curve in the rotation-vector chart at R0 whose end slopes reproduce the body
+angular velocities at both ends exactly (the far end through the inverse right Jacobian).
+Hermite tangents are the time derivatives times the gap length, so the motion is C1 in time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fdd_engine.time import rotations as so3
+
+Array = NDArray[np.float64]
+
+__all__ = ["PairEnds", "hermite", "interpolate", "time_warp"]
+
+
+_I3 = np.eye(3)
+
+
+def hermite(s: Array) -> tuple[Array, Array, Array, Array]:
+    """The four Hermite polynomials of (2.22) at s: weights of f(0), f'(0), f(1), f'(1)."""
+    s2 = s * s
+    h01 = s2 * (3.0 - 2.0 * s)
+    h11 = s2 * s - s2
+    return 1.0 - h01, h11 - s2 + s, h01, h11
+
+
+def time_warp(s: Array, vb: float, va: float) -> Array:
+    """Hermite from 0 to 1 with slopes vb (leaving state a) and va (approaching state b) - B.2.3.2's
+    velocities. vb = va = 1 is the identity."""
+    if vb == 1.0 and va == 1.0:
+        return s
+    _, h10, h01, h11 = hermite(s)
+    return h01 + vb * h10 + va * h11
+
+
+@dataclass(frozen=True)
+class PairEnds:
+    """Both ends of an interpolation: poses (p, R), linear velocities v, body angular velocities w
+    (R' = R [w]x), all per second."""
+
+    t0: float
+    t1: float
+    p0: Array
+    r0: Array
+    p1: Array
+    r1: Array
+    v0: Array
+    w0: Array
+    v1: Array
+    w1: Array
+    manner: str
+    vb: float = 1.0
+    va: float = 1.0
+
+    @property
+    def gap(self) -> float:
+        return self.t1 - self.t0
+
+
+def interpolate(e: PairEnds, t: Array, out: Array | None = None) -> Array:
+    """The interpolated local ATs (N, 4, 4) at times t (N,) in (t0, t1), written into `out` when
+    given (its last row must already be (0, 0, 0, 1))."""
+    n = t.shape[0]
+    gap = e.gap
+    if out is None:
+        out = np.zeros((n, 4, 4))
+        out[:, 3, 3] = 1.0
+    if gap <= 0:  # touching states: no time lies strictly between them; take the far end
+        out[:, :3, :3] = e.r1
+        out[:, :3, 3] = e.p1
+        return out
+    s = time_warp(np.clip((t - e.t0) / gap, 0.0, 1.0), e.vb, e.va)
+    r = so3.log1(e.r0.T @ e.r1)
+    if e.manner == "C0":
+        p = e.p0 + s[:, None] * (e.p1 - e.p0)
+        phi = s[:, None] * r
+    else:
+        h = np.stack(hermite(s), axis=1)  # (n, 4): one small product per component family
+        p = h @ np.stack((e.p0, e.v0 * gap, e.p1, e.v1 * gap))
+        k1 = so3.right_jacobian_inv1(r) @ (e.w1 * gap)
+        phi = h[:, 1:] @ np.stack((e.w0 * gap, r, k1))
+    if not (r.any() or (e.manner != "C0" and (e.w0.any() or e.w1.any()))):
+        out[:, :3, :3] = e.r0  # the orientation does not change: skip the exponential
+    elif np.array_equal(e.r0, _I3):
+        out[:, :3, :3] = so3.exp(phi)
+    else:
+        out[:, :3, :3] = e.r0 @ so3.exp(phi)
+    out[:, :3, 3] = p
+    return out

@@ -1,0 +1,177 @@
+"""Batched SO(3) operations for interpolating orientations without leaving the rotation group.
+
+The thesis interpolates the nine matrix components, which shears and shrinks a basis half-way
+between two orientations. We interpolate in the rotation-vector (axis times angle) chart around the
+start orientation instead, so every interpolated basis is orthonormal with determinant +1. All
+functions take leading batch dimensions: (..., 3) vectors and (..., 3, 3) matrices.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+__all__ = ["axis_angle", "exp", "hat", "log", "log1", "matrix_to_quaternion", "right_jacobian_inv",
+           "right_jacobian_inv1"]
+
+_SMALL = 1e-8
+
+
+def hat(w: Array) -> Array:
+    """The cross-product matrix [w]x, so that hat(w) @ v == cross(w, v)."""
+    w = np.asarray(w, dtype=np.float64)
+    z = np.zeros(w.shape[:-1])
+    x, y, zz = w[..., 0], w[..., 1], w[..., 2]
+    return np.stack([np.stack([z, -zz, y], -1), np.stack([zz, z, -x], -1), np.stack([-y, x, z], -1)], -2)
+
+
+def exp(w: Array) -> Array:
+    """Rotation matrices of rotation vectors w (Rodrigues), exact near zero by series.
+
+    R = cos(th) I + sinc(th) [w]x + (1 - cos th)/th^2 w w^T, written with few whole-array
+    operations: this sits in the innermost loop of every interpolation and displacement.
+    """
+    w = np.asarray(w, dtype=np.float64)
+    shape = w.shape[:-1]
+    w = w.reshape(-1, 3)
+    if w.shape[0] <= 2:  # a border sample or two: scalar arithmetic beats a dozen array passes
+        return np.array([_exp_row(*row) for row in w.tolist()]).reshape(*shape, 3, 3)
+    th2 = np.einsum("ni,ni->n", w, w)
+    th = np.sqrt(th2)
+    if th.size and th.min() >= 1e-4:
+        c = np.cos(th)
+        a = np.sin(th) / th
+        b = (1.0 - c) / th2
+    else:
+        small = th < 1e-4
+        safe = np.where(small, 1.0, th)
+        c = np.cos(th)
+        a = np.where(small, 1.0 - th2 / 6.0 + th2 * th2 / 120.0, np.sin(safe) / safe)
+        b = np.where(small, 0.5 - th2 / 24.0 + th2 * th2 / 720.0, (1.0 - np.cos(safe)) / (safe * safe))
+    bw = b[:, None] * w
+    out = bw[:, :, None] * w[:, None, :]
+    aw = a[:, None] * w
+    out[:, 0, 0] += c
+    out[:, 1, 1] += c
+    out[:, 2, 2] += c
+    out[:, 0, 1] -= aw[:, 2]
+    out[:, 1, 0] += aw[:, 2]
+    out[:, 0, 2] += aw[:, 1]
+    out[:, 2, 0] -= aw[:, 1]
+    out[:, 1, 2] -= aw[:, 0]
+    out[:, 2, 1] += aw[:, 0]
+    return out.reshape(*shape, 3, 3)
+
+
+def _exp_row(x: float, y: float, z: float) -> list[list[float]]:
+    th2 = x * x + y * y + z * z
+    th = math.sqrt(th2)
+    c = math.cos(th)
+    if th < 1e-4:
+        a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0
+        b = 0.5 - th2 / 24.0 + th2 * th2 / 720.0
+    else:
+        a = math.sin(th) / th
+        b = (1.0 - c) / th2
+    return [[c + b * x * x, b * x * y - a * z, b * x * z + a * y],
+            [b * x * y + a * z, c + b * y * y, b * y * z - a * x],
+            [b * x * z - a * y, b * y * z + a * x, c + b * z * z]]
+
+
+def axis_angle(axis: Array, angle: Array) -> Array:
+    """Rotations (N, 3, 3) by angles (N,) about one unit axis (3,), right-hand rule."""
+    return exp(np.asarray(angle, dtype=np.float64)[:, None] * np.asarray(axis, dtype=np.float64))
+
+
+def log1(r: Array) -> Array:
+    """`log` of a single rotation (3, 3) -> (3,), in scalar arithmetic (it runs once per
+    interpolation end, where numpy's per-call cost would dominate)."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r.tolist()
+    c = (r00 + r11 + r22 - 1.0) / 2.0
+    vx, vy, vz = (r21 - r12) / 2.0, (r02 - r20) / 2.0, (r10 - r01) / 2.0
+    if c > 0.9:  # small angle: sin from the antisymmetric part is well conditioned
+        s = math.sqrt(vx * vx + vy * vy + vz * vz)
+        if s < 1e-12:
+            return np.array([vx, vy, vz])
+        k = math.asin(min(s, 1.0)) / s
+    elif c > -0.9:
+        th = math.acos(c)
+        k = th / math.sin(th)
+    else:  # near a half turn the antisymmetric part vanishes: use the quaternion route
+        return log(r[None])[0]
+    return np.array([vx * k, vy * k, vz * k])
+
+
+def right_jacobian_inv1(phi: Array) -> Array:
+    """`right_jacobian_inv` of a single rotation vector (3,) -> (3, 3)."""
+    x, y, z = phi.tolist()
+    th2 = x * x + y * y + z * z
+    th = math.sqrt(th2)
+    if th < 1e-4:
+        c = 1.0 / 12.0 + th2 / 720.0
+    else:
+        ths = min(th, math.pi - 1e-6)
+        c = 1.0 / (ths * ths) - (1.0 + math.cos(ths)) / (2.0 * ths * math.sin(ths))
+    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + 0.5 * k + c * (k @ k)
+
+
+def matrix_to_quaternion(r: Array) -> Array:
+    """Unit quaternions (w, x, y, z) with w >= 0 (Shepperd's method: divide by the largest term)."""
+    r = np.asarray(r, dtype=np.float64)
+    m00, m11, m22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
+    tr = m00 + m11 + m22
+    cand = np.stack([tr, m00, m11, m22], -1)
+    k = np.argmax(cand, axis=-1)
+    q = np.empty((*r.shape[:-2], 4))
+    # case tr largest
+    s0 = np.sqrt(np.maximum(1.0 + tr, 1e-300)) * 2.0
+    q0 = np.stack([0.25 * s0, (r[..., 2, 1] - r[..., 1, 2]) / s0, (r[..., 0, 2] - r[..., 2, 0]) / s0,
+                   (r[..., 1, 0] - r[..., 0, 1]) / s0], -1)
+    s1 = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 1e-300)) * 2.0
+    q1 = np.stack([(r[..., 2, 1] - r[..., 1, 2]) / s1, 0.25 * s1, (r[..., 0, 1] + r[..., 1, 0]) / s1,
+                   (r[..., 0, 2] + r[..., 2, 0]) / s1], -1)
+    s2 = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 1e-300)) * 2.0
+    q2 = np.stack([(r[..., 0, 2] - r[..., 2, 0]) / s2, (r[..., 0, 1] + r[..., 1, 0]) / s2, 0.25 * s2,
+                   (r[..., 1, 2] + r[..., 2, 1]) / s2], -1)
+    s3 = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 1e-300)) * 2.0
+    q3 = np.stack([(r[..., 1, 0] - r[..., 0, 1]) / s3, (r[..., 0, 2] + r[..., 2, 0]) / s3,
+                   (r[..., 1, 2] + r[..., 2, 1]) / s3, 0.25 * s3], -1)
+    kk = k[..., None]
+    q = np.where(kk == 0, q0, np.where(kk == 1, q1, np.where(kk == 2, q2, q3)))
+    q = q * np.where(q[..., :1] < 0.0, -1.0, 1.0)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def log(r: Array) -> Array:
+    """Rotation vector of R with angle in [0, pi] (the shortest rotation; at exactly pi either sign)."""
+    q = matrix_to_quaternion(r)
+    w = q[..., 0]
+    v = q[..., 1:]
+    n = np.linalg.norm(v, axis=-1)
+    small = n < _SMALL
+    angle = 2.0 * np.arctan2(n, w)
+    scale = np.where(small, 2.0 / np.where(w == 0.0, 1.0, w), angle / np.where(small, 1.0, n))
+    return v * scale[..., None]
+
+
+def right_jacobian_inv(phi: Array) -> Array:
+    """J_r(phi)^-1: maps a body angular velocity at exp(phi) back to d(phi)/ds.
+
+    d/ds exp(phi(s)) = exp(phi) [J_r(phi) phi']x, so a prescribed body velocity w at the far end
+    of an interpolation needs phi' = J_r^-1(phi) w. Singular at |phi| = 2 pi; |phi| <= pi here, and
+    the coefficient is capped close to pi where it grows without bound.
+    """
+    phi = np.asarray(phi, dtype=np.float64)
+    th2 = np.sum(phi * phi, axis=-1)
+    th = np.sqrt(th2)
+    small = th < 1e-4
+    ths = np.where(small, 1.0, np.minimum(th, np.pi - 1e-6))
+    c = np.where(small, 1.0 / 12.0 + th2 / 720.0,
+                 1.0 / (ths * ths) - (1.0 + np.cos(ths)) / (2.0 * ths * np.sin(ths)))
+    k = hat(phi)
+    return np.eye(3) + 0.5 * k + c[..., None, None] * (k @ k)

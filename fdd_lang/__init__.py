@@ -1,0 +1,26 @@
+"""fdd_lang: the FDD scene language — text in, a typed immutable IR (`fdd_lang.ir.Scene`) and diagnostics out.
+
+    result = compile_text(text, "scene.fdd")
+    if result.ok: use(result.scene)
+    for d in result.diagnostics: print(d.code, d.message, d.span)
+
+`IncrementalParser` is the same pipeline for an editor: `update(text)` re-parses only the
+statements whose text changed; `scene_to_text(scene)` writes an IR back as text. The language is
+described in docs/language.md.
+"""
+
+from __future__ import annotations
+
+from fdd_lang.compiler import CompileResult, IncrementalParser, ParseStats, compile_file, compile_text
+from fdd_lang.diagnostics import CODES, Diagnostic, Severity
+
+__all__ = [
+    "CODES",
+    "CompileResult",
+    "Diagnostic",
+    "IncrementalParser",
+    "ParseStats",
+    "Severity",
+    "compile_file",
+    "compile_text",
+]

@@ -1,0 +1,211 @@
+"""`fddc check`, `fddc compile`, `fddc fmt`: the language front end on the command line.
+
+Human output follows compilers (`file:line:col: error E201: message`, 1-based line and column in
+code points, then the source line and carets); `--json` gives the DESIGN.md shape with 0-based
+positions. Exit 0 without errors (warnings allowed), 1 with errors, 2 for usage or I/O errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Iterable
+from typing import TextIO
+
+from fdd_lang import compile_file
+from fdd_lang.diagnostics import Diagnostic, Severity
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("check", help="parse and check scene files")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--json", action="store_true", help="print diagnostics as JSON")
+    p.set_defaults(func=run_check)
+
+    p = sub.add_parser("compile", help="print or write the typed IR of a scene as JSON")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("-o", "--output", metavar="OUT.json", help="write the IR here (atomically)")
+    p.set_defaults(func=run_compile)
+
+    p = sub.add_parser("fmt", help="rewrite scene files in the canonical layout")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--check", action="store_true", help="change nothing; exit 1 if a file would change")
+    p.set_defaults(func=run_fmt)
+
+
+# --------------------------------------------------------------------------- output
+
+
+class _Sources:
+    """Source lines for the excerpts under each diagnostic, read once per file."""
+
+    def __init__(self) -> None:
+        self._lines: dict[str, list[str] | None] = {}
+
+    def line(self, file: str, n: int) -> str | None:
+        if file not in self._lines:
+            try:
+                with open(file, encoding="utf-8", errors="replace") as f:
+                    text = f.read()
+                self._lines[file] = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+            except OSError:
+                self._lines[file] = None
+        lines = self._lines[file]
+        if lines is None or not 0 <= n < len(lines):
+            return None
+        return lines[n]
+
+
+def format_diagnostic(d: Diagnostic, source_line: str | None) -> str:
+    s = d.span
+    head = f"{s.file}:{s.start.line + 1}:{s.start.character + 1}: {d.severity.value} {d.code}: {d.message}"
+    if source_line is None:
+        return head
+    line = source_line.rstrip("\n")
+    if len(line) > 300:
+        return head
+    start = min(s.start.character, len(line))
+    end = s.end.character if s.end.line == s.start.line else len(line)
+    end = max(start + 1, min(end, max(len(line), start + 1)))
+    pad = "".join(ch if ch == "\t" else " " for ch in line[:start])
+    printable = "".join(ch if ch.isprintable() or ch == "\t" else "?" for ch in line)
+    return f"{head}\n    {printable}\n    {pad}{'^' * (end - start)}"
+
+
+def print_human(diags: Iterable[Diagnostic], out: TextIO) -> None:
+    src = _Sources()
+    for d in diags:
+        print(format_diagnostic(d, src.line(d.span.file, d.span.start.line)), file=out)
+
+
+def _summary(diags: list[Diagnostic]) -> str:
+    e = sum(1 for d in diags if d.severity is Severity.ERROR)
+    w = sum(1 for d in diags if d.severity is Severity.WARNING)
+    return f"{e} error{'s' if e != 1 else ''}, {w} warning{'s' if w != 1 else ''}"
+
+
+def _io_error(path: str, exc: OSError) -> str:
+    reason = exc.strerror or str(exc)
+    return f"fddc: cannot read {path}: {reason}"
+
+
+# --------------------------------------------------------------------------- commands
+
+
+def _quiet_pipe() -> None:
+    """The reader went away (`fddc compile x | head`): stop writing, without a traceback."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except OSError:
+        pass
+
+
+def run_check(args: argparse.Namespace) -> int:
+    all_diags: list[Diagnostic] = []
+    io_failed = False
+    for path in args.files:
+        try:
+            result = compile_file(path)
+        except OSError as exc:
+            print(_io_error(path, exc), file=sys.stderr)
+            io_failed = True
+            continue
+        all_diags.extend(result.diagnostics)
+    try:
+        if args.json:
+            json.dump({"diagnostics": [d.to_json() for d in all_diags]}, sys.stdout, indent=2)
+            sys.stdout.write("\n")
+        else:
+            print_human(all_diags, sys.stdout)
+            if all_diags:
+                print(_summary(all_diags), file=sys.stdout)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _quiet_pipe()
+    if io_failed:
+        return 2
+    return 1 if any(d.severity is Severity.ERROR for d in all_diags) else 0
+
+
+def write_atomically(path: str, text: str) -> None:
+    """Write via a temporary file in the same folder and a rename: readers never see half a file."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".fddc-", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+        if os.path.exists(path):
+            os.chmod(tmp, os.stat(path).st_mode & 0o777)
+        else:
+            os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def run_compile(args: argparse.Namespace) -> int:
+    try:
+        result = compile_file(args.file)
+    except OSError as exc:
+        print(_io_error(args.file, exc), file=sys.stderr)
+        return 2
+    print_human(result.diagnostics, sys.stderr)
+    if not result.ok or result.scene is None:
+        print(_summary(list(result.diagnostics)), file=sys.stderr)
+        return 1
+    text = result.scene.dumps() + "\n"
+    if args.output:
+        try:
+            write_atomically(args.output, text)
+        except OSError as exc:
+            print(f"fddc: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
+            return 2
+    else:
+        try:
+            sys.stdout.write(text)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            _quiet_pipe()
+    return 0
+
+
+def run_fmt(args: argparse.Namespace) -> int:
+    from fdd_lang.fmt import format_text
+
+    status = 0
+    for path in args.files:
+        try:
+            with open(path, "rb") as f:
+                data = f.read()
+            text = data.decode("utf-8")
+        except OSError as exc:
+            print(_io_error(path, exc), file=sys.stderr)
+            return 2
+        except UnicodeDecodeError as exc:
+            print(f"fddc: cannot read {path}: not UTF-8 text (byte {exc.start})", file=sys.stderr)
+            return 2
+        formatted, diags = format_text(text, path)
+        if formatted is None:
+            print_human(diags, sys.stderr)
+            print(f"fddc: {path}: not formatted (fix the syntax errors first)", file=sys.stderr)
+            status = 1
+            continue
+        if formatted == text:
+            continue
+        if args.check:
+            print(f"would reformat {path}")
+            status = 1
+            continue
+        try:
+            write_atomically(path, formatted)
+        except OSError as exc:
+            print(f"fddc: cannot write {path}: {exc.strerror or exc}", file=sys.stderr)
+            return 2
+    return status

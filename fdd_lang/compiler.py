@@ -1,0 +1,262 @@
+"""Text to checked IR: the document parser with its statement cache, and the compile entry points.
+
+`DocumentParser` is the incremental core the language server keeps per open document: lines are
+tokenized once per distinct text, statements parsed once per distinct text (a statement that
+only moved is reused, its spans shifted by lowering), and `stats` says how much was redone.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from fdd_lang import ir
+from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.lexer import BAD, LineCache, normalize
+from fdd_lang.lower import Lowering, SourceFile, Unit
+from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
+from fdd_lang.span import Pos, Span
+from fdd_lang.statements import split, statement_text, statement_tokens
+
+
+@dataclass(frozen=True)
+class CompileResult:
+    scene: ir.Scene | None  # None only when nothing could be lowered; otherwise a best-effort scene
+    diagnostics: tuple[Diagnostic, ...]
+
+    @property
+    def ok(self) -> bool:
+        return not any(d.severity is Severity.ERROR for d in self.diagnostics)
+
+
+@dataclass
+class ParseStats:
+    statements: int = 0  # statements in the last update
+    reparsed: int = 0  # statements parsed (cache misses) in the last update
+    total_reparsed: int = 0
+    lines_scanned: int = 0  # lines tokenized in the last update
+    lowered: int = 0  # object statements lowered (not reused) in the last update
+
+
+_STATEMENT_LIST = (
+    "a statement (NEW, let, include, scene, sphere, cylinder, plane, light, camera, key, "
+    "curve, chain, displacement, cut)"
+)
+
+
+class DocumentParser:
+    """Parses successive versions of one file, reusing every unchanged line and statement."""
+
+    def __init__(self, file: str = "<text>", *, fast: bool = True) -> None:
+        self.file = file
+        self.fast = fast
+        self.lines = LineCache(fast)
+        self.cache: dict[tuple[int, str], ParsedStatement] = {}
+        self.stats = ParseStats()
+
+    def parse(self, text: str, base_dir: str) -> SourceFile:
+        text = normalize(text)
+        lines = text.split("\n")
+        before = self.lines.scanned
+        scans = self.lines.scan(lines)
+        if self.fast:
+            self.lines.unfast(lines, scans)
+        sp = split(scans)
+        file = self.file
+        old = self.cache
+        new: dict[tuple[int, str], ParsedStatement] = {}
+        units: list[Unit] = []
+        diags: list[Diagnostic] = []
+        reparsed = self.lines.fresh_fast
+        stmts = sp.statements
+        with gc_paused():
+            for k, st in enumerate(stmts):
+                if st.fast:
+                    fl = scans[st.line].fast
+                    units.append(Unit(fl, st.line, None, (fl[6], lines[st.line])))
+                    continue
+                if st.junk:
+                    tok = scans[st.line].tokens[st.index]
+                    where = Span(file, Pos(st.line, tok.col), Pos(st.line, tok.end))
+                    if tok.kind is BAD:
+                        diags.append(
+                            Diagnostic(Severity.ERROR, "E102", f"unexpected character {tok.text!r}", where)
+                        )
+                    else:
+                        diags.append(
+                            Diagnostic(
+                                Severity.ERROR,
+                                "E101",
+                                f"unexpected '{tok.text}': expected {_STATEMENT_LIST}",
+                                where,
+                            )
+                        )
+                    continue
+                key = statement_text(lines, scans, st)
+                ps = new.get(key) or old.get(key)
+                if ps is None:
+                    ps = parse_statement(statement_tokens(scans, st), fast=self.fast)
+                    reparsed += 1
+                new[key] = ps
+                base = st.line
+                for code, msg, r in ps.diags:
+                    diags.append(
+                        Diagnostic(
+                            Severity.ERROR,
+                            code,
+                            msg,
+                            Span(file, Pos(r[0] + base, r[1]), Pos(r[2] + base, r[3])),
+                        )
+                    )
+                if ps.end_error is not None:
+                    diags.append(self._end_error(ps.end_error, k, stmts, scans, sp.tilde, lines))
+                units.append(Unit(ps.node, base, ps.damage, key))
+        if sp.open_comment is not None:
+            li, c0, c1 = sp.open_comment
+            diags.append(
+                Diagnostic(
+                    Severity.ERROR,
+                    "E104",
+                    "unterminated comment: '(*' is never closed by '*)'",
+                    Span(file, Pos(li, c0), Pos(li, c1)),
+                )
+            )
+        self.cache = new
+        self.stats.statements = len(stmts)
+        self.stats.reparsed = reparsed
+        self.stats.total_reparsed += reparsed
+        self.stats.lines_scanned = self.lines.scanned - before
+        return SourceFile(file, base_dir, units, diags)
+
+    def _end_error(
+        self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]
+    ) -> Diagnostic:
+        """A statement ended early: blame the token that ended it (next statement, `~`) or the file's end."""
+        expected = message
+        file = self.file
+        if k + 1 < len(stmts):
+            nxt = stmts[k + 1]
+            if nxt.fast:  # a classic line kept without tokens: it starts with NEW
+                col = scans[nxt.line].fast[6]
+                text, c0, c1 = "NEW", col, col + 3
+            else:
+                tok = scans[nxt.line].tokens[nxt.index]
+                text, c0, c1 = tok.text, tok.col, tok.end
+            return Diagnostic(
+                Severity.ERROR,
+                "E101",
+                f"expected {expected} before '{text}'",
+                Span(file, Pos(nxt.line, c0), Pos(nxt.line, c1)),
+            )
+        if tilde is not None:
+            li, col = tilde
+            return Diagnostic(
+                Severity.ERROR,
+                "E101",
+                f"expected {expected} before '~'",
+                Span(file, Pos(li, col), Pos(li, col + 1)),
+            )
+        end_line = len(lines) - 1
+        end = Pos(end_line, len(lines[end_line]))
+        return Diagnostic(
+            Severity.ERROR, "E103", f"unexpected end of file: expected {expected}", Span(file, end, end)
+        )
+
+
+def _sorted(diags: list[Diagnostic]) -> tuple[Diagnostic, ...]:
+    seen: set[tuple] = set()
+    out: list[Diagnostic] = []
+    for d in sorted(diags, key=lambda d: (d.span.file, d.span.start, d.span.end, d.code, d.message)):
+        k = (d.span.file, d.span.start, d.span.end, d.code, d.message)
+        if k not in seen:
+            seen.add(k)
+            out.append(d)
+    return tuple(out)
+
+
+def _semantic(scene: ir.Scene) -> list[Diagnostic]:
+    try:
+        from fdd_lang.checks import check_scene
+    except ImportError:  # the checker is optional while it is being built
+        return []
+    return list(check_scene(scene))
+
+
+class IncrementalParser:
+    """Compiles successive versions of one document; only changed statements are parsed again.
+
+    `update(text)` gives the same CompileResult as `compile_text(text, file, base_dir=...)`.
+    Included files are re-read when their modification time or size changes.
+    """
+
+    def __init__(self, file: str = "<text>", base_dir: str | None = None, *, fast: bool = True) -> None:
+        self.file = file
+        self.base_dir = (
+            base_dir
+            if base_dir is not None
+            else (os.path.dirname(os.path.abspath(file)) if not file.startswith("<") else os.getcwd())
+        )
+        self.doc = DocumentParser(file, fast=fast)
+        self.fast = fast
+        self._includes: dict[str, tuple[tuple[int, int], DocumentParser, SourceFile]] = {}
+        self._lowered: dict = {}
+
+    @property
+    def stats(self) -> ParseStats:
+        return self.doc.stats
+
+    def _load(self, path: str) -> SourceFile:
+        st = os.stat(path)
+        stamp = (st.st_mtime_ns, st.st_size)
+        hit = self._includes.get(path)
+        if hit is not None and hit[0] == stamp:
+            return hit[2]
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        dp = hit[1] if hit is not None else DocumentParser(path, fast=self.fast)
+        src = dp.parse(text, os.path.dirname(path))
+        self._includes[path] = (stamp, dp, src)
+        return src
+
+    def update(self, text: str) -> CompileResult:
+        main = os.path.normpath(os.path.abspath(self.file)) if not self.file.startswith("<") else None
+        with gc_paused():  # everything here is acyclic: the collector would only rescan it, often
+            src = self.doc.parse(text, self.base_dir)
+            low = Lowering(self._load, self._lowered)
+            low.lower_file(src, main)
+            scene = low.scene(self.file)
+            self._lowered = low.new_cache
+            self.doc.stats.lowered = low.lowered
+            diags = list(low.diags)
+            diags.extend(_semantic(scene))
+            return CompileResult(scene, _sorted(diags))
+
+
+def compile_text(text: str, file: str = "<text>", *, base_dir: str | None = None) -> CompileResult:
+    """Parse, lower and check a scene text. Never raises for any input text."""
+    try:
+        return IncrementalParser(file, base_dir).update(text)
+    except RecursionError:
+        span = Span(file, Pos(0, 0), Pos(0, 0))
+        return CompileResult(None, (Diagnostic(Severity.ERROR, "E101", "input nested too deeply", span),))
+
+
+def compile_file(path: str) -> CompileResult:
+    """Compile a file; I/O problems raise OSError (the CLI turns it into exit status 2)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise OSError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    return compile_text(text, path, base_dir=os.path.dirname(os.path.abspath(path)))
+
+
+__all__ = [
+    "CompileResult",
+    "DocumentParser",
+    "IncrementalParser",
+    "ParseStats",
+    "compile_file",
+    "compile_text",
+]

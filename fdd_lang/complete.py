@@ -1,0 +1,81 @@
+"""What may be typed at a cursor: the grammar's view, for the language server's completion.
+
+`expected_at(text, line, character)` feeds the tokens of the statement under the cursor (up to
+the cursor, not the word being typed) to the LALR parser and asks which terminals it accepts.
+Keywords come back as the words to type, punctuation as itself, and the value kinds as
+placeholders (`<name>`, `<number>`, `<string>`, `<interpolation>`); the server adds object names,
+constants, textures and generators for the placeholders it knows how to fill.
+"""
+
+from __future__ import annotations
+
+from fdd_lang.lexer import COMMENT, NUMBER, WORD, normalize, scan_line
+from fdd_lang.parser import _PUNCT_TYPES, convert, lark_parser
+from fdd_lang.statements import STATEMENT_WORDS, split, statement_tokens
+
+_PLACEHOLDERS = {
+    "NAME": "<name>",
+    "NUMBER": "<number>",
+    "STRING": "<string>",
+    "DOTTED": "<generator>",
+    "INTERP": "<interpolation>",
+    "HEADER": "<header>",
+}
+_PUNCT = {v: k for k, v in _PUNCT_TYPES.items()} | {"DOTDOT": ".."}
+
+
+def _spell(terminal: str) -> str | None:
+    if terminal in _PLACEHOLDERS:
+        return _PLACEHOLDERS[terminal]
+    if terminal in _PUNCT:
+        return _PUNCT[terminal]
+    if terminal == "$END":
+        return None
+    return "NEW" if terminal == "NEW" else terminal.lower()
+
+
+def expected_at(text: str, line: int, character: int) -> list[str]:
+    """Sorted words and symbols the grammar accepts at (line, character) (0-based, code points)."""
+    lines = normalize(text).split("\n")
+    scans = []
+    in_comment = False
+    for ln in lines:
+        s = scan_line(ln, in_comment)
+        scans.append(s)
+        in_comment = s.in_comment_after
+    if not 0 <= line < len(scans):
+        return sorted(STATEMENT_WORDS)
+    if any(t.kind is COMMENT and t.col < character <= t.end for t in scans[line].tokens) or (
+        scans[line].in_comment_after and not scans[line].tokens
+    ):
+        return []  # inside a comment
+    sp = split(scans)
+    cursor = (line, character)
+    current = None
+    for st in sp.statements:
+        first = scans[st.line].tokens[st.index]
+        if (st.line, first.col) < cursor:
+            current = st
+        else:
+            break
+    if current is None or current.junk:
+        return sorted(STATEMENT_WORDS)
+    before = []
+    for rel, tok in statement_tokens(scans, current):
+        ab = (current.line + rel, tok.end)
+        if ab < cursor or (ab == cursor and tok.kind not in (WORD, NUMBER)):
+            before.append((rel, tok))
+    first = next((t for _, t in before if t.kind is not COMMENT), None)
+    classic = first is not None and first.kind is WORD and first.text == "NEW"
+    tokens, _, _ = convert(before, classic)
+    ip = lark_parser().parse_interactive("")
+    try:
+        for tok in tokens:
+            ip.feed_token(tok)
+    except Exception:  # noqa: BLE001 - a broken prefix: nothing sensible to offer
+        return []
+    accepts = ip.accepts()
+    out = {w for w in (_spell(t) for t in accepts) if w is not None}
+    if "$END" in accepts:
+        out |= STATEMENT_WORDS
+    return sorted(out)

@@ -1,0 +1,773 @@
+"""Lowering syntax trees to the IR: constants folded, generators looked up, includes inlined.
+
+Lowering keeps what the semantic checks (fdd_lang.checks) must see: duplicate names, dangling
+references and overlapping states go into the IR as written, with spans. What it reports itself
+is what cannot be put into the IR at all (E201-E206, E304, E306, E401, E402); the construct in
+question is then left out, so a mistake is reported once.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any, NamedTuple
+
+from fdd_lang import ir
+from fdd_lang import registry as R
+from fdd_lang import syntax as S
+from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
+from fdd_lang.fastpath import build_object
+from fdd_lang.span import Pos, Span
+from fdd_lang.syntax import RSpan
+
+
+class Unit(NamedTuple):
+    """A parsed statement placed in a file: its node, absolute first line and damage (see parser)."""
+
+    node: S.Statement | None
+    line: int
+    damage: tuple[int, int] | None
+    key: tuple[int, str] | None = None  # the statement's cache key (start column, text)
+
+
+class SourceFile(NamedTuple):
+    file: str  # the name spans carry
+    base_dir: str  # where relative includes and pictures are resolved
+    units: list[Unit]
+    diagnostics: list[Diagnostic]  # syntax diagnostics of this file
+
+
+Loader = Callable[[str], SourceFile]  # absolute path -> parsed file; raises OSError
+
+
+class _Skip(Exception):
+    """The construct is dropped (its diagnostic is already out)."""
+
+
+class Lowering:
+    def __init__(self, loader: Loader | None = None, cache: dict | None = None) -> None:
+        self.loader = loader
+        #: lowered objects by (file, statement key, line, environment, auto index): reused across
+        #: updates by the incremental parser, so an edit re-lowers only the statements it touched
+        self.old_cache: dict = cache if cache is not None else {}
+        self.new_cache: dict = {}
+        self.env = 0  # a hash of the constants and displacements defined so far
+        self.lowered = 0
+        self.diags: list[Diagnostic] = []
+        self.constants: dict[str, Value | None] = {}
+        self.displacements: dict[str, tuple[ir.Displacement, ...] | None] = {}
+        self.ev = Evaluator(self.constants)
+        self.objects: list[ir.Object] = []
+        self.auto: list[int] = []  # indexes of auto-named objects
+        self.auto_count: dict[str, int] = {}
+        self.cuts: list[ir.Cut] = []
+        self.settings: dict[str, tuple[Any, Span]] = {}
+        self.settings_span: Span | None = None
+        self.header_title: str | None = None
+        self.scene_title: str | None = None
+        self.active: list[str] = []  # include stack (absolute paths)
+        self.done: set[str] = set()
+        # per-statement context
+        self.file = ""
+        self.base = 0
+        self.base_dir = ""
+        self.damage: tuple[int, int] | None = None
+
+    # ----------------------------------------------------------------- plumbing
+
+    def span(self, r: RSpan) -> Span:
+        b = self.base
+        return Span(self.file, Pos(r[0] + b, r[1]), Pos(r[2] + b, r[3]))
+
+    def err(self, code: str, message: str, r: RSpan) -> None:
+        d = self.damage
+        if d is not None and (r[2], r[3]) > d:
+            return  # inside the part of the statement a syntax error damaged
+        self.diags.append(Diagnostic(Severity.ERROR, code, message, self.span(r)))
+
+    def fail(self, code: str, message: str, r: RSpan) -> _Skip:
+        self.err(code, message, r)
+        return _Skip()
+
+    def number(self, e: S.Expr) -> float:
+        try:
+            return self.ev.number(e)
+        except EvalError as x:
+            raise self.fail(x.code, x.message, x.span) from None
+        except Poisoned:
+            raise _Skip() from None
+
+    def vector(self, e: S.Expr) -> tuple[float, float, float]:
+        try:
+            return self.ev.vector(e)
+        except EvalError as x:
+            raise self.fail(x.code, x.message, x.span) from None
+        except Poisoned:
+            raise _Skip() from None
+
+    def integer(self, e: S.Expr, what: str, minimum: int = 1, code: str = "E205") -> int:
+        v = self.number(e)
+        if v != v or v in (float("inf"), float("-inf")) or v != int(v) or v < minimum:
+            raise self.fail(code, f"{what} must be a whole number >= {minimum}, got {v:g}", e.span)
+        return int(v)
+
+    # ----------------------------------------------------------------- files
+
+    def lower_file(self, src: SourceFile, path: str | None = None) -> None:
+        if path is not None:
+            self.active.append(path)
+            self.done.add(path)
+        self.diags.extend(src.diagnostics)
+        for unit in src.units:
+            if unit.node is None:
+                continue
+            self.file = src.file
+            self.base_dir = src.base_dir
+            self.base = unit.line
+            self.damage = unit.damage
+            node = unit.node
+            t = type(node)
+            if t is tuple:
+                self.fast_object(node, unit)
+                continue
+            if unit.key is not None and (t is S.ClassicNew or t is S.ObjectDecl or t is S.CurveDecl):
+                self.cached_object(node, unit)
+                continue
+            self.guarded(node)
+        if path is not None:
+            self.active.pop()
+
+    def guarded(self, node: S.Statement) -> None:
+        """Lower one statement; whatever goes wrong stays a diagnostic on that statement."""
+        try:
+            self.statement(node)
+        except _Skip:
+            pass
+        except RecursionError:
+            if type(node) is S.Let:
+                self.constants[node.name] = None  # uses of it are not errors of their own
+            self.err("E205", "expression nested too deeply", node.span)
+        except Exception as exc:  # noqa: BLE001 - the front end never raises to its callers
+            if os.environ.get("FDD_DEBUG"):
+                raise
+            self.err(
+                "E101",
+                f"internal error while compiling this statement ({type(exc).__name__}: {exc}); "
+                "please report it",
+                node.span,
+            )
+
+    def fast_object(self, fl: tuple, unit: Unit) -> None:
+        """A classic line in fdd_lang.fastpath's form: its object, built directly (or reused)."""
+        kind = fl[3]
+        n = self.auto_count.get(kind, 0) + 1
+        self.auto_count[kind] = n
+        key = (self.file, unit.key, unit.line, None, kind, n)
+        obj = self.new_cache.get(key) or self.old_cache.get(key)
+        if obj is None:
+            obj = build_object(fl, self.file, unit.line, f"{kind}_{n}")
+            self.lowered += 1
+        self.new_cache[key] = obj
+        self.auto.append(len(self.objects))
+        self.objects.append(obj)
+
+    def cached_object(self, node: S.Statement, unit: Unit) -> None:
+        """Lower an object statement, or reuse its objects and diagnostics from the last update."""
+        if type(node) is S.ClassicNew:
+            gen = R.PRIMITIVES.get(node.generator)  # type: ignore[union-attr]
+            kind = gen.kind if gen is not None else ""
+            n = self.auto_count.get(kind, 0) + 1
+            key = (self.file, unit.key, unit.line, None, kind, n)
+        else:
+            key = (self.file, unit.key, unit.line, self.env)
+        hit = self.new_cache.get(key) or self.old_cache.get(key)
+        if hit is None:
+            n_obj, n_diag = len(self.objects), len(self.diags)
+            self.guarded(node)
+            self.lowered += 1
+            hit = (tuple(self.objects[n_obj:]), tuple(self.diags[n_diag:]))
+        else:
+            for o in hit[0]:
+                if o.auto_named:
+                    self.auto_count[o.kind] = self.auto_count.get(o.kind, 0) + 1
+                    self.auto.append(len(self.objects))
+                self.objects.append(o)
+            self.diags.extend(hit[1])
+        self.new_cache[key] = hit
+
+    def scene(self, source: str = "") -> ir.Scene:
+        objects = self.objects
+        if self.auto:
+            objects = self._rename_auto(objects)
+        s = self.settings
+        kw: dict[str, Any] = {k: v for k, (v, _) in s.items() if k != "title"}
+        if "size" in kw:
+            kw["width"], kw["height"] = kw.pop("size")
+        settings = ir.Settings(**kw, span=self.settings_span) if self.settings_span else ir.Settings(**kw)
+        title = self.scene_title if self.scene_title is not None else self.header_title
+        return ir.Scene(
+            objects=tuple(objects), cuts=tuple(self.cuts), settings=settings, title=title, source=source
+        )
+
+    def _rename_auto(self, objects: list[ir.Object]) -> list[ir.Object]:
+        """Auto names skip names the user gave explicitly, so `sphere_1` is never taken twice."""
+        explicit = {o.name for o in objects if not o.auto_named}
+        if not any(_AUTO_RE.match(n) for n in explicit):
+            return objects
+        out = list(objects)
+        counts: dict[str, int] = {}
+        for i in self.auto:
+            o = out[i]
+            n = counts.get(o.kind, 0)
+            while True:
+                n += 1
+                name = f"{o.kind}_{n}"
+                if name not in explicit:
+                    break
+            counts[o.kind] = n
+            if name != o.name:
+                out[i] = replace(o, name=name)
+        return out
+
+    # ----------------------------------------------------------------- statements
+
+    def statement(self, node: S.Statement) -> None:
+        t = type(node)
+        if t is S.ClassicNew:
+            self.classic(node)  # type: ignore[arg-type]
+        elif t is S.ObjectDecl:
+            self.object_decl(node)  # type: ignore[arg-type]
+        elif t is S.CurveDecl:
+            self.curve_decl(node)  # type: ignore[arg-type]
+        elif t is S.Let:
+            self.let(node)  # type: ignore[arg-type]
+        elif t is S.DisDecl:
+            self.dis_decl(node)  # type: ignore[arg-type]
+        elif t is S.CutDecl:
+            self.cut(node)  # type: ignore[arg-type]
+        elif t is S.SceneBlock:
+            self.scene_block(node)  # type: ignore[arg-type]
+        elif t is S.Include:
+            self.include(node)  # type: ignore[arg-type]
+        elif t is S.Header:
+            if self.header_title is None:
+                self.header_title = node.title  # type: ignore[union-attr]
+
+    def let(self, node: S.Let) -> None:
+        try:
+            self.constants[node.name] = self.ev.value(node.value)
+        except EvalError as x:
+            self.constants[node.name] = None
+            self.err(x.code, x.message, x.span)
+        except Poisoned:
+            self.constants[node.name] = None
+        self.env = hash((self.env, "let", node.name, repr(self.constants[node.name])))
+
+    def include(self, node: S.Include) -> None:
+        path = os.path.normpath(os.path.join(self.base_dir, node.path))
+        here = (self.file, self.base, self.base_dir, self.damage)
+        if path in self.active:
+            self.err("E402", f"include cycle: '{node.path}' is already being included", node.path_span)
+            return
+        if path in self.done:
+            return  # included once already (a diamond, not a cycle): nothing to add
+        if self.loader is None:
+            self.err("E401", f"include file not found: '{node.path}'", node.path_span)
+            return
+        try:
+            src = self.loader(path)
+        except (OSError, UnicodeDecodeError, ValueError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else "cannot be read"
+            self.err("E401", f"include file not found: '{node.path}' ({reason})", node.path_span)
+            return
+        self.lower_file(src, path)
+        self.file, self.base, self.base_dir, self.damage = here
+
+    def cut(self, node: S.CutDecl) -> None:
+        t = self.number(node.time)
+        self.cuts.append(ir.Cut(t, ir.Ref(node.camera, self.span(node.camera_span)), self.span(node.span)))
+
+    def dis_decl(self, node: S.DisDecl) -> None:
+        out: list[ir.Displacement] = []
+        try:
+            for term in node.terms:
+                out.extend(self.displacement(term, self.span(term.span)))
+        except _Skip:
+            self.displacements[node.name] = None
+            self.env = hash((self.env, "dis", node.name, None))
+            return
+        self.displacements[node.name] = tuple(out)
+        self.env = hash((self.env, "dis", node.name, repr(self.displacements[node.name])))
+
+    # ----------------------------------------------------------------- scene settings
+
+    def scene_block(self, node: S.SceneBlock) -> None:
+        if self.settings_span is None:
+            self.settings_span = self.span(node.span)
+        for s in node.settings:
+            try:
+                self.setting(s)
+            except _Skip:
+                pass
+
+    def setting(self, s: S.Setting) -> None:
+        key = s.key
+        if key in self.settings:
+            raise self.fail("E306", f"scene setting '{key}' given twice", s.key_span)
+        v0 = s.values[0]
+        value: Any
+        if key in ("duration", "fps"):
+            value = self.number(v0)
+            if not value > 0:
+                raise self.fail("E306", f"{key} must be positive, got {value:g}", v0.span)
+        elif key in ("frames", "spp"):
+            value = self.integer(v0, key, code="E306")
+        elif key == "ambient":
+            value = self.vector(v0)
+        elif key == "cyclic":
+            if v0.name not in ("true", "false"):
+                raise self.fail("E306", f"cyclic takes true or false, got '{v0.name}'", v0.span)
+            value = v0.name == "true"
+        elif key == "shading":
+            if v0.name not in ("phong", "wireframe"):
+                raise self.fail("E306", f"shading is phong or wireframe, got '{v0.name}'", v0.span)
+            value = v0.name
+        elif key == "size":
+            value = (self.integer(v0, "width", code="E306"), self.integer(s.values[1], "height", code="E306"))
+        else:  # title
+            self.scene_title = v0.name
+            value = v0.name
+        self.settings[key] = (value, self.span(s.span))
+
+    # ----------------------------------------------------------------- classic objects
+
+    def classic(self, node: S.ClassicNew) -> None:
+        gen = R.PRIMITIVES.get(node.generator)
+        if gen is None:
+            raise self.fail(
+                "E201",
+                f"unknown generator '{node.generator}'{hint(node.generator, R.PRIMITIVES)} "
+                f"(known: {', '.join(sorted(R.PRIMITIVES))})",
+                node.gen_span,
+            )
+        geometry = self.classic_geometry(node, gen)
+        track = self.states(node.states, at=True)
+        kind = geometry.kind
+        n = self.auto_count.get(kind, 0) + 1
+        self.auto_count[kind] = n
+        self.auto.append(len(self.objects))
+        self.objects.append(
+            ir.Object(
+                f"{kind}_{n}",
+                geometry,
+                None,
+                track,
+                (),
+                node.generator,
+                True,
+                self.span(node.span),
+                self.span(node.gen_span),
+            )
+        )
+
+    def classic_geometry(self, node: S.ClassicNew, gen: R.PrimitiveGen) -> ir.Geometry:
+        params = node.params
+        if gen.kind == "parabola":
+            return self.classic_parabola(node)
+        for p in params:
+            if p.group:
+                raise self.fail(
+                    "E205", f"{node.generator} takes plain numbers, not a '( ... )' group", p.span
+                )
+        want = len(gen.params)
+        if len(params) != want:
+            where = params[want].span if len(params) > want else node.gen_span
+            if len(params) > want:
+                where = S.join(params[want].span, params[-1].span)
+            names = " ".join(gen.params) or "none"
+            raise self.fail(
+                "E204",
+                f"{node.generator} takes {want} parameter{'s' if want != 1 else ''} "
+                f"({names}), got {len(params)}",
+                where,
+            )
+        v = [p.values[0].value for p in params]
+        kind = gen.kind
+        if kind == "sphere":
+            return ir.Sphere(v[0])
+        if kind == "cylinder":
+            return ir.Cylinder(v[0], v[1])
+        if kind == "camera":
+            return ir.Camera(v[0], v[1])
+        if kind == "light":
+            return ir.Light()
+        if kind == "plane":
+            return ir.Plane()
+        return ir.Key()
+
+    def classic_parabola(self, node: S.ClassicNew) -> ir.ParabolaChain:
+        params = node.params
+        g = node.generator
+        if not params:
+            raise self.fail(
+                "E204", f"{g} takes the number of tips, then that many '( x y z )' points", node.gen_span
+            )
+        first = params[0]
+        if first.group:
+            raise self.fail("E205", f"{g}: the first parameter is the number of tips", first.span)
+        tips = first.values[0].value
+        if tips != int(tips) or tips < 2:
+            raise self.fail(
+                "E205", f"{g}: the number of tips must be a whole number >= 2, got {tips:g}", first.span
+            )
+        points = params[1:]
+        if len(points) != int(tips):
+            where = S.join(first.span, points[-1].span) if points else first.span
+            raise self.fail("E204", f"{g}: {int(tips)} tips announced, {len(points)} points given", where)
+        pts: list[ir.Vec3] = []
+        for p in points:
+            if not p.group:
+                raise self.fail("E205", f"{g}: a point is written '( x y z )'", p.span)
+            if len(p.values) != 3:
+                raise self.fail("E204", f"{g}: a point has 3 coordinates, got {len(p.values)}", p.span)
+            pts.append((p.values[0].value, p.values[1].value, p.values[2].value))
+        return ir.ParabolaChain(tuple(pts), (1.0,) * (len(pts) - 1))
+
+    # ----------------------------------------------------------------- extended objects
+
+    def object_decl(self, node: S.ObjectDecl) -> None:
+        allowed = R.OBJECT_PARAMS[node.kind]
+        values: dict[str, Any] = {}
+        shorthand: list[S.Param] = []
+        for p in node.params:
+            try:
+                if p.key in ("at", "rotate"):
+                    if any(q.key == p.key for q in shorthand):
+                        raise self.fail("E204", f"'{p.key}' given twice", p.key_span)
+                    shorthand.append(p)
+                    continue
+                if p.key not in allowed:
+                    takes = ", ".join(allowed + ("at", "rotate"))
+                    raise self.fail(
+                        "E205", f"a {node.kind} has no parameter '{p.key}' (it takes {takes})", p.key_span
+                    )
+                if p.key in values:
+                    raise self.fail("E204", f"'{p.key}' given twice", p.key_span)
+                if p.key == "size":
+                    values["size"] = (self.number(p.values[0]), self.number(p.values[1]))
+                elif p.key in R.VECTOR_PARAMS:
+                    values[p.key] = self.vector(p.values[0])
+                else:
+                    values[p.key] = self.number(p.values[0])
+            except _Skip:
+                pass
+        kind = node.kind
+        geometry: ir.Geometry
+        if kind == "sphere":
+            geometry = ir.Sphere(values.get("radius", 1.0))
+        elif kind == "cylinder":
+            geometry = ir.Cylinder(values.get("radius", 1.0), values.get("height", 1.0))
+        elif kind == "plane":
+            w, d = values.get("size", (2.0, 2.0))
+            geometry = ir.Plane(w, d)
+        elif kind == "light":
+            geometry = ir.Light(values.get("color", (1.0, 1.0, 1.0)), values.get("intensity", 1.0))
+        elif kind == "camera":
+            geometry = ir.Camera(values.get("distance", 1.0), values.get("magnification", 1.0))
+        else:
+            geometry = ir.Key()
+        track, surface = self.blocks(node.blocks)
+        if shorthand:
+            st = self.shorthand_state(shorthand)
+            if st is not None:
+                track = _merge_shorthand(st, track)
+        self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span)
+
+    def add_named(
+        self,
+        name: str,
+        name_span: RSpan,
+        geometry: ir.Geometry,
+        parent: tuple[str, RSpan] | None,
+        track: tuple,
+        surface: tuple,
+        span: RSpan,
+    ) -> None:
+        pref = ir.Ref(parent[0], self.span(parent[1])) if parent else None
+        self.objects.append(
+            ir.Object(
+                name, geometry, pref, track, surface, None, False, self.span(span), self.span(name_span)
+            )
+        )
+
+    def shorthand_state(self, params: list[S.Param]) -> ir.ATState | None:
+        point: ir.Vec3 = (0.0, 0.0, 0.0)
+        dis: tuple[ir.Displacement, ...] = ()
+        first, last = params[0].span, params[-1].span
+        pspan = None
+        try:
+            for p in params:
+                if p.key == "at":
+                    point = self.vector(p.values[0])
+                    pspan = self.span(p.span)
+                else:
+                    axis = self.vector(p.values[0])
+                    deg = self.number(p.values[1])
+                    dis = (ir.Displacement("rotate", axis + (deg,), "", self.span(p.span)),)
+        except _Skip:
+            return None
+        whole = self.span(S.join(first, last))
+        return ir.ATState(0.0, 0.0, "C1", ir.PointPosition(point, pspan or whole), None, dis, 1.0, 1.0, whole)
+
+    def curve_decl(self, node: S.CurveDecl) -> None:
+        shapes = R.CURVE_SHAPES[node.keyword]
+        if node.shape not in shapes:
+            raise self.fail(
+                "E201",
+                f"unknown {node.keyword} kind '{node.shape}'{hint(node.shape, shapes)} "
+                f"(known: {', '.join(shapes)})",
+                node.shape_span,
+            )
+        shape = node.shape
+        points: list[ir.Vec3] = []
+        tangents: list[ir.Vec3] = []
+        for cp in node.points:
+            points.append(self.vector(cp.point))
+            if shape == "hermite":
+                if cp.tangent is None:
+                    raise self.fail(
+                        "E204", "a hermite point needs a tangent: '(x, y, z) tangent (dx, dy, dz)'", cp.span
+                    )
+                tangents.append(self.vector(cp.tangent))
+            elif cp.tangent is not None:
+                raise self.fail("E205", f"a {shape} point takes no tangent", cp.span)
+        need = 2
+        geometry: ir.Geometry
+        if shape == "bspline":
+            degree = 3
+            if node.degree is not None:
+                degree = self.integer(node.degree, "degree")
+            need = degree + 1
+        elif node.degree is not None:
+            raise self.fail("E205", f"a {shape} has no degree", node.degree.span)
+        if len(points) < need:
+            raise self.fail(
+                "E204", f"a {shape} needs at least {need} points, got {len(points)}", node.name_span
+            )
+        if shape == "hermite":
+            geometry = ir.HermiteCurve(tuple(points), tuple(tangents))
+        elif shape == "bspline":
+            geometry = ir.BSplineCurve(tuple(points), degree)
+        else:
+            times: tuple[float, ...] = (1.0,) * (len(points) - 1)
+            if node.times is not None:
+                if len(node.times) != len(points) - 1:
+                    raise self.fail(
+                        "E204",
+                        f"a chain of {len(points)} points has {len(points) - 1} arcs, "
+                        f"got {len(node.times)} times",
+                        node.times_span or node.name_span,
+                    )
+                times = tuple(self.number(t) for t in node.times)
+            geometry = ir.ParabolaChain(tuple(points), times)
+        track, surface = self.blocks(node.blocks)
+        self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span)
+
+    def blocks(self, blocks: tuple[S.Block, ...]) -> tuple[tuple, tuple]:
+        track: list[ir.ATState] = []
+        surface: list[ir.SurfaceState] = []
+        for b in blocks:
+            if b.kind == "track":
+                track.extend(self.states(b.states, at=True))
+            else:
+                surface.extend(self.states(b.states, at=False))
+        return tuple(track), tuple(surface)
+
+    # ----------------------------------------------------------------- states
+
+    def states(self, states: tuple[S.State, ...], at: bool) -> tuple:
+        out = []
+        for st in states:
+            try:
+                out.append(self.at_state(st) if at else self.surface_state(st))
+            except _Skip:
+                pass
+        return tuple(out)
+
+    def at_state(self, st: S.State) -> ir.ATState:
+        ta = self.number(st.ta)
+        tb = self.number(st.tb) if st.tb is not None else ta
+        interp = "C1"
+        position = look = None
+        dis: list[ir.Displacement] = []
+        va = vb = 1.0
+        seen: set[str] = set()
+        for item in st.items:
+            t = type(item)
+            try:
+                if t is S.InterpItem:
+                    if not item.text:
+                        continue  # inserted by error recovery
+                    if item.text not in ("C0", "C1"):
+                        raise self.fail(
+                            "E304", f"unknown interpolation '{item.text}' (only C0 and C1)", item.span
+                        )
+                    self._once("interpolation", seen, item.span)
+                    interp = item.text
+                elif t is S.PosItem:
+                    self._once("position", seen, item.span)
+                    value = item.value
+                    if type(value) is S.Var and value.name not in self.constants:
+                        position = ir.RefPosition(
+                            ir.Ref(value.name, self.span(value.span)), self.span(item.span)
+                        )
+                    else:
+                        position = ir.PointPosition(self.vector(value), self.span(item.span))
+                elif t is S.RefPosItem:
+                    self._once("position", seen, item.span)
+                    position = ir.RefPosition(
+                        ir.Ref(item.name, self.span(item.name_span)), self.span(item.span)
+                    )
+                elif t is S.LookItem:
+                    self._once("look-at", seen, item.span)
+                    look = ir.LookAt(
+                        ir.Ref(item.name, self.span(item.name_span)), item.manner, self.span(item.span)
+                    )
+                elif t is S.DisItem:
+                    dis.extend(self.displacement(item, self.span(item.span)))
+                elif t is S.VelocityItem:
+                    self._once(item.which, seen, item.span)
+                    if item.which == "va":
+                        va = self.number(item.value)
+                    else:
+                        vb = self.number(item.value)
+            except _Skip:
+                pass
+        return ir.ATState(ta, tb, interp, position, look, tuple(dis), va, vb, self.span(st.span))
+
+    def _once(self, what: str, seen: set[str], r: RSpan) -> None:
+        if what in seen:
+            raise self.fail("E204", f"a state takes one {what}, this is a second one", r)
+        seen.add(what)
+
+    def displacement(self, item: S.DisItem, where: Span) -> tuple[ir.Displacement, ...]:
+        if item.args is None:
+            if item.generator not in self.displacements:
+                raise self.fail(
+                    "E202",
+                    f"unknown displacement '{item.generator}'"
+                    f"{hint(item.generator, [*self.displacements, *R.DISPLACEMENTS])} (not a displacement "
+                    "defined above, nor wheel, salto, translation or rotate with arguments)",
+                    item.gen_span,
+                )
+            defined = self.displacements[item.generator]
+            if defined is None:
+                raise _Skip()
+            return tuple(replace(d, span=where) for d in defined)
+        table = R.CLASSIC_DISPLACEMENTS if item.classic else R.DISPLACEMENTS
+        gen = table.get(item.generator)
+        if gen is None:
+            known = ", ".join(sorted(table))
+            raise self.fail(
+                "E202",
+                f"unknown displacement generator '{item.generator}'{hint(item.generator, table)} "
+                f"(known: {known})",
+                item.gen_span,
+            )
+        params = self.dis_params(item, gen)
+        return (ir.Displacement(gen.kind, params, item.generator if item.classic else "", where),)
+
+    def dis_params(self, item: S.DisItem, gen: R.DisplacementGen) -> tuple[float, ...]:
+        args = item.args or ()
+        flat = gen.flat_count
+        sig = ", ".join(
+            f"{n}{' (x, y, z)' if s == 'v' else ''}" for s, n in zip(gen.signature, gen.names, strict=True)
+        )
+        if item.classic:
+            if len(args) != flat:
+                raise self.fail(
+                    "E204", f"{item.generator} takes {flat} numbers ({sig}), got {len(args)}", item.span
+                )
+            return tuple(a.value for a in args)  # type: ignore[union-attr]
+        if len(args) == flat and flat != len(gen.signature):
+            return tuple(self.number(a) for a in args)  # the flat classic form: wheel(0, 0, 1, 2)
+        if len(args) != len(gen.signature):
+            raise self.fail(
+                "E204",
+                f"{item.generator} takes {len(gen.signature)} arguments ({sig}), got {len(args)}",
+                item.span,
+            )
+        out: list[float] = []
+        for s, a in zip(gen.signature, args, strict=True):
+            if s == "v":
+                out.extend(self.vector(a))
+            else:
+                out.append(self.number(a))
+        return tuple(out)
+
+    def surface_state(self, st: S.State) -> ir.SurfaceState:
+        ta = self.number(st.ta)
+        tb = self.number(st.tb) if st.tb is not None else ta
+        f: dict[str, Any] = {}
+        kind = "color"
+        kind_item: S.SurfItem | None = None
+        interp = "C0"
+        seen: set[str] = set()
+        for item in st.items:
+            try:
+                key = item.key
+                if key == "C0" or key == "C1" or _INTERP_RE.match(key) or key == "":
+                    if key in ("C0", "C1"):
+                        interp = key
+                    elif key:
+                        raise self.fail("E304", f"unknown interpolation '{key}' (only C0 and C1)", item.span)
+                    continue
+                if key in seen:
+                    raise self.fail("E204", f"'{key}' given twice in one surface state", item.key_span)
+                seen.add(key)
+                if key in ("color", "texture", "picture"):
+                    if kind_item is not None and kind_item.key != key:
+                        raise self.fail(
+                            "E205",
+                            f"a surface state is a color, a texture or a picture, not both "
+                            f"'{kind_item.key}' and '{key}'",
+                            item.key_span,
+                        )
+                    kind_item = item
+                    kind = key
+                    if key == "texture":
+                        if item.value not in R.TEXTURES:
+                            raise self.fail(
+                                "E203",
+                                f"unknown texture '{item.value}'{hint(str(item.value), R.TEXTURES)} "
+                                f"(known: {', '.join(R.TEXTURES)})",
+                                item.value_span,
+                            )
+                        f["texture"] = item.value
+                    elif key == "picture":
+                        f["picture"] = os.path.abspath(os.path.join(self.base_dir, str(item.value)))
+                    continue
+                if key in ("diffuse", "specular", "emission"):
+                    f[key] = self.vector(item.value)
+                else:  # exponent, scale
+                    f[key] = self.number(item.value)
+            except _Skip:
+                pass
+        return ir.SurfaceState(ta, tb, interp, kind, span=self.span(st.span), **f)  # type: ignore[arg-type]
+
+
+def _merge_shorthand(st: ir.ATState, track: tuple[ir.ATState, ...]) -> tuple[ir.ATState, ...]:
+    """`at`/`rotate` in an object's header: the state at time 0, merged into a first track state at 0
+    that has no position of its own (so `camera c at P { track { at 0: l x target } }` is one state)."""
+    if track and track[0].ta == 0.0 and track[0].position is None:
+        first = track[0]
+        merged = replace(first, position=st.position, displacements=st.displacements + first.displacements)
+        return (merged,) + track[1:]
+    return (st,) + track
+
+
+_INTERP_RE = re.compile(r"C[0-9]+\Z")
+_AUTO_RE = re.compile(r"(sphere|cylinder|plane|light|camera|key|parabola)_[0-9]+\Z")

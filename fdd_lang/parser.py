@@ -1,0 +1,976 @@
+"""Parsing one statement (Lark LALR with error recovery, or the classic fast path), and whole files.
+
+The pipeline per file: lexer.scan_line per line (cached by line text) -> statements.split ->
+per statement: cache lookup by (start column, text) -> on a miss, the fast path for well-formed
+classic `NEW` statements, else Lark -> lowering (fdd_lang.lower) -> semantic checks.
+
+Recovery inside a statement: when exactly one terminal could follow, a synthetic one is inserted
+(if the real token is then accepted); otherwise the parser skips to a synchronising token (a
+keyword, a brace, or `)` in classic states) and pops its stack until that token fits. At the end
+of a statement it closes open braces. After the first syntax error of a statement, lowering
+reports nothing from the damaged part on, so one mistake gives one diagnostic.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import re
+from typing import Any, NamedTuple
+
+from lark import Lark, Token, Transformer
+from lark.exceptions import UnexpectedInput
+
+from fdd_lang import syntax as S
+from fdd_lang.expr import hint
+from fdd_lang.lexer import BAD, COMMENT, DOTDOT, DOTTED, NUMBER, PUNCT, STRING, USTRING, WORD, LineTok
+from fdd_lang.statements import HEADER_PREFIX
+from fdd_lang.syntax import RSpan
+
+# --------------------------------------------------------------------------- token classification
+
+CLASSIC_KEYWORDS = frozenset({"NEW", "t", "p", "l", "d", "va", "vb", "target", "derivative"})
+EXTENDED_KEYWORDS = frozenset(
+    {
+        "let",
+        "include",
+        "cut",
+        "scene",
+        "duration",
+        "fps",
+        "frames",
+        "spp",
+        "ambient",
+        "cyclic",
+        "shading",
+        "size",
+        "title",
+        "sphere",
+        "cylinder",
+        "plane",
+        "light",
+        "camera",
+        "key",
+        "radius",
+        "height",
+        "intensity",
+        "distance",
+        "magnification",
+        "color",
+        "at",
+        "rotate",
+        "in",
+        "track",
+        "surface",
+        "diffuse",
+        "specular",
+        "emission",
+        "exponent",
+        "scale",
+        "texture",
+        "picture",
+        "curve",
+        "degree",
+        "chain",
+        "times",
+        "tangent",
+        "displacement",
+        "p",
+        "l",
+        "d",
+        "va",
+        "vb",
+        "target",
+        "derivative",
+    }
+)
+_STATEMENT_KEYWORDS = frozenset(
+    {
+        "NEW",
+        "let",
+        "include",
+        "scene",
+        "key",
+        "sphere",
+        "cylinder",
+        "plane",
+        "light",
+        "camera",
+        "curve",
+        "chain",
+        "displacement",
+        "cut",
+    }
+)
+_CLASSIC_TYPES = {w: w.upper() for w in CLASSIC_KEYWORDS | _STATEMENT_KEYWORDS}
+_EXTENDED_TYPES = {w: w.upper() for w in EXTENDED_KEYWORDS | _STATEMENT_KEYWORDS}
+_PUNCT_TYPES = {
+    "(": "LPAR",
+    ")": "RPAR",
+    "{": "LBRACE",
+    "}": "RBRACE",
+    ",": "COMMA",
+    ":": "COLON",
+    "=": "EQUAL",
+    "+": "PLUS",
+    "-": "MINUS",
+    "*": "STAR",
+    "/": "SLASH",
+    "^": "CARET",
+    "~": "TILDE",
+}
+_INTERP_RE = re.compile(r"C[0-9]+\Z")
+
+_VALUE_TYPES = frozenset({"NAME", "NUMBER", "STRING", "DOTTED", "HEADER"})
+_CLOSERS = ("RBRACE", "RPAR")
+_CLASSIC_SYNC = frozenset({"RPAR", "LPAR", "T", "P", "L", "D", "VA", "VB"})
+_EXTENDED_SYNC = frozenset(t for t in _EXTENDED_TYPES.values()) | {"LBRACE", "RBRACE"}
+
+_DISPLAY = {
+    "NAME": "a name",
+    "NUMBER": "a number",
+    "STRING": "a string",
+    "DOTTED": "a generator name",
+    "HEADER": "a header",
+    "INTERP": "C0 or C1",
+    "$END": "end of statement",
+}
+_DISPLAY.update({v: f"'{k}'" for k, v in _PUNCT_TYPES.items()})
+_DISPLAY["DOTDOT"] = "'..'"
+_OPERATORS = frozenset({"PLUS", "MINUS", "STAR", "SLASH", "CARET"})
+_OPTIONAL = _OPERATORS | {"DOTDOT"}  # never the token someone forgot
+_MAX_POPS = 200  # recovery looks this far down the parser stack (bounds the work on pathological input)
+_PUNCT_NAMES = frozenset(_PUNCT_TYPES.values()) | {"DOTDOT", "INTERP", "$END"}
+
+Diag = tuple[str, str, RSpan]  # (code, message, relative span)
+
+
+def describe(terminal: str) -> str:
+    d = _DISPLAY.get(terminal)
+    if d is not None:
+        return d
+    return f"'{'NEW' if terminal == 'NEW' else terminal.lower()}'"
+
+
+def expected_text(accepts: set[str]) -> str:
+    """A readable 'expected ...' list: closers first, then keywords, values, and operators folded."""
+    names = sorted(
+        accepts - _OPERATORS - {"$END"},
+        key=lambda t: (t not in _CLOSERS, t in _VALUE_TYPES, t in _PUNCT_TYPES.values(), t),
+    )
+    parts = [describe(t) for t in names[:8]]
+    if len(names) > 8:
+        parts.append("...")
+    if accepts & _OPERATORS:
+        parts.append("an operator")
+    if not parts:
+        return "end of statement"
+    if len(parts) == 1:
+        return parts[0]
+    return "one of " + ", ".join(parts)
+
+
+def _tok_text(t: Token) -> str:
+    if t.type == "STRING":
+        return '"' + str(t) + '"'
+    return str(t)
+
+
+# --------------------------------------------------------------------------- results
+
+
+class ParsedStatement(NamedTuple):
+    node: S.Statement | None
+    diags: tuple[Diag, ...]
+    end_error: str | None  # what was expected when the statement ended too early (placed by the caller)
+    damage: tuple[int, int] | None  # where the first syntax error's damage starts (relative line, col)
+
+
+# --------------------------------------------------------------------------- token conversion
+
+
+def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[Token], list[Diag], set[int]]:
+    """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here."""
+    types = _CLASSIC_TYPES if classic else _EXTENDED_TYPES
+    out: list[Token] = []
+    diags: list[Diag] = []
+    tainted: set[int] = set()
+    n = len(rel_tokens)
+    i = 0
+    last_bad: tuple[int, int] | None = None
+    while i < n:
+        line, tok = rel_tokens[i]
+        i += 1
+        kind = tok.kind
+        if kind is COMMENT:
+            continue
+        if kind is BAD:
+            diags.append(("E102", f"unexpected character {tok.text!r}", (line, tok.col, line, tok.end)))
+            if out and out[-1].line == line and out[-1].end_column == tok.col:
+                tainted.add(len(out) - 1)
+            last_bad = (line, tok.end)
+            continue
+        start_col = tok.col
+        if kind is NUMBER:
+            ttype, value = "NUMBER", tok.text
+        elif kind is WORD:
+            t = types.get(tok.text)
+            if t is not None:
+                ttype = t
+            elif _INTERP_RE.match(tok.text):
+                ttype = "INTERP"
+            else:
+                ttype = "NAME"
+            value = tok.text
+        elif kind is STRING:
+            ttype, value = "STRING", tok.text[1:-1]
+        elif kind is USTRING:
+            diags.append(
+                ("E104", "unterminated string: missing closing '\"'", (line, tok.col, line, tok.end))
+            )
+            ttype, value = "STRING", tok.text[1:]
+            tainted.add(len(out))
+        elif kind is DOTTED:
+            ttype = "HEADER" if tok.text.startswith(HEADER_PREFIX) else "DOTTED"
+            value = tok.text
+        elif kind is DOTDOT:
+            ttype, value = "DOTDOT", tok.text
+        else:  # PUNCT
+            value = tok.text
+            ttype = _PUNCT_TYPES[value]
+            if classic and value in "+-" and i < n:
+                nline, ntok = rel_tokens[i]
+                if ntok.kind is NUMBER and nline == line and ntok.col == tok.end:
+                    i += 1
+                    ttype, value = "NUMBER", (value + ntok.text if value == "-" else ntok.text)
+                    tok = LineTok(NUMBER, value, tok.col, ntok.end)
+        out.append(Token(ttype, value, None, line, start_col, line, tok.end))
+        if last_bad is not None and last_bad == (line, start_col):
+            tainted.add(len(out) - 1)
+        last_bad = None
+    return out, diags, tainted
+
+
+# --------------------------------------------------------------------------- tree building
+
+
+def _sp(t: Any) -> RSpan:
+    if isinstance(t, Token):
+        return (t.line, t.column, t.end_line, t.end_column)
+    return t.span
+
+
+def _j(a: Any, b: Any) -> RSpan:
+    sa, sb = _sp(a), _sp(b)
+    return (sa[0], sa[1], sb[2], sb[3])
+
+
+def _num(t: Token) -> S.Num:
+    return S.Num(float(t), (t.line, t.column, t.end_line, t.end_column))
+
+
+class _Parent(NamedTuple):
+    name: str
+    name_span: RSpan
+    span: RSpan
+
+
+class _Body(NamedTuple):
+    blocks: tuple
+    span: RSpan
+
+
+class _Degree(NamedTuple):
+    value: S.Expr
+    span: RSpan
+
+
+class _Times(NamedTuple):
+    values: tuple
+    span: RSpan
+
+
+class _Build(Transformer):
+    """Callbacks run by the LALR parser on each reduction: they build syntax nodes directly."""
+
+    def start(self, c):
+        return c[0]
+
+    # classic
+    def header(self, c):
+        t = c[0]
+        return S.Header(str(t)[len(HEADER_PREFIX) :], _sp(t))
+
+    def generator(self, c):
+        return c[0]
+
+    def new_stmt(self, c):
+        gen = c[1]
+        params = []
+        k = 2
+        while not (isinstance(c[k], Token) and c[k].type == "T"):
+            params.append(c[k])
+            k += 1
+        t = c[k]
+        states = tuple(c[k + 1 :])
+        return S.ClassicNew(str(gen), _sp(gen), tuple(params), states, _j(c[0], c[-1] if states else t))
+
+    def cparam_num(self, c):
+        n = _num(c[0])
+        return S.ClassicParam((n,), False, n.span)
+
+    def cparam_group(self, c):
+        return S.ClassicParam(tuple(_num(t) for t in c[1:-1]), True, _j(c[0], c[-1]))
+
+    def cstate(self, c):
+        it = c[3]
+        items = (S.InterpItem(str(it), _sp(it)),) + tuple(c[4:-1])
+        return S.State(_num(c[1]), _num(c[2]), items, _j(c[0], c[-1]))
+
+    def c_point(self, c):
+        nums = tuple(_num(t) for t in c[1:4])
+        return S.PosItem(S.Vector(nums, _j(c[1], c[3])), _j(c[0], c[3]))
+
+    def pos_ref(self, c):
+        return S.RefPosItem(str(c[1]), _sp(c[1]), _j(c[0], c[1]))
+
+    def look(self, c):
+        manner = str(c[2]) if len(c) > 2 else "target"
+        return S.LookItem(str(c[1]), _sp(c[1]), manner, _j(c[0], c[-1]))
+
+    def manner(self, c):
+        return c[0]
+
+    def c_dis(self, c):
+        gen = c[1]
+        args = tuple(_num(t) for t in c[2:])
+        return S.DisItem(str(gen), _sp(gen), args, _j(c[0], c[-1]), True)
+
+    def velocity(self, c):
+        v = c[1]
+        if isinstance(v, Token):
+            v = _num(v)
+        return S.VelocityItem(str(c[0]), v, _j(c[0], v))
+
+    # extended statements
+    def let_stmt(self, c):
+        return S.Let(str(c[1]), _sp(c[1]), c[3], _j(c[0], c[3]))
+
+    def include_stmt(self, c):
+        return S.Include(str(c[1]), _sp(c[1]), _j(c[0], c[1]))
+
+    def cut_stmt(self, c):
+        return S.CutDecl(c[1], str(c[2]), _sp(c[2]), _j(c[0], c[2]))
+
+    def scene_stmt(self, c):
+        return S.SceneBlock(tuple(c[2:-1]), _j(c[0], c[-1]))
+
+    def setting_expr(self, c):
+        return S.Setting(str(c[0]), _sp(c[0]), (c[1],), _j(c[0], c[1]))
+
+    def setting_word(self, c):
+        return S.Setting(str(c[0]), _sp(c[0]), (S.Var(str(c[1]), _sp(c[1])),), _j(c[0], c[1]))
+
+    def setting_size(self, c):
+        return S.Setting("size", _sp(c[0]), (c[1], c[2]), _j(c[0], c[2]))
+
+    def setting_string(self, c):
+        return S.Setting(str(c[0]), _sp(c[0]), (S.Var(str(c[1]), _sp(c[1])),), _j(c[0], c[1]))
+
+    def object_kind(self, c):
+        return c[0]
+
+    def object_stmt(self, c):
+        kind, name = c[0], c[1]
+        params: list[S.Param] = []
+        parent = None
+        blocks: tuple = ()
+        for x in c[2:]:
+            if isinstance(x, S.Param):
+                params.append(x)
+            elif isinstance(x, _Parent):
+                parent = (x.name, x.name_span)
+            elif isinstance(x, _Body):
+                blocks = x.blocks
+        return S.ObjectDecl(
+            str(kind), _sp(kind), str(name), _sp(name), tuple(params), parent, blocks, _j(kind, c[-1])
+        )
+
+    def oparam_expr(self, c):
+        return S.Param(str(c[0]), _sp(c[0]), (c[1],), _j(c[0], c[1]))
+
+    def oparam_size(self, c):
+        return S.Param("size", _sp(c[0]), (c[1], c[2]), _j(c[0], c[2]))
+
+    def oparam_rotate(self, c):
+        return S.Param("rotate", _sp(c[0]), (c[1], c[2]), _j(c[0], c[2]))
+
+    def parent(self, c):
+        return _Parent(str(c[1]), _sp(c[1]), _j(c[0], c[1]))
+
+    def body(self, c):
+        return _Body(tuple(c[1:-1]), _j(c[0], c[-1]))
+
+    def track_block(self, c):
+        return S.Block("track", tuple(c[2:-1]), _j(c[0], c[-1]))
+
+    def surface_block(self, c):
+        return S.Block("surface", tuple(c[2:-1]), _j(c[0], c[-1]))
+
+    def at_state(self, c):
+        ta = c[1]
+        tb = None
+        k = 2
+        if isinstance(c[k], Token) and c[k].type == "DOTDOT":
+            tb = c[k + 1]
+            k += 2
+        colon = c[k]
+        items = tuple(c[k + 1 :])
+        return S.State(ta, tb, items, _j(c[0], items[-1] if items else colon))
+
+    surf_state = at_state
+
+    def pos_expr(self, c):
+        return S.PosItem(c[1], _j(c[0], c[1]))
+
+    def dis_ref(self, c):
+        name = c[-1]
+        return S.DisItem(str(name), _sp(name), None, _j(c[0], name))
+
+    def dis_call(self, c):
+        k = 1 if c[0].type == "D" else 0
+        name = c[k]
+        args = c[k + 2] if len(c) > k + 3 else ()
+        return S.DisItem(str(name), _sp(name), tuple(args), _j(c[0], c[-1]))
+
+    def interp(self, c):
+        return S.InterpItem(str(c[0]), _sp(c[0]))
+
+    def surf_flag(self, c):
+        t = c[0]
+        return S.SurfItem(str(t), _sp(t), None, _sp(t), _sp(t))
+
+    def surf_expr(self, c):
+        return S.SurfItem(str(c[0]), _sp(c[0]), c[1], _sp(c[1]), _j(c[0], c[1]))
+
+    def surf_word(self, c):
+        return S.SurfItem(str(c[0]), _sp(c[0]), str(c[1]), _sp(c[1]), _j(c[0], c[1]))
+
+    def curve_stmt(self, c):
+        kw, name, shape = c[0], c[1], c[2]
+        degree = None
+        parent = None
+        points: list[S.CurvePoint] = []
+        blocks: list[S.Block] = []
+        for x in c[3:]:
+            if isinstance(x, _Degree):
+                degree = x.value
+            elif isinstance(x, _Parent):
+                parent = (x.name, x.name_span)
+            elif isinstance(x, S.CurvePoint):
+                points.append(x)
+            elif isinstance(x, S.Block):
+                blocks.append(x)
+        return S.CurveDecl(
+            "curve",
+            str(name),
+            _sp(name),
+            str(shape),
+            _sp(shape),
+            degree,
+            parent,
+            tuple(points),
+            tuple(blocks),
+            None,
+            None,
+            _j(kw, c[-1]),
+        )
+
+    def degree(self, c):
+        return _Degree(c[1], _j(c[0], c[1]))
+
+    def chain_stmt(self, c):
+        kw, name, shape = c[0], c[1], c[2]
+        parent = None
+        points: list[S.CurvePoint] = []
+        blocks: list[S.Block] = []
+        times = None
+        times_span = None
+        for x in c[3:]:
+            if isinstance(x, _Parent):
+                parent = (x.name, x.name_span)
+            elif isinstance(x, S.CurvePoint):
+                points.append(x)
+            elif isinstance(x, S.Block):
+                blocks.append(x)
+            elif isinstance(x, _Times):
+                times, times_span = x.values, x.span
+        return S.CurveDecl(
+            "chain",
+            str(name),
+            _sp(name),
+            str(shape),
+            _sp(shape),
+            None,
+            parent,
+            tuple(points),
+            tuple(blocks),
+            times,
+            times_span,
+            _j(kw, c[-1]),
+        )
+
+    def times(self, c):
+        values = tuple(x for x in c[2:-1] if not isinstance(x, Token))
+        return _Times(values, _j(c[0], c[-1]))
+
+    def curve_point(self, c):
+        tangent = c[2] if len(c) > 2 else None
+        return S.CurvePoint(c[0], tangent, _j(c[0], c[-1]))
+
+    def disp_stmt(self, c):
+        return S.DisDecl(str(c[1]), _sp(c[1]), tuple(c[3:]), _j(c[0], c[-1]))
+
+    # expressions
+    def binop(self, c):
+        return S.BinOp(str(c[1]), c[0], c[2], _j(c[0], c[2]))
+
+    def unop(self, c):
+        return S.UnOp(str(c[0]), c[1], _j(c[0], c[1]))
+
+    def num(self, c):
+        return _num(c[0])
+
+    def var(self, c):
+        return S.Var(str(c[0]), _sp(c[0]))
+
+    def call(self, c):
+        args = c[2] if len(c) == 4 else ()
+        return S.Call(str(c[0]), _sp(c[0]), tuple(args), _j(c[0], c[-1]))
+
+    def paren(self, c):
+        return c[1]
+
+    def vector(self, c):
+        return S.Vector((c[1], c[3], c[5]), _j(c[0], c[6]))
+
+    def args(self, c):
+        return tuple(x for x in c if not isinstance(x, Token) or x.type != "COMMA")
+
+
+_GRAMMAR = os.path.join(os.path.dirname(__file__), "grammars", "fdd.lark")
+_LARK: Lark | None = None
+
+
+def lark_parser() -> Lark:
+    """The compiled LALR parser, built once per process (and cached on disk by Lark)."""
+    global _LARK
+    if _LARK is None:
+        with open(_GRAMMAR, encoding="utf-8") as f:
+            grammar = f.read()
+        try:
+            _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=True)
+        except OSError:  # an unwritable cache directory is no reason to fail
+            _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build())
+    return _LARK
+
+
+# --------------------------------------------------------------------------- recovery
+
+
+def _value_start(v: Any) -> tuple[int, int] | None:
+    if isinstance(v, Token):
+        return (v.line, v.column) if v.line is not None else None
+    span = getattr(v, "span", None)
+    if isinstance(span, tuple) and len(span) == 4:
+        return (span[0], span[1])
+    if isinstance(v, tuple | list) and v:
+        return _value_start(v[0])
+    return None
+
+
+def _synthetic(ttype: str, before: Token | None, last: Token | None) -> Token:
+    """A token the user left out, placed (zero-width) just before `before` or after `last`."""
+    if before is not None:
+        return Token(ttype, "", None, before.line, before.column, before.line, before.column)
+    if last is not None:
+        return Token(ttype, "", None, last.end_line, last.end_column, last.end_line, last.end_column)
+    return Token(ttype, "", None, 0, 0, 0, 0)
+
+
+def _try_feed(ip: Any, pops: int, tok: Token) -> Any | None:
+    trial = ip.copy(deepcopy_values=False)
+    st = trial.parser_state
+    if pops:
+        if pops >= len(st.state_stack):
+            return None
+        del st.state_stack[-pops:]
+        del st.value_stack[-pops:]
+    try:
+        trial.feed_token(tok)
+    except UnexpectedInput:
+        return None
+    return trial
+
+
+def parse_tokens(
+    tokens: list[Token], classic: bool, lex_diags: list[Diag] | None = None, tainted: set[int] | None = None
+) -> ParsedStatement:
+    """Parse one statement's grammar tokens with recovery; never raises."""
+    diags: list[Diag] = list(lex_diags or ())
+    tainted = tainted or set()
+    sync = _CLASSIC_SYNC if classic else _EXTENDED_SYNC
+    damage: tuple[int, int] | None = None
+    skipped_to_end = False
+    ip = lark_parser().parse_interactive("")
+    n = len(tokens)
+    i = 0
+    while i < n:
+        tok = tokens[i]
+        try:
+            ip.feed_token(tok)
+            i += 1
+            continue
+        except UnexpectedInput:
+            pass
+        report = i not in tainted
+        accepts = ip.accepts()
+        here = (tok.line, tok.column, tok.end_line, tok.end_column)
+        if damage is None:
+            damage = (tok.line, tok.column)
+        core = accepts - _OPTIONAL
+        if len(core) == 1:
+            (only,) = core
+            if only not in _VALUE_TYPES and only != "$END":
+                trial = _try_feed(ip, 0, _synthetic(only, tok, None))
+                if trial is not None:
+                    trial2 = _try_feed(trial, 0, tok)
+                    if trial2 is not None:
+                        if report:
+                            diags.append(
+                                ("E101", f"expected {describe(only)} before '{_tok_text(tok)}'", here)
+                            )
+                        ip = trial2
+                        i += 1
+                        continue
+        if report:
+            if "NAME" in accepts and tok.type not in _VALUE_TYPES and str(tok).isidentifier():
+                msg = f"'{tok}' is a reserved word and cannot be used as a name here"
+            else:
+                near = ""
+                if tok.type == "NAME":
+                    words = [t.lower() for t in accepts if t not in _VALUE_TYPES and t not in _PUNCT_NAMES]
+                    near = hint(str(tok), words)
+                msg = f"unexpected '{_tok_text(tok)}'{near}: expected {expected_text(accepts)}"
+            diags.append(("E101", msg, here))
+        # panic: skip to a synchronising token that fits after popping the stack
+        j = i
+        recovered = None
+        while j < n and recovered is None:
+            cand = tokens[j]
+            if cand.type in sync:
+                depth = len(ip.parser_state.state_stack)
+                for pops in range(min(depth, _MAX_POPS)):
+                    trial = _try_feed(ip, pops, cand)
+                    if trial is not None:
+                        if pops:
+                            vs = ip.parser_state.value_stack[-pops:]
+                            for v in vs:
+                                s = _value_start(v)
+                                if s is not None and s < damage:
+                                    damage = s
+                        recovered = trial
+                        break
+            if recovered is None:
+                j += 1
+        if recovered is None:
+            i = n  # nothing fits: finish at the end of the statement
+            skipped_to_end = True
+            break
+        ip = recovered
+        i = j + 1
+    # end of the statement
+    end_error = None
+    last = tokens[-1] if tokens else None
+    try:
+        node = ip.feed_eof(last)
+    except UnexpectedInput:
+        node = None
+    if node is None:
+        node, end_error, end_damage = _finish(ip, last)
+        if skipped_to_end:
+            end_error = None  # the error that made us skip here is the one to fix
+        if end_damage is not None and (damage is None or end_damage < damage):
+            damage = end_damage
+        if end_damage is None and damage is None and last is not None:
+            damage = (last.end_line, last.end_column)
+    return ParsedStatement(node, tuple(diags), end_error, damage)
+
+
+def _finish(ip: Any, last: Token | None) -> tuple[Any, str | None, tuple[int, int] | None]:
+    """Close what is open at a premature end: insert closers, else pop until the statement can end."""
+    accepts = ip.accepts()
+    message = expected_text(accepts)
+    damage: tuple[int, int] | None = None
+    for _ in range(4 * _MAX_POPS):
+        for closer in _CLOSERS:
+            if closer in accepts:
+                trial = _try_feed(ip, 0, _synthetic(closer, None, last))
+                if trial is not None:
+                    ip = trial
+                    break
+        else:
+            if len(accepts) == 1 and next(iter(accepts)) not in _VALUE_TYPES | {"$END"}:
+                trial = _try_feed(ip, 0, _synthetic(next(iter(accepts)), None, last))
+                if trial is None:
+                    break
+                ip = trial
+            else:
+                st = ip.parser_state
+                if len(st.state_stack) <= 1:
+                    return None, message, damage
+                v = st.value_stack[-1]
+                s = _value_start(v)
+                if s is not None and (damage is None or s < damage):
+                    damage = s
+                ip = ip.copy(deepcopy_values=False)
+                ip.parser_state.state_stack.pop()
+                ip.parser_state.value_stack.pop()
+        try:
+            node = ip.copy(deepcopy_values=False).feed_eof(last)
+            return node, message, damage
+        except UnexpectedInput:
+            accepts = ip.accepts()
+    return None, message, damage
+
+
+# --------------------------------------------------------------------------- classic fast path
+
+
+class _NotFast(Exception):
+    pass
+
+
+def fast_classic(rel_tokens: list[tuple[int, LineTok]]) -> S.ClassicNew | None:
+    """A hand-written parser for well-formed classic NEW statements; None means 'ask Lark'.
+
+    It builds exactly the nodes the Lark path builds (tests/test_parser_fastpath.py compares both).
+    """
+    toks = [(ln, t) for ln, t in rel_tokens if t.kind is not COMMENT]
+    try:
+        return _FastClassic(toks).statement()
+    except (_NotFast, IndexError, ValueError):
+        return None
+
+
+class _FastClassic:
+    __slots__ = ("toks", "i", "n")
+
+    def __init__(self, toks: list[tuple[int, LineTok]]) -> None:
+        self.toks = toks
+        self.i = 0
+        self.n = len(toks)
+
+    def number(self) -> S.Num:
+        toks = self.toks
+        ln, t = toks[self.i]
+        if t.kind is NUMBER:
+            self.i += 1
+            return S.Num(float(t.text), (ln, t.col, ln, t.end))
+        if t.kind is PUNCT and (t.text == "-" or t.text == "+"):
+            ln2, t2 = toks[self.i + 1]
+            if t2.kind is NUMBER and ln2 == ln and t2.col == t.end:
+                self.i += 2
+                text = "-" + t2.text if t.text == "-" else t2.text
+                return S.Num(float(text), (ln, t.col, ln, t2.end))
+        raise _NotFast
+
+    def at_number(self) -> bool:
+        if self.i >= self.n:
+            return False
+        ln, t = self.toks[self.i]
+        if t.kind is NUMBER:
+            return True
+        if t.kind is PUNCT and (t.text == "-" or t.text == "+") and self.i + 1 < self.n:
+            ln2, t2 = self.toks[self.i + 1]
+            return t2.kind is NUMBER and ln2 == ln and t2.col == t.end
+        return False
+
+    def punct(self, ch: str) -> tuple[int, LineTok] | None:
+        if self.i < self.n:
+            lt = self.toks[self.i]
+            if lt[1].kind is PUNCT and lt[1].text == ch:
+                self.i += 1
+                return lt
+        return None
+
+    def word(self) -> tuple[int, LineTok] | None:
+        if self.i < self.n:
+            lt = self.toks[self.i]
+            if lt[1].kind is WORD:
+                return lt
+        return None
+
+    def name(self) -> tuple[str, RSpan]:
+        ln, t = self.toks[self.i]
+        if t.kind is not WORD or t.text in _CLASSIC_TYPES or _INTERP_RE.match(t.text):
+            raise _NotFast
+        self.i += 1
+        return t.text, (ln, t.col, ln, t.end)
+
+    def generator(self) -> tuple[str, RSpan]:
+        ln, t = self.toks[self.i]
+        if t.kind is STRING:
+            self.i += 1
+            return t.text[1:-1], (ln, t.col, ln, t.end)
+        if t.kind is DOTTED and not t.text.startswith(HEADER_PREFIX):
+            self.i += 1
+            return t.text, (ln, t.col, ln, t.end)
+        raise _NotFast
+
+    def statement(self) -> S.ClassicNew:
+        ln0, t0 = self.toks[0]
+        if t0.kind is not WORD or t0.text != "NEW":
+            raise _NotFast
+        self.i = 1
+        gen, gen_span = self.generator()
+        params: list[S.ClassicParam] = []
+        while True:
+            if self.at_number():
+                n = self.number()
+                params.append(S.ClassicParam((n,), False, n.span))
+                continue
+            lp = self.punct("(")
+            if lp is not None:
+                nums = []
+                while self.at_number():
+                    nums.append(self.number())
+                rp = self.punct(")")
+                if rp is None:
+                    raise _NotFast
+                params.append(S.ClassicParam(tuple(nums), True, (lp[0], lp[1].col, rp[0], rp[1].end)))
+                continue
+            break
+        w = self.word()
+        if w is None or w[1].text != "t":
+            raise _NotFast
+        self.i += 1
+        end = (w[0], w[1].end)
+        states = []
+        while self.i < self.n:
+            lp = self.punct("(")
+            if lp is None:
+                raise _NotFast
+            st = self.state(lp)
+            states.append(st)
+            end = (st.span[2], st.span[3])
+        return S.ClassicNew(gen, gen_span, tuple(params), tuple(states), (ln0, t0.col, end[0], end[1]))
+
+    def state(self, lp: tuple[int, LineTok]) -> S.State:
+        ta = self.number()
+        tb = self.number()
+        ln, t = self.toks[self.i]
+        if t.kind is not WORD or not _INTERP_RE.match(t.text):
+            raise _NotFast
+        self.i += 1
+        items: list = [S.InterpItem(t.text, (ln, t.col, ln, t.end))]
+        while True:
+            rp = self.punct(")")
+            if rp is not None:
+                return S.State(ta, tb, tuple(items), (lp[0], lp[1].col, rp[0], rp[1].end))
+            w = self.word()
+            if w is None:
+                raise _NotFast
+            self.i += 1
+            wl, wt = w
+            kw = wt.text
+            kspan = (wl, wt.col)
+            if kw == "p":
+                if self.at_number():
+                    a = self.number()
+                    b = self.number()
+                    c = self.number()
+                    sp = (a.span[0], a.span[1], c.span[2], c.span[3])
+                    items.append(S.PosItem(S.Vector((a, b, c), sp), (wl, wt.col, sp[2], sp[3])))
+                else:
+                    name, nsp = self.name()
+                    items.append(S.RefPosItem(name, nsp, (wl, wt.col, nsp[2], nsp[3])))
+            elif kw == "l":
+                name, nsp = self.name()
+                manner = "target"
+                end = nsp
+                m = self.word()
+                if m is not None and m[1].text in ("target", "derivative"):
+                    self.i += 1
+                    manner = m[1].text
+                    end = (m[0], m[1].col, m[0], m[1].end)
+                items.append(S.LookItem(name, nsp, manner, (kspan[0], kspan[1], end[2], end[3])))
+            elif kw == "d":
+                gen, gsp = self.generator()
+                args = []
+                while self.at_number():
+                    args.append(self.number())
+                last = args[-1].span if args else gsp
+                items.append(S.DisItem(gen, gsp, tuple(args), (kspan[0], kspan[1], last[2], last[3]), True))
+            elif kw == "va" or kw == "vb":
+                v = self.number()
+                items.append(S.VelocityItem(kw, v, (kspan[0], kspan[1], v.span[2], v.span[3])))
+            else:
+                raise _NotFast
+
+
+# --------------------------------------------------------------------------- one statement
+
+
+def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True) -> ParsedStatement:
+    """Parse a statement given its (relative line, token) pairs; never raises."""
+    first = next((t for _, t in rel_tokens if t.kind is not COMMENT), None)
+    classic = first is not None and first.kind is WORD and first.text == "NEW"
+    if classic and fast:
+        node = fast_classic(rel_tokens)
+        if node is not None:
+            return ParsedStatement(node, (), None, None)
+    tokens, lex_diags, tainted = convert(rel_tokens, classic)
+    if not tokens:
+        return ParsedStatement(None, tuple(lex_diags), None, None)
+    try:
+        return parse_tokens(tokens, classic, lex_diags, tainted)
+    except Exception as exc:  # noqa: BLE001 - the parser never raises to its callers
+        t = tokens[0]
+        return ParsedStatement(
+            None,
+            tuple(lex_diags)
+            + (
+                (
+                    "E101",
+                    f"could not parse this statement ({type(exc).__name__})",
+                    (t.line, t.column, t.end_line, t.end_column),
+                ),
+            ),
+            None,
+            (t.line, t.column),
+        )
+
+
+def gc_paused():
+    """A context manager that turns the cycle collector off around a bulk parse (no cycles are made)."""
+    return _GcPause()
+
+
+class _GcPause:
+    def __enter__(self) -> None:
+        self.was = gc.isenabled()
+        gc.disable()
+
+    def __exit__(self, *exc: object) -> None:
+        if self.was:
+            gc.enable()
+
+
+def __getattr__(name: str):
+    """`fdd_lang.parser.IncrementalParser` (defined in fdd_lang.compiler, which imports this module)."""
+    if name in ("IncrementalParser", "DocumentParser", "ParseStats"):
+        from fdd_lang import compiler
+
+        return getattr(compiler, name)
+    raise AttributeError(name)

@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 EXT     := vscode-extension
 
-.PHONY: setup demo test lint bench ext clean
+.PHONY: setup demo test lint bench ext llvm clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -13,7 +13,17 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	@touch $(STAMP)
 
-setup: $(STAMP) ext
+setup: $(STAMP) ext llvm
+
+# Mitsuba's llvm_ad_rgb variant needs LLVM >= 17 (Debian's 15/16 abort in the x86 backend): install
+# libllvm19 where we can (root with apt); everything falls back to scalar_rgb where we cannot.
+llvm:
+	@if dpkg -s libllvm19 >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  { apt-get install -y -q libllvm19 >/dev/null 2>&1 || \
+	    { apt-get update -q >/dev/null 2>&1 && apt-get install -y -q libllvm19 >/dev/null 2>&1; }; } || \
+	  echo "note: libllvm19 could not be installed; Mitsuba will use scalar_rgb"; \
+	else echo "note: libllvm19 not installed (needs root and apt); Mitsuba will use scalar_rgb"; fi
 
 # The extension is installed only where its package.json exists.
 ext:

@@ -241,8 +241,9 @@ def compile_text(text: str, file: str = "<text>", *, base_dir: str | None = None
         return CompileResult(None, (Diagnostic(Severity.ERROR, "E101", "input nested too deeply", span),))
 
 
-def compile_file(path: str) -> CompileResult:
+def compile_file(path: str | os.PathLike[str]) -> CompileResult:
     """Compile a file; I/O problems raise OSError (the CLI turns it into exit status 2)."""
+    path = os.fspath(path)
     with open(path, "rb") as f:
         data = f.read()
     try:

@@ -139,3 +139,15 @@ def test_fmt_refuses_files_with_syntax_errors(tmp_path, capsys):
     assert main(["fmt", str(f)]) == 1
     assert f.read_text() == "sphere s radius\n"
     assert "E103" in capsys.readouterr().err
+
+
+def test_compile_file_accepts_a_path_object(tmp_path):
+    from pathlib import Path
+
+    from fdd_lang import compile_file
+
+    f = tmp_path / "one.fdd"
+    f.write_text('NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 p 3 0 1 )\n~\n', encoding="utf-8")
+    by_path, by_str = compile_file(Path(f)), compile_file(str(f))
+    assert by_path.ok and by_path.scene == by_str.scene
+    assert by_path.scene.objects[0].span.file == str(f)

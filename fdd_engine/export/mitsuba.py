@@ -1,0 +1,140 @@
+"""Export of one evaluated frame to Mitsuba 3: the `load_dict` dict and the scene XML (docs/mitsuba.md).
+
+`build_scene` makes one neutral tree (mitsuba_nodes) that both `frame_to_dict` and `write_xml`
+print, together with the notes on whatever could only be approximated. Rendering helpers
+(`choose_variant`, `render_dict`) live in mitsuba_runtime and are re-exported here.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fdd_engine.export.mitsuba_nodes import Node, rgb, to_load_dict, to_xml
+from fdd_engine.export.mitsuba_resources import Resources, safe_name
+from fdd_engine.export.mitsuba_runtime import capture_log, choose_variant, render_dict, render_file
+from fdd_engine.export.mitsuba_sensor import sensor_node
+from fdd_engine.export.mitsuba_shapes import ShapeBuilder
+from fdd_engine.export.mitsuba_surface import ExportError, SurfaceContext
+from fdd_engine.frame import FrameState
+
+__all__ = ["DEFAULT_INTEGRATOR", "DEFAULT_RFILTER", "ExportError", "MitsubaExport", "build_scene",
+           "capture_log", "choose_variant", "frame_to_dict", "render_dict", "render_file", "write_xml"]
+
+DEFAULT_INTEGRATOR = "direct"
+DEFAULT_RFILTER = "box"
+_RESERVED = frozenset({"type", "integrator", "sensor", "ambient"})
+
+
+@dataclass
+class MitsubaExport:
+    """The neutral scene tree, the files it refers to and what was approximated."""
+
+    scene: Node
+    resources: Resources
+    notes: list[str] = field(default_factory=list)
+    size: tuple[int, int] = (0, 0)
+    spp: int = 1
+
+
+def _integrator(integrator: str | dict[str, Any]) -> Node:
+    if isinstance(integrator, dict):
+        if "type" not in integrator:
+            raise ValueError("an integrator dict needs a 'type'")
+        return dict(integrator)
+    if not isinstance(integrator, str) or not integrator:
+        raise ValueError(f"integrator must be a Mitsuba plugin name, got {integrator!r}")
+    return {"type": integrator}
+
+
+def build_scene(frame: FrameState, *, size: tuple[int, int] | None = None, spp: int | None = None,
+                integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, resources_dir: str | None = None,
+                rfilter: str = DEFAULT_RFILTER, ambient: bool = False,
+                base_dir: str | os.PathLike[str] | None = None) -> MitsubaExport:
+    """The frame as a neutral Mitsuba scene tree (see the module docstring)."""
+    width, height = size if size is not None else (frame.settings.width, frame.settings.height)
+    samples = int(spp if spp is not None else frame.settings.spp)
+    resources = Resources(resources_dir)
+    notes: list[str] = []
+    ctx = SurfaceContext(resources, Path(base_dir) if base_dir is not None else None, notes, "scene")
+    scene: Node = {"type": "scene", "integrator": _integrator(integrator),
+                   "sensor": sensor_node(frame, int(width), int(height), samples, rfilter)}
+    builder = ShapeBuilder(resources, ctx)
+    used: set[str] = set(_RESERVED)
+    for s in frame.objects:
+        if not s.exists or s is frame.camera:
+            continue
+        for suffix, node in builder.object_nodes(s):
+            ident = safe_name(s.obj.name) + suffix
+            base, k = ident, 1
+            while ident in used:
+                k += 1
+                ident = f"{base}_{k}"
+            used.add(ident)
+            scene[ident] = node
+    amb = np.clip(np.asarray(frame.ambient, dtype=np.float64), 0.0, None)
+    if ambient and float(amb.max()) > 0.0:
+        scene["ambient"] = {"type": "constant", "radiance": rgb(amb)}
+    elif float(amb.max()) > 0.0:
+        notes.append("ambient light is not exported (use ambient=True / --ambient for a constant emitter)")
+    return MitsubaExport(scene, resources, notes, (int(width), int(height)), samples)
+
+
+def frame_to_dict(frame: FrameState, *, size: tuple[int, int] | None = None, spp: int | None = None,
+                  integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, resources_dir: str | None = None,
+                  rfilter: str = DEFAULT_RFILTER, ambient: bool = False,
+                  base_dir: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """The frame as a dict for `mitsuba.load_dict` (any variant).
+
+    Resource files (baked textures, curve points, meshes) go to `resources_dir`, or to a temporary
+    folder removed when the process exits. Imports Mitsuba, setting scalar_rgb if no variant is set."""
+    export = build_scene(frame, size=size, spp=spp, integrator=integrator, resources_dir=resources_dir,
+                         rfilter=rfilter, ambient=ambient, base_dir=base_dir)
+    return to_load_dict(export.scene)
+
+
+def write_xml(frame: FrameState, path: str | os.PathLike[str], *, size: tuple[int, int] | None = None,
+              spp: int | None = None, integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR,
+              rfilter: str = DEFAULT_RFILTER, ambient: bool = False,
+              base_dir: str | os.PathLike[str] | None = None) -> MitsubaExport:
+    """Write the frame as Mitsuba 3 XML at `path`, resources in `<stem>_files/` beside it.
+
+    The XML names its resources relative to its own folder, so the pair can be moved together.
+    Every file is written to a temporary name and renamed, the XML last."""
+    out = Path(path).absolute()
+    res_dir = out.parent / f"{out.stem}_files"
+    export = build_scene(frame, size=size, spp=spp, integrator=integrator, resources_dir=os.fspath(res_dir),
+                         rfilter=rfilter, ambient=ambient, base_dir=base_dir)
+    text = to_xml(export.scene, os.fspath(out.parent))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, out)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    _remove_stale(res_dir, set(export.resources.written))
+    return export
+
+
+_RESOURCE_NAME = re.compile(r"^.+-[0-9a-f]{12}\.(pfm|txt|ply)$")
+
+
+def _remove_stale(res_dir: Path, keep: set[str]) -> None:
+    """Drop resource files of earlier exports to the same path (only names this exporter makes)."""
+    if not res_dir.is_dir():
+        return
+    for p in res_dir.iterdir():
+        if _RESOURCE_NAME.match(p.name) and os.fspath(p) not in keep:
+            with contextlib.suppress(OSError):
+                p.unlink()

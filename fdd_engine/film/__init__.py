@@ -1,0 +1,45 @@
+"""Films: frame sampling to files (serial, process pool, Dask), previews, and the .fddfilm store.
+
+    paths = render_film(scene, frame_times(0, 10, 250, cyclic=False), "out/%04d.png", render_one)
+    pack(["out/%04d.png"], "film.fddfilm", method="auto"); unpack("film.fddfilm", "frames/")
+
+docs/film.md describes the file naming, the atomic-write and resume rules and the film format.
+"""
+
+from fdd_engine.film.arguments import add_film_arguments, parse_frames, run_film
+from fdd_engine.film.jobs import render_scene_frame, scene_renderer
+from fdd_engine.film.output import OutputError, frame_is_complete, frame_paths, resolve_pattern
+from fdd_engine.film.pack import collect_frames, pack, unpack
+from fdd_engine.film.preview import PreviewError, contact_sheet, nxny, write_contact_sheet, write_gif
+from fdd_engine.film.progress import Progress
+from fdd_engine.film.render_film import FilmError, render_film
+from fdd_engine.film.store import METHODS, FilmFormatError, FilmInfo, iter_frames, read_info, write_film
+
+__all__ = [
+    "METHODS",
+    "FilmError",
+    "FilmFormatError",
+    "FilmInfo",
+    "OutputError",
+    "PreviewError",
+    "Progress",
+    "add_film_arguments",
+    "collect_frames",
+    "contact_sheet",
+    "frame_is_complete",
+    "frame_paths",
+    "iter_frames",
+    "nxny",
+    "pack",
+    "parse_frames",
+    "read_info",
+    "render_film",
+    "render_scene_frame",
+    "resolve_pattern",
+    "run_film",
+    "scene_renderer",
+    "unpack",
+    "write_contact_sheet",
+    "write_film",
+    "write_gif",
+]

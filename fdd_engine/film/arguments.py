@@ -1,0 +1,106 @@
+"""The film options of `fddc render` (`--frames A:B:N`, `--workers`, `--scheduler`, `--resume`,
+`--cyclic`, previews) and the code that runs them, so cli/render.py only has to delegate."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Any
+
+from fdd_engine.film.output import OutputError
+from fdd_engine.film.render_film import FilmError, RenderOne, render_film
+
+__all__ = ["add_film_arguments", "parse_frames", "run_film"]
+
+
+def parse_frames(text: str) -> tuple[float, float, int]:
+    """'A:B:N' -> (start, end, frames); the UsageError-worthy message as ValueError."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"--frames: expected START:END:N such as 0:10:250, got '{text}'")
+    try:
+        start, end = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ValueError(f"--frames: START and END must be numbers, got '{text}'") from None
+    try:
+        n = int(parts[2])
+    except ValueError:
+        raise ValueError(f"--frames: N must be a whole number of frames, got '{parts[2]}'") from None
+    if not (math.isfinite(start) and math.isfinite(end)):
+        raise ValueError(f"--frames: START and END must be finite, got '{text}'")
+    if n < 1:
+        raise ValueError(f"--frames: a film needs at least one frame, got {n}")
+    if end < start:
+        raise ValueError(f"--frames: END ({end}) is before START ({start})")
+    return start, end, n
+
+
+def _add(parser: argparse.ArgumentParser, *flags: str, **kw: Any) -> None:
+    """Add an option unless the parser already has it (so the render command may define some)."""
+    if any(f in parser._option_string_actions for f in flags):
+        return
+    parser.add_argument(*flags, **kw)
+
+
+def add_film_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options for rendering a film; `run_film` reads them."""
+    _add(parser, "--frames", default=None, metavar="A:B:N",
+         help="render a film: N frames from time A to B (OUT then holds %%04d or is a folder)")
+    _add(parser, "--cyclic", action="store_true", default=None,
+         help="cyclic film: frames at A + i(B-A)/N, so the last frame leads back to the first (D.1)")
+    _add(parser, "--workers", type=int, default=None, metavar="N",
+         help="processes rendering frames (default: all cores; 1 = no extra processes)")
+    _add(parser, "--scheduler", default=None, metavar="ADDR",
+         help="send the frames to this Dask distributed scheduler (e.g. tcp://host:8786)")
+    _add(parser, "--resume", action="store_true", help="keep frames already written completely")
+    _add(parser, "--preview", default=None, metavar="FILE.gif", help="also write an animated GIF preview")
+    _add(parser, "--contact-sheet", default=None, metavar="FILE.png", help="also write a contact sheet")
+    _add(parser, "--fps", type=float, default=None, metavar="F",
+         help="preview rate in frames per second (default: the scene's fps, else 25)")
+    _add(parser, "--no-progress", action="store_true", help="no progress bar even on a terminal")
+
+
+def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
+             size: tuple[int, int] | None = None) -> int:
+    """Render the film `args` asks for with `render_one`; 0 on success. Bad options raise the CLI's
+    UsageError (exit 2); errors from render_one (RenderError, EvalError) propagate to the caller."""
+    from fdd_engine.cli import UsageError
+    from fdd_engine.time import frame_times
+
+    try:
+        start, end, n = parse_frames(args.frames)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    settings = getattr(scene, "settings", None)
+    cyclic = bool(args.cyclic) if args.cyclic is not None else bool(getattr(settings, "cyclic", False))
+    workers = getattr(args, "workers", None)
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {workers}")
+    times = frame_times(start, end, n, cyclic)
+    try:
+        paths = render_film(scene, times, args.output, render_one, workers=workers,
+                            scheduler=getattr(args, "scheduler", None),
+                            resume=bool(getattr(args, "resume", False)),
+                            progress=not getattr(args, "no_progress", False), size=size)
+    except (OutputError, FilmError) as exc:
+        raise UsageError(str(exc)) from None
+    except OSError as exc:
+        raise UsageError(f"cannot write the film: {exc}") from None
+    preview, sheet = getattr(args, "preview", None), getattr(args, "contact_sheet", None)
+    if preview or sheet:
+        from fdd_engine.film.preview import read_frame8, write_contact_sheet, write_gif
+
+        if paths[0].suffix.lower() != ".png":
+            raise UsageError("--preview/--contact-sheet need .png frames")
+        fps = args.fps or (getattr(settings, "fps", None) or 25.0)
+        try:
+            frames = [read_frame8(p) for p in paths]
+            if preview:
+                write_gif(preview, frames, fps=float(fps))
+            if sheet:
+                write_contact_sheet(sheet, frames)
+        except (OutputError, OSError) as exc:
+            raise UsageError(str(exc)) from None
+    print(f"wrote {len(paths)} frames: {paths[0]} .. {paths[-1]}", file=sys.stderr)
+    return 0

@@ -12,7 +12,7 @@ import os
 import sys
 
 # Subcommand modules; each defines register(subparsers) and sets `func` on its parser.
-_COMMANDS = ("check", "eval", "render", "film", "mitsuba")
+_COMMANDS = ("check", "eval", "render", "film", "mitsuba", "crosscheck")
 
 
 class UsageError(Exception):

@@ -37,9 +37,9 @@ from typing import Any
 import numpy as np
 
 from fdd_engine.film import render_film, write_film
-from fdd_engine.film.output import _srgb8
 from fdd_engine.film.store import count_adjustments, encode_delta
 from fdd_engine.film.synthetic import rotating_bars, static_with_ball, textured_disc
+from fdd_engine.render.image import file_data
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -109,7 +109,7 @@ def film_frames(spec: FilmSpec) -> tuple[list[np.ndarray], str]:
         source = "engine renderer"
     else:
         scene, render_one, source = None, spec.synthetic, "numpy stand-in (fdd_engine.film.synthetic)"
-    return [_srgb8(render_one(scene, float(t))) for t in times], source
+    return [file_data(render_one(scene, float(t)), ".png") for t in times], source
 
 
 #: Bytes of a plain adjustment's pixel index (the thesis stored it in one INTEGER; 4 bytes lift its

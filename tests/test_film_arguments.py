@@ -25,7 +25,7 @@ def test_parse_frames() -> None:
     assert parse_frames("0:10:250") == (0.0, 10.0, 250)
     assert parse_frames("-1.5:2:1") == (-1.5, 2.0, 1)
     for bad in ("0:10", "a:1:2", "0:1:x", "0:1:0", "2:1:5", "0:inf:3"):
-        with pytest.raises(ValueError, match="--frames"):
+        with pytest.raises(UsageError, match="--frames"):
             parse_frames(bad)
 
 

@@ -110,3 +110,68 @@ def test_undecodable_scene_file_exits_2(tmp_path: Path, capsys) -> None:
     p.write_bytes(b"NEW \xff\xfe\n")
     assert main(["render", str(p), "-o", str(tmp_path / "x.png")]) == 2
     assert "UTF-8" in capsys.readouterr().err
+
+
+def _film_argv(out: Path, *extra: str) -> list[str]:
+    return ["render", str(EXAMPLES / "thesis_demo.fdd"), "--frames", "0:2:3", "-o", str(out / "%04d.png"),
+            "--shading", "wireframe", "--size", "64x48", "--workers", "1", "--no-progress", *extra]
+
+
+def test_frames_render_a_film_of_pngs(tmp_path: Path) -> None:
+    from fdd_engine.film.preview import read_frame8
+    from fdd_engine.render.image import linear_to_srgb
+    from fdd_engine.render.wireframe import render_wireframe
+    from fdd_engine.time import evaluate_frame
+    from fdd_lang import compile_file
+
+    assert main(_film_argv(tmp_path / "film")) == 0
+    frames = sorted((tmp_path / "film").iterdir())
+    assert [p.name for p in frames] == ["0000.png", "0001.png", "0002.png"]
+    images = [read_image(p) for p in frames]
+    assert all(img.shape == (48, 64, 3) for img in images)
+    assert not np.array_equal(images[0], images[2])  # the demo moves between t = 0 and t = 2
+    # frame 1 is the scene at t = 1 (0:2:3 samples 0, 1, 2), as a single `fddc render` draws it
+    scene = compile_file(EXAMPLES / "thesis_demo.fdd").scene
+    expect = np.round(linear_to_srgb(render_wireframe(evaluate_frame(scene, 1.0), 64, 48)) * 255)
+    assert np.array_equal(read_frame8(frames[1]), expect.astype(np.uint8))
+
+
+def test_frames_resume_keeps_complete_frames(tmp_path: Path) -> None:
+    out = tmp_path / "film"
+    assert main(_film_argv(out)) == 0
+    paths = sorted(out.iterdir())
+    paths[1].write_bytes(paths[1].read_bytes()[:40])  # a truncated frame, as a crash could leave
+    kept = {p.name: p.stat().st_mtime_ns for p in (paths[0], paths[2])}
+    assert main(_film_argv(out, "--resume")) == 0
+    for name, mtime in kept.items():
+        assert (out / name).stat().st_mtime_ns == mtime
+    assert read_image(paths[1]).shape == (48, 64, 3)
+
+
+@pytest.mark.parametrize("frames, extra, message", [
+    ("0:2", (), "--frames"),
+    ("2:0:3", (), "--frames"),
+    ("0:2:0", (), "--frames"),
+    ("0:2:3", ("--trace", "ball"), "--trace"),
+])
+def test_bad_frames_exit_2(tmp_path: Path, capsys, frames: str, extra: tuple[str, ...], message: str) -> None:
+    argv = _film_argv(tmp_path / "film", *extra)
+    argv[argv.index("--frames") + 1] = frames
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "film").exists()
+
+
+def test_frames_render_errors_exit_1(tmp_path: Path, capsys) -> None:
+    scene = ir.Scene(objects=(
+        ir.Object("ball", ir.Sphere(1.0),
+                  surface=(ir.SurfaceState(0, 1, kind="picture", picture="nope.exr"),)),
+        ir.Object("lamp", ir.Light(), track=(_at(-3, -3, 6),)),
+    ))
+    src = tmp_path / "pic.json"
+    src.write_text(scene.dumps(), encoding="utf-8")
+    argv = ["render", str(src), "--frames", "0:1:2", "-o", str(tmp_path / "film" / "%02d.png"),
+            "--size", "16x12", "--workers", "1", "--no-progress"]
+    assert main(argv) == 1
+    assert "nope.exr" in capsys.readouterr().err
+    assert not list((tmp_path / "film").glob("*.png"))

@@ -11,10 +11,10 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 from collections.abc import Iterable
 from typing import TextIO
 
+from fdd_engine.atomic import write_text
 from fdd_lang import compile_file
 from fdd_lang.diagnostics import Diagnostic, Severity
 
@@ -131,25 +131,6 @@ def run_check(args: argparse.Namespace) -> int:
     return 1 if any(d.severity is Severity.ERROR for d in all_diags) else 0
 
 
-def write_atomically(path: str, text: str) -> None:
-    """Write via a temporary file in the same folder and a rename: readers never see half a file."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".fddc-", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        if os.path.exists(path):
-            os.chmod(tmp, os.stat(path).st_mode & 0o777)
-        else:
-            os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def run_compile(args: argparse.Namespace) -> int:
     try:
         result = compile_file(args.file)
@@ -163,7 +144,8 @@ def run_compile(args: argparse.Namespace) -> int:
     text = result.scene.dumps() + "\n"
     if args.output:
         try:
-            write_atomically(args.output, text)
+            os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
+            write_text(args.output, text)
         except OSError as exc:
             print(f"fddc: cannot write {args.output}: {exc.strerror or exc}", file=sys.stderr)
             return 2
@@ -204,7 +186,7 @@ def run_fmt(args: argparse.Namespace) -> int:
             status = 1
             continue
         try:
-            write_atomically(path, formatted)
+            write_text(path, formatted)
         except OSError as exc:
             print(f"fddc: cannot write {path}: {exc.strerror or exc}", file=sys.stderr)
             return 2

@@ -11,40 +11,11 @@ import argparse
 import importlib.util
 import json
 import math
-import os
 import sys
 from pathlib import Path
-from typing import Any
 
 from fdd_engine.cli import UsageError
-
-
-def _diagnostic_line(d: Any) -> str:
-    sp = d.span
-    return f"{sp.file}:{sp.start.line + 1}:{sp.start.character + 1}: {d.severity}: {d.code}: {d.message}"
-
-
-def load_scene(path: Path) -> Any:
-    """The checked scene (.fdd or compiled .json), or exit code 1 after printing the diagnostics."""
-    from fdd_lang import compile_file, ir
-
-    if not path.is_file():
-        raise UsageError(f"{path}: no such file")
-    try:
-        if path.suffix.lower() == ".json":
-            try:
-                return ir.Scene.loads(path.read_text(encoding="utf-8"))
-            except (ValueError, KeyError, TypeError) as exc:
-                print(f"{path}: not a valid compiled scene: {exc}", file=sys.stderr)
-                return 1
-        result = compile_file(os.fspath(path))
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    for d in result.diagnostics:
-        print(_diagnostic_line(d), file=sys.stderr)
-    if result.scene is None or not result.ok:
-        return 1
-    return result.scene
+from fdd_engine.cli.common import load_scene, parse_size
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -91,8 +62,6 @@ def _print_human(result: object, src: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from fdd_engine.cli.render import parse_size
-
     if not math.isfinite(args.time):
         raise UsageError(f"--time must be a finite number, got {args.time}")
     if args.spp < 1:
@@ -116,8 +85,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"--variant: '{variant}' is not a Mitsuba variant here "
                              f"(available: {', '.join(mi.variants())})")
     scene = load_scene(src)
-    if isinstance(scene, int):
-        return scene
+    if scene is None:
+        return 1
     import fdd_engine.time as time_layer
     from fdd_engine.render.materials import RenderError
 

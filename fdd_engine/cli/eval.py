@@ -12,19 +12,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from fdd_engine.atomic import atomic_target
 from fdd_engine.cli import UsageError
+from fdd_engine.cli.common import finite_number, load_scene, parse_frames
 from fdd_engine.time import EvalError, active_camera, evaluate_frames, frame_times
 from fdd_lang import ir
 
-__all__ = ["load_scene", "parse_frames", "register"]
+__all__ = ["register"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,58 +36,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="with --time: print JSON instead of a table")
     p.add_argument("--out", metavar="PATH.npz", help="with --frames: where to write the arrays")
     p.set_defaults(func=run)
-
-
-def _finite(text: str, what: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise UsageError(f"{what} must be a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise UsageError(f"{what} must be a finite number, got {text!r}")
-    return v
-
-
-def parse_frames(spec: str) -> tuple[float, float, int]:
-    """'A:B:N' -> (A, B, N); raises UsageError with what is wrong."""
-    parts = spec.split(":")
-    if len(parts) != 3:
-        raise UsageError(f"--frames wants START:END:COUNT (for example 0:10:25), got {spec!r}")
-    a = _finite(parts[0], "--frames START")
-    b = _finite(parts[1], "--frames END")
-    try:
-        n = int(parts[2])
-    except ValueError:
-        raise UsageError(f"--frames COUNT must be a whole number, got {parts[2]!r}") from None
-    if n < 1:
-        raise UsageError(f"--frames COUNT must be at least 1, got {n}")
-    if b < a:
-        raise UsageError(f"--frames END ({parts[1]}) is before START ({parts[0]})")
-    return a, b, n
-
-
-def load_scene(path: str) -> ir.Scene | None:
-    """The scene in `path`, or None after printing its errors (exit 1). Unreadable -> UsageError."""
-    p = Path(path)
-    if not p.is_file():
-        raise UsageError(f"cannot read {path}: no such file")
-    if p.suffix == ".json":
-        try:
-            return ir.Scene.loads(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise UsageError(f"cannot read {path}: {exc.strerror}") from None
-        except (ValueError, KeyError, TypeError) as exc:
-            print(f"{path}: not a valid FDD IR file: {exc}", file=sys.stderr)
-            return None
-    from fdd_engine.cli.check import print_human
-    from fdd_lang import compile_file
-
-    try:
-        result = compile_file(path)
-    except OSError as exc:
-        raise UsageError(f"cannot read {path}: {exc.strerror or exc}") from None
-    print_human(result.diagnostics, sys.stderr)  # warnings too, as `fddc check` shows them
-    return result.scene if result.ok else None
 
 
 def _kind_parent(scene: ir.Scene) -> dict[str, tuple[str, str | None]]:
@@ -108,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         if args.out is not None:
             raise UsageError("--out goes with --frames")
-        t = _finite(args.time, "--time")
+        t = finite_number(args.time, "--time")
     scene = load_scene(args.file)
     if scene is None:
         return 1
@@ -156,19 +103,11 @@ def _print_table(t: float, camera: str | None, rows: list[dict]) -> None:
 
 
 def _write_npz(out: str, **arrays: np.ndarray) -> None:
-    """Write atomically: a temporary file in the target folder, then a rename."""
     target = Path(out)
     if target.suffix != ".npz":
         raise UsageError(f"--out must end in .npz, got {out!r}")
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
         raise UsageError(f"cannot write {out}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".npz", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **arrays)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_target(target) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)

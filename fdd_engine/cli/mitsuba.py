@@ -8,17 +8,13 @@ meshes) in OUT_files/ beside it (docs/mitsuba.md). FILE is an .fdd scene or the 
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import re
 import sys
 from pathlib import Path
-from typing import Any
 
 from fdd_engine.cli import UsageError
-
-_SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
-MAX_SIDE = 16384
+from fdd_engine.cli.common import load_scene, parse_size
+from fdd_engine.time import EvalError, evaluate_frame
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -38,55 +34,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.set_defaults(func=run)
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    m = _SIZE.match(text)
-    if not m:
-        raise UsageError(f"--size: expected WxH such as 640x480, got '{text}'")
-    w, h = int(m.group(1)), int(m.group(2))
-    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
-        raise UsageError(f"--size: width and height must be in 1..{MAX_SIDE}, got {w}x{h}")
-    return w, h
-
-
-def _diagnostic_line(d: Any) -> str:
-    sp = d.span
-    return f"{sp.file}:{sp.start.line + 1}:{sp.start.character + 1}: {d.severity}: {d.code}: {d.message}"
-
-
-def load_scene(path: Path) -> Any:
-    """The checked scene, or an exit code (1) after printing the diagnostics."""
-    from fdd_lang import ir
-
-    if not path.is_file():
-        raise UsageError(f"{path}: no such file")
-    if path.suffix.lower() == ".json":
-        try:
-            return ir.Scene.loads(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise UsageError(f"{path}: cannot read: {exc.strerror or exc}") from None
-        except (ValueError, KeyError, TypeError, json.JSONDecodeError) as exc:
-            print(f"{path}: not a valid compiled scene: {exc}", file=sys.stderr)
-            return 1
-    try:
-        from fdd_lang import compile_file  # type: ignore[attr-defined]
-    except ImportError:
-        raise UsageError("the scene compiler (fdd_lang.compile_file) is not available in this build"
-                         ) from None
-    try:
-        result = compile_file(str(path))
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if isinstance(result, tuple):
-        scene, diagnostics = result[0], result[1]
-    else:
-        scene, diagnostics = getattr(result, "scene", None), getattr(result, "diagnostics", ())
-    for d in diagnostics:
-        print(_diagnostic_line(d), file=sys.stderr)
-    if scene is None or any(getattr(d, "is_error", False) for d in diagnostics):
-        return 1
-    return scene
-
-
 def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if out.suffix.lower() != ".xml":
@@ -98,21 +45,13 @@ def run(args: argparse.Namespace) -> int:
     size = parse_size(args.size) if args.size else None
     src = Path(args.file)
     scene = load_scene(src)
-    if isinstance(scene, int):
-        return scene
-    try:
-        import fdd_engine.time as time_layer
-
-        evaluate_frame = time_layer.evaluate_frame
-    except (ImportError, AttributeError):
-        raise UsageError("the time layer (fdd_engine.time.evaluate_frame) is not available in this build"
-                         ) from None
-    eval_errors = tuple(e for e in (getattr(time_layer, "EvalError", None),) if isinstance(e, type))
+    if scene is None:
+        return 1
     from fdd_engine.export.mitsuba import ExportError, write_xml
 
     try:
         frame = evaluate_frame(scene, float(args.time))
-    except eval_errors as exc:
+    except EvalError as exc:
         print(f"{src}: {exc}", file=sys.stderr)
         return 1
     try:

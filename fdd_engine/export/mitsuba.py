@@ -10,13 +10,13 @@ from __future__ import annotations
 import contextlib
 import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from fdd_engine.atomic import write_text
 from fdd_engine.export.mitsuba_nodes import Node, rgb, to_load_dict, to_xml
 from fdd_engine.export.mitsuba_resources import Resources, safe_name
 from fdd_engine.export.mitsuba_runtime import capture_log, choose_variant, render_dict, render_file
@@ -114,15 +114,7 @@ def write_xml(frame: FrameState, path: str | os.PathLike[str], *, size: tuple[in
                          rfilter=rfilter, ambient=ambient, base_dir=base_dir)
     text = to_xml(export.scene, os.fspath(out.parent))
     out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_text(out, text)
     _remove_stale(res_dir, set(export.resources.written))
     return export
 

@@ -16,6 +16,8 @@ import tempfile
 import numpy as np
 from numpy.typing import NDArray
 
+from fdd_engine.atomic import write_bytes
+
 _temp_dirs: list[str] = []
 
 
@@ -50,15 +52,7 @@ class Resources:
         digest = hashlib.sha1(data).hexdigest()[:12]
         path = os.path.join(self.directory, f"{safe_name(stem)}-{digest}{ext}")
         if not (os.path.exists(path) and os.path.getsize(path) == len(data)):
-            fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=".tmp-")
-            try:
-                with os.fdopen(fd, "wb") as f:
-                    f.write(data)
-                os.replace(tmp, path)
-            except BaseException:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
-                raise
+            write_bytes(path, data)
         self.written.append(path)
         return path
 

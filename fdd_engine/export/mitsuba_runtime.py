@@ -15,7 +15,6 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from collections.abc import Iterator
 from importlib import metadata
 from pathlib import Path
@@ -24,6 +23,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from fdd_engine.atomic import write_text
 
 DEFAULT_PREFER: tuple[str, ...] = ("llvm_ad_rgb", "scalar_rgb")
 FALLBACK_VARIANT = "scalar_rgb"
@@ -96,10 +97,7 @@ def _write_cache(variant: str, ok: bool) -> None:
     data.setdefault(_fingerprint(), {})[variant] = ok
     with contextlib.suppress(OSError):
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".variants-")
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f)
-        os.replace(tmp, path)
+        write_text(path, json.dumps(data))
 
 
 def probe_variant(variant: str, timeout_s: float = PROBE_TIMEOUT_S) -> bool:

@@ -5,7 +5,7 @@ and y in [-(W/H)/m, (W/H)/m] with +y on the screen's LEFT. Mitsuba's sensor look
 to_world with +y up and its +x on the image's left (that is what its look_at builds: the first
 column is cross(up, dir)). So the sensor frame's columns are (camera y, camera z, camera x) and the
 vertical field of view is 2·atan(1/(m·d)), exact for any window aspect because pixels are square.
-The camera basis is first made orthonormal exactly as the in-engine renderer does (x kept, z made
+The camera basis is first made orthonormal by the in-engine renderer's own function (x kept, z made
 orthogonal to it, y = z × x), and the eye is placed at distance d along -x of that frame.
 """
 
@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from fdd_engine.export.mitsuba_nodes import Node, matrix
 from fdd_engine.frame import FrameState
-from fdd_lang import ir
+from fdd_engine.render.camera import View, orthonormalise
 
 Array = NDArray[np.float64]
 
@@ -27,35 +27,13 @@ NEAR_CLIP_FACTOR = 1e-3
 FAR_CLIP = 1e7
 
 
-def orthonormal_camera(world: Array) -> Array:
-    """Camera CS -> world with an orthonormal, right-handed basis (x kept first, then z)."""
-    m = np.array(world, dtype=np.float64).reshape(4, 4)
-    x = m[:3, 0]
-    nx = np.linalg.norm(x)
-    if not nx > 1e-12:
-        raise ValueError("the camera's x axis (its viewing direction) is zero")
-    x = x / nx
-    z = m[:3, 2] - np.dot(m[:3, 2], x) * x
-    nz = np.linalg.norm(z)
-    if nz < 1e-12:  # up parallel to the viewing direction: take z from y instead
-        y = m[:3, 1] - np.dot(m[:3, 1], x) * x
-        y = y / max(np.linalg.norm(y), 1e-300)
-        z = np.cross(x, y)
-    else:
-        z = z / nz
-    y = np.cross(z, x)
-    out = np.eye(4)
-    out[:3, 0], out[:3, 1], out[:3, 2], out[:3, 3] = x, y, z, m[:3, 3]
-    return out
-
-
 def vertical_fov_degrees(distance: float, magnification: float) -> float:
     return math.degrees(2.0 * math.atan(1.0 / (magnification * distance)))
 
 
 def sensor_to_world(camera_world: Array, distance: float) -> Array:
     """Mitsuba sensor frame (columns: image-left, up, forward, eye) in world coordinates."""
-    c = orthonormal_camera(camera_world)
+    c = orthonormalise(np.asarray(camera_world, dtype=np.float64).reshape(4, 4))
     eye = c[:3, 3] - distance * c[:3, 0]
     out = np.eye(4)
     out[:3, 0], out[:3, 1], out[:3, 2], out[:3, 3] = c[:3, 1], c[:3, 2], c[:3, 0], eye
@@ -63,17 +41,8 @@ def sensor_to_world(camera_world: Array, distance: float) -> Array:
 
 
 def sensor_node(frame: FrameState, width: int, height: int, spp: int, rfilter: str = "box") -> Node:
-    cam = frame.camera
-    geom = cam.obj.geometry
-    if not isinstance(geom, ir.Camera):
-        raise ValueError(f"object '{cam.obj.name}' is not a camera")
-    d, m = float(geom.distance), float(geom.magnification)
-    if not (d > 0 and math.isfinite(d)):
-        raise ValueError(f"camera '{cam.obj.name}': distance must be > 0, got {d}")
-    if not (m > 0 and math.isfinite(m)):
-        raise ValueError(f"camera '{cam.obj.name}': magnification must be > 0, got {m}")
-    if width < 1 or height < 1:
-        raise ValueError(f"image size must be at least 1x1, got {width}x{height}")
+    view = View.from_state(frame.camera, width, height)  # the in-engine camera's checks and basis
+    d, m = view.distance, view.magnification
     if spp < 1:
         raise ValueError(f"spp must be >= 1, got {spp}")
     if rfilter not in ("box", "gaussian"):
@@ -84,7 +53,7 @@ def sensor_node(frame: FrameState, width: int, height: int, spp: int, rfilter: s
         "fov_axis": "y",
         "near_clip": NEAR_CLIP_FACTOR * d,
         "far_clip": FAR_CLIP,
-        "to_world": matrix(sensor_to_world(cam.world, d)),
+        "to_world": matrix(sensor_to_world(view.world, d)),
         "film": {"type": "hdrfilm", "width": int(width), "height": int(height), "pixel_format": "rgb",
                  "component_format": "float32", "rfilter": {"type": rfilter}},
         "sampler": {"type": "independent", "sample_count": int(spp)},

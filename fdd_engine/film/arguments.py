@@ -4,36 +4,15 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from typing import Any
 
+from fdd_engine.cli import UsageError
+from fdd_engine.cli.common import parse_frames
 from fdd_engine.film.output import OutputError
 from fdd_engine.film.render_film import FilmError, RenderOne, render_film
 
 __all__ = ["add_film_arguments", "parse_frames", "run_film"]
-
-
-def parse_frames(text: str) -> tuple[float, float, int]:
-    """'A:B:N' -> (start, end, frames); the UsageError-worthy message as ValueError."""
-    parts = text.split(":")
-    if len(parts) != 3:
-        raise ValueError(f"--frames: expected START:END:N such as 0:10:250, got '{text}'")
-    try:
-        start, end = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ValueError(f"--frames: START and END must be numbers, got '{text}'") from None
-    try:
-        n = int(parts[2])
-    except ValueError:
-        raise ValueError(f"--frames: N must be a whole number of frames, got '{parts[2]}'") from None
-    if not (math.isfinite(start) and math.isfinite(end)):
-        raise ValueError(f"--frames: START and END must be finite, got '{text}'")
-    if n < 1:
-        raise ValueError(f"--frames: a film needs at least one frame, got {n}")
-    if end < start:
-        raise ValueError(f"--frames: END ({end}) is before START ({start})")
-    return start, end, n
 
 
 def _add(parser: argparse.ArgumentParser, *flags: str, **kw: Any) -> None:
@@ -65,13 +44,9 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
              size: tuple[int, int] | None = None) -> int:
     """Render the film `args` asks for with `render_one`; 0 on success. Bad options raise the CLI's
     UsageError (exit 2); errors from render_one (RenderError, EvalError) propagate to the caller."""
-    from fdd_engine.cli import UsageError
     from fdd_engine.time import frame_times
 
-    try:
-        start, end, n = parse_frames(args.frames)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+    start, end, n = parse_frames(args.frames)
     settings = getattr(scene, "settings", None)
     cyclic = bool(args.cyclic) if args.cyclic is not None else bool(getattr(settings, "cyclic", False))
     workers = getattr(args, "workers", None)

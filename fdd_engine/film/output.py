@@ -3,10 +3,10 @@
 OUT is either a printf pattern with one integer field (`out/%04d.png`, frame i -> `out/0007.png`)
 or a folder (then `OUT/frame_%04d.png`). Frame numbers are the 0-based sample indices i of (D.1)/(D.2).
 
-Every file is written atomically: the bytes go to a hidden temporary file in the target's own folder
-and are renamed over the target with os.replace, which is atomic on one file system. So a crash, a
-kill or a full disk mid-write leaves at worst a stray `.NAME.*.tmp` file, never a partial frame under
-its final name; the next run removes such strays for the frames it renders.
+Every file is written atomically (fdd_engine.atomic): the bytes go to a hidden temporary file in the
+target's own folder and are renamed over the target with os.replace, which is atomic on one file
+system. So a crash, a kill or a full disk mid-write leaves at worst a stray `.NAME.*.tmp` file, never a
+partial frame under its final name; the next run removes such strays for the frames it renders.
 """
 
 from __future__ import annotations
@@ -15,18 +15,20 @@ import contextlib
 import os
 import re
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import NDArray
 
+from fdd_engine import atomic
+from fdd_engine.render.image import ImageError, file_data, store_image
+
 __all__ = [
     "DEFAULT_FOLDER_PATTERN",
     "FRAME_EXTS",
     "OutputError",
-    "atomic_path",
     "atomic_write_bytes",
     "encode_frame",
     "encode_image",
@@ -92,40 +94,15 @@ def frame_paths(out: str | os.PathLike[str], n: int, *, create: bool = False) ->
     return paths
 
 
-def _temp_prefix(target: Path) -> str:
-    return f".{target.name}."
-
-
-@contextlib.contextmanager
-def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
-    """A temporary path beside `target` for a writer to fill; renamed over `target` only when the
-    block ends without an exception, removed otherwise."""
-    final = Path(target)
-    folder = final.parent if str(final.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=_temp_prefix(final), suffix=f".tmp{final.suffix}")
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.replace(tmp, final)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def atomic_write_bytes(target: str | os.PathLike[str], data: bytes,
                        write: Callable[[Path, bytes], None] | None = None) -> Path:
-    """Write `data` to `target` atomically (fsync'd before the rename). `write` (for tests) replaces
-    the plain file write."""
+    """Write `data` to `target` atomically (fdd_engine.atomic). `write` (for tests: a writer killed
+    mid-file) replaces the plain file write."""
+    if write is None:
+        return atomic.write_bytes(target, data)
     final = Path(target)
-    with atomic_path(final) as tmp:
-        if write is not None:
-            write(tmp, data)
-        else:
-            with open(tmp, "wb") as fh:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
+    with atomic.atomic_target(final) as tmp:
+        write(tmp, data)
     return final
 
 
@@ -134,7 +111,7 @@ def remove_stale_temps(paths: list[Path]) -> int:
     removed = 0
     by_folder: dict[Path, set[str]] = {}
     for p in paths:
-        by_folder.setdefault(p.parent if str(p.parent) else Path("."), set()).add(_temp_prefix(p))
+        by_folder.setdefault(p.parent if str(p.parent) else Path("."), set()).add(atomic.temp_prefix(p))
     for folder, prefixes in by_folder.items():
         if not folder.is_dir():
             continue
@@ -147,51 +124,29 @@ def remove_stale_temps(paths: list[Path]) -> int:
     return removed
 
 
-def _srgb8(pixels: NDArray[np.floating]) -> NDArray[np.uint8]:
-    from fdd_engine.render.image import linear_to_srgb
-
-    return np.ascontiguousarray(np.round(linear_to_srgb(pixels) * 255.0).astype(np.uint8))
-
-
-def _as_hwc(pixels: NDArray) -> NDArray[np.float64]:
-    a = np.asarray(pixels, dtype=np.float64)
-    if a.ndim == 2:
-        a = a[:, :, None]
-    if a.ndim != 3 or a.shape[2] not in (1, 3, 4) or a.shape[0] == 0 or a.shape[1] == 0:
-        raise OutputError(f"a rendered frame must have shape (H, W, 1|3|4), got {a.shape}")
-    return a
-
-
 def encode_frame(pixels: NDArray[np.floating], ext: str = ".png") -> bytes:
     """The file bytes of one frame: linear RGB -> sRGB 8-bit PNG (as `fddc render` writes), or linear
     float EXR. A pure function of the pixels, so every worker produces the same bytes."""
     ext = ext.lower()
     if ext not in FRAME_EXTS:
         raise OutputError(f"frames must be {' or '.join(FRAME_EXTS)} files, not '{ext}'")
-    a = _as_hwc(pixels)
-    if ext == ".exr":
-        return encode_image(np.ascontiguousarray(np.nan_to_num(a, nan=0.0), dtype=np.float32), ext)
-    return encode_image(_srgb8(a), ext)
+    try:
+        data = file_data(pixels, ext)
+    except ValueError as exc:
+        raise OutputError(f"a rendered frame: {exc}") from None
+    return encode_image(data, ext)
 
 
 def encode_image(data: NDArray[np.uint8] | NDArray[np.float32], ext: str = ".png") -> bytes:
     """The file bytes of an (H, W, C) uint8 (stored as is) or float32 image, encoded by OpenImageIO
     through a private temporary file (its Python binding has no in-memory writer)."""
-    fmt = oiio.UINT8 if data.dtype == np.uint8 else oiio.FLOAT
     fd, tmp = tempfile.mkstemp(prefix="fdd-frame-", suffix=ext)
     os.close(fd)
     try:
-        out = oiio.ImageOutput.create(tmp)
-        if out is None:
-            raise OutputError(f"no image writer for '{ext}' ({oiio.geterror()})")
-        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
-        if not out.open(tmp, spec):
-            raise OutputError(f"cannot encode a {ext} image ({out.geterror()})")
-        ok = out.write_image(np.ascontiguousarray(data))
-        out.close()
-        if not ok:
-            raise OutputError(f"cannot encode a {ext} image ({out.geterror()})")
+        store_image(tmp, data, name=f"a {ext} image")
         return Path(tmp).read_bytes()
+    except ImageError as exc:
+        raise OutputError(str(exc)) from None
     finally:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

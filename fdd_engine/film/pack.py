@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+from fdd_engine.atomic import write_bytes
 from fdd_engine.film.output import (
     OutputError,
-    atomic_write_bytes,
     encode_image,
     frame_paths,
     resolve_pattern,
@@ -94,5 +94,5 @@ def unpack(film: str | os.PathLike[str], out: str | os.PathLike[str]) -> list[Pa
     if paths[0].suffix.lower() != ".png":
         raise OutputError(f"'{out}': unpacked frames are .png files")
     for path, (_t, frame) in zip(paths, iter_frames(film), strict=True):
-        atomic_write_bytes(path, encode_image(frame, ".png"))
+        write_bytes(path, encode_image(frame, ".png"))
     return paths

@@ -23,7 +23,8 @@ import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import NDArray
 
-from fdd_engine.film.output import OutputError, atomic_path, atomic_write_bytes, encode_image
+from fdd_engine.atomic import atomic_target, write_bytes
+from fdd_engine.film.output import OutputError, encode_image
 
 __all__ = ["PreviewError", "contact_sheet", "nxny", "read_frame8", "resize_area", "write_contact_sheet",
            "write_gif"]
@@ -85,7 +86,7 @@ def write_gif(path: str | os.PathLike[str], frames: Sequence[Frame], fps: float 
         spec.attribute("oiio:Movie", 1)
         spec.attribute("oiio:LoopCount", int(loop))
         specs.append(spec)
-    with atomic_path(target) as tmp:
+    with atomic_target(target) as tmp:
         out = oiio.ImageOutput.create(str(tmp))
         if out is None:
             raise PreviewError(f"{target}: no GIF writer in this OpenImageIO ({oiio.geterror()})")
@@ -174,4 +175,4 @@ def write_contact_sheet(path: str | os.PathLike[str], frames: Sequence[Frame], w
     target = Path(path)
     if target.suffix.lower() != ".png":
         raise PreviewError(f"{target}: the contact sheet is a .png file")
-    return atomic_write_bytes(target, encode_image(contact_sheet(frames, width, height), ".png"))
+    return write_bytes(target, encode_image(contact_sheet(frames, width, height), ".png"))

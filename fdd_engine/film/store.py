@@ -39,7 +39,7 @@ from typing import BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
-from fdd_engine.film.output import atomic_path
+from fdd_engine.atomic import atomic_target
 
 __all__ = [
     "KIND_DELTA",
@@ -284,7 +284,7 @@ def write_film(path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]]
     shape: tuple[int, ...] | None = None
     index_size = n * _ENTRY.size
     data_start = _HEADER.size + 8 * n + index_size + _CRC.size
-    with atomic_path(target) as tmp, open(tmp, "wb") as fh:
+    with atomic_target(target) as tmp, open(tmp, "wb") as fh:
         fh.write(b"\0" * data_start)
         offset = data_start
         prev: Frame | None = None
@@ -308,8 +308,6 @@ def write_film(path: str | os.PathLike[str], frames: Iterable[NDArray[np.uint8]]
             _ENTRY.pack(e.kind, e.offset, e.length, e.crc) for e in entries)
         fh.seek(0)
         fh.write(meta + _CRC.pack(zlib.crc32(meta)))
-        fh.flush()
-        os.fsync(fh.fileno())
     return read_info(target)
 
 

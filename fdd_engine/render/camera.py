@@ -35,8 +35,8 @@ def orthonormalise(world: Array) -> Array:
     x = m[:3, 0]
     z = m[:3, 2]
     nx = np.linalg.norm(x)
-    if nx < 1e-12:
-        raise ValueError("camera basis vector x is zero")
+    if not nx >= 1e-12:  # NaN too
+        raise ValueError("camera basis vector x (its viewing direction) is zero or not finite")
     x = x / nx
     z = z - np.dot(z, x) * x
     nz = np.linalg.norm(z)

@@ -1,23 +1,25 @@
 """Image files: linear float buffers in, sRGB 8-bit PNG or linear float EXR out (OpenImageIO).
 
-Renderers work in linear RGB. Writes are atomic: the image goes to a temporary file in the target's
-folder and is renamed over the target, so a reader (a film player, a test, a crashed render) never
-sees a half-written image.
+Renderers work in linear RGB. Writes are atomic (fdd_engine.atomic): the image goes to a temporary
+file in the target's folder and is renamed over the target, so a reader (a film player, a test, a
+crashed render) never sees a half-written image.
 """
 
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import OpenImageIO as oiio
 from numpy.typing import NDArray
 
+from fdd_engine.atomic import atomic_target
+
 Image = NDArray[np.float32]
 
-__all__ = ["ImageError", "linear_to_srgb", "read_image", "srgb_to_linear", "write_image"]
+__all__ = ["ImageError", "file_data", "linear_to_srgb", "read_image", "srgb_to_linear", "store_image",
+           "write_image"]
 
 _FLOAT_EXTS = {".exr", ".hdr", ".tif", ".tiff"}
 
@@ -46,41 +48,47 @@ def _as_hwc(pixels: NDArray[np.floating]) -> NDArray[np.float64]:
     return a
 
 
+def file_data(pixels: NDArray[np.floating], ext: str) -> NDArray:
+    """What a file with extension `ext` stores for linear RGB `pixels` (H, W, C): linear float32 for
+    the float formats (NaN as 0), sRGB 8-bit otherwise. Shared by write_image and the film encoder,
+    so a frame of a film and a single `fddc render` image hold the same pixels."""
+    a = _as_hwc(pixels)
+    if ext.lower() in _FLOAT_EXTS:
+        return np.ascontiguousarray(np.nan_to_num(a, nan=0.0), dtype=np.float32)
+    return np.ascontiguousarray(np.round(linear_to_srgb(a) * 255.0).astype(np.uint8))
+
+
+def store_image(path: str | os.PathLike[str], data: NDArray, name: str | None = None) -> None:
+    """Write an (H, W, C) uint8 or float32 array as it is; the format follows `path`'s extension.
+
+    Not atomic by itself (callers write to a temporary). ImageError names `name` (default: path)."""
+    file = os.fspath(path)
+    label = name if name is not None else file
+    fmt = oiio.UINT8 if data.dtype == np.uint8 else oiio.FLOAT
+    out = oiio.ImageOutput.create(file)
+    if out is None:
+        raise ImageError(f"{label}: no image writer for '{Path(file).suffix}' ({oiio.geterror()})")
+    spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
+    if not out.open(file, spec):
+        raise ImageError(f"{label}: cannot open for writing ({out.geterror()})")
+    ok = out.write_image(np.ascontiguousarray(data))
+    out.close()
+    if not ok:
+        raise ImageError(f"{label}: write failed ({out.geterror()})")
+
+
 def write_image(path: str | os.PathLike[str], pixels: NDArray[np.floating]) -> Path:
     """Write linear RGB `pixels` (H, W, C): `.png`/`.jpg` as sRGB 8-bit, `.exr` as linear float.
 
     The format follows the extension. Raises ImageError (never leaves a partial file behind).
     """
     target = Path(path)
-    ext = target.suffix.lower()
-    a = _as_hwc(pixels)
-    if ext in _FLOAT_EXTS:
-        data: NDArray = np.ascontiguousarray(np.nan_to_num(a, nan=0.0), dtype=np.float32)
-        fmt = oiio.FLOAT
-    else:
-        data = np.ascontiguousarray(np.round(linear_to_srgb(a) * 255.0).astype(np.uint8))
-        fmt = oiio.UINT8
+    data = file_data(pixels, target.suffix)
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
         raise ImageError(f"{target}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{target.stem}.", suffix=f".tmp{ext}")
-    os.close(fd)
-    try:
-        out = oiio.ImageOutput.create(tmp)
-        if out is None:
-            raise ImageError(f"{target}: no image writer for '{ext}' ({oiio.geterror()})")
-        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
-        if not out.open(tmp, spec):
-            raise ImageError(f"{target}: cannot open for writing ({out.geterror()})")
-        ok = out.write_image(data)
-        out.close()
-        if not ok:
-            raise ImageError(f"{target}: write failed ({out.geterror()})")
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_target(target) as tmp:
+        store_image(tmp, data, name=str(target))
     return target
 
 

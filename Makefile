@@ -29,10 +29,17 @@ llvm:
 ext:
 	@if [ -f $(EXT)/package.json ]; then cd $(EXT) && npm ci --no-audit --no-fund; fi
 
+DEMO := examples/thesis_demo.fdd
+DEMO_OUT := build/demo
+
+# The main job on the bundled example (the thesis's figure 3.7, unchanged): check it, render a
+# short Phong film with a GIF preview and a contact sheet, and say where they are.
 demo: setup
-	$(BIN)/fddc check examples/thesis_demo.fdd
-	$(BIN)/fddc compile examples/thesis_demo.fdd -o build/demo/thesis_demo.json
-	@echo "demo: compiled IR written to build/demo/thesis_demo.json"
+	$(BIN)/fddc check $(DEMO)
+	rm -rf $(DEMO_OUT)
+	$(BIN)/fddc render $(DEMO) --frames 0:10:40 --size 240x180 --spp 2 -o $(DEMO_OUT)/frames/%04d.png \
+	  --preview $(DEMO_OUT)/preview.gif --contact-sheet $(DEMO_OUT)/contact.png --no-progress
+	@echo "demo: 40 frames in $(DEMO_OUT)/frames/, preview $(DEMO_OUT)/preview.gif, contact sheet $(DEMO_OUT)/contact.png"
 
 # pytest exits 5 when it collected no test: that is a failure here, not a pass.
 test: setup

@@ -79,3 +79,17 @@ def test_ballet_dancers_share_a_displacement_then_take_private_paths():
     assert len(shared) == 1
     assert [d.track[-1].position.target.name for d in dancers] == ["a", "b", "c"]
     assert [d.parent.name for d in dancers] == ["c0", "c1", "c2"]
+
+
+def test_the_readme_scene_compiles_clean():
+    import re
+    from pathlib import Path
+
+    from fdd_lang import compile_text
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = re.search(r"A scene, in the extended language.*?```\n(.*?)```", readme, re.S)
+    assert block is not None, "README lost its example scene"
+    result = compile_text(block.group(1), "README.md")
+    assert result.ok and not result.diagnostics, [d.message for d in result.diagnostics]
+    assert [o.name for o in result.scene.objects] == ["ball", "lamp", "cam"]

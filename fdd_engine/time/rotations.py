@@ -155,7 +155,9 @@ def log(r: Array) -> Array:
     n = np.linalg.norm(v, axis=-1)
     small = n < _SMALL
     angle = 2.0 * np.arctan2(n, w)
-    scale = np.where(small, 2.0 / np.where(w == 0.0, 1.0, w), angle / np.where(small, 1.0, n))
+    # np.where evaluates both branches; the small-angle one (w near 1 there) may overflow elsewhere.
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        scale = np.where(small, 2.0 / np.where(w == 0.0, 1.0, w), angle / np.where(small, 1.0, n))
     return v * scale[..., None]
 
 

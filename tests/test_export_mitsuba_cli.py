@@ -112,8 +112,6 @@ def test_cli_writes_loadable_xml(mi, tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_cli_exports_an_fdd_scene(mi, tmp_path: Path) -> None:
     """The whole chain: .fdd text -> compile -> evaluate at T -> XML that Mitsuba loads and renders."""
     src = Path(__file__).resolve().parent.parent / "examples" / "thesis_demo.fdd"
-    if not src.is_file():
-        pytest.skip("examples/thesis_demo.fdd is not in this checkout")
     out = tmp_path / "demo.xml"
     assert main(["mitsuba", str(src), "--time", "1.5", "--size", "32x24", "--spp", "2", "-o", str(out)]) == 0
     from fdd_engine.export.mitsuba import capture_log

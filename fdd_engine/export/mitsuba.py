@@ -26,7 +26,8 @@ from fdd_engine.export.mitsuba_surface import ExportError, SurfaceContext
 from fdd_engine.frame import FrameState
 
 __all__ = ["DEFAULT_INTEGRATOR", "DEFAULT_RFILTER", "ExportError", "MitsubaExport", "build_scene",
-           "capture_log", "choose_variant", "frame_to_dict", "render_dict", "render_file", "write_xml"]
+           "capture_log", "choose_variant", "frame_to_dict", "remove_stale_resources", "render_dict",
+           "render_file", "write_frame_xml", "write_xml"]
 
 DEFAULT_INTEGRATOR = "direct"
 DEFAULT_RFILTER = "box"
@@ -110,20 +111,37 @@ def write_xml(frame: FrameState, path: str | os.PathLike[str], *, size: tuple[in
     Every file is written to a temporary name and renamed, the XML last."""
     out = Path(path).absolute()
     res_dir = out.parent / f"{out.stem}_files"
-    export = build_scene(frame, size=size, spp=spp, integrator=integrator, resources_dir=os.fspath(res_dir),
+    export = write_frame_xml(frame, out, res_dir, size=size, spp=spp, integrator=integrator, rfilter=rfilter,
+                             ambient=ambient, base_dir=base_dir)
+    remove_stale_resources(res_dir, set(export.resources.written))
+    return export
+
+
+def write_frame_xml(frame: FrameState, path: str | os.PathLike[str], resources_dir: str | os.PathLike[str], *,
+                    size: tuple[int, int] | None = None, spp: int | None = None,
+                    integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, rfilter: str = DEFAULT_RFILTER,
+                    ambient: bool = False, base_dir: str | os.PathLike[str] | None = None) -> MitsubaExport:
+    """`write_xml` with the resource folder given, and nothing removed from it.
+
+    A film shares one folder among all its frames (content-hashed names: a file the frames have
+    in common is written once), so only the caller knows when a file has become stale."""
+    out = Path(path).absolute()
+    export = build_scene(frame, size=size, spp=spp, integrator=integrator,
+                         resources_dir=os.fspath(Path(resources_dir).absolute()),
                          rfilter=rfilter, ambient=ambient, base_dir=base_dir)
     text = to_xml(export.scene, os.fspath(out.parent))
     out.parent.mkdir(parents=True, exist_ok=True)
     write_text(out, text)
-    _remove_stale(res_dir, set(export.resources.written))
     return export
 
 
 _RESOURCE_NAME = re.compile(r"^.+-[0-9a-f]{12}\.(pfm|txt|ply)$")
 
 
-def _remove_stale(res_dir: Path, keep: set[str]) -> None:
-    """Drop resource files of earlier exports to the same path (only names this exporter makes)."""
+def remove_stale_resources(res_dir: str | os.PathLike[str], keep: set[str]) -> None:
+    """Drop resource files of earlier exports from `res_dir` that are not in `keep` (absolute paths);
+    only names of the form this exporter makes are touched."""
+    res_dir = Path(res_dir)
     if not res_dir.is_dir():
         return
     for p in res_dir.iterdir():

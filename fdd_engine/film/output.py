@@ -52,12 +52,15 @@ class OutputError(ValueError):
     """OUT cannot name a film's frames, or a frame cannot be written; the message says which."""
 
 
-def resolve_pattern(out: str | os.PathLike[str]) -> str:
-    """The printf pattern for OUT: OUT itself when it holds one integer field, else OUT/frame_%04d.png
-    when OUT is a folder (existing, ending in a separator, or without a file extension)."""
+def resolve_pattern(out: str | os.PathLike[str], *, exts: tuple[str, ...] = FRAME_EXTS,
+                    folder_pattern: str = DEFAULT_FOLDER_PATTERN) -> str:
+    """The printf pattern for OUT: OUT itself when it holds one integer field, else OUT/`folder_pattern`
+    when OUT is a folder (existing, ending in a separator, or without a file extension). `exts` are the
+    file types a pattern may name (frames: .png/.exr; the Mitsuba film export: .xml)."""
     text = os.fspath(out)
+    example = f"out/%04d{exts[0]}"
     if not text:
-        raise OutputError("the output must be a frame pattern such as out/%04d.png or a folder")
+        raise OutputError(f"the output must be a frame pattern such as {example} or a folder")
     stripped = text.replace("%%", "")
     fields = _FIELD.findall(stripped)
     if fields:
@@ -66,15 +69,15 @@ def resolve_pattern(out: str | os.PathLike[str]) -> str:
         if "%" in os.path.dirname(stripped):
             raise OutputError(f"'{text}': the frame number field must be in the file name, not the folder")
         ext = Path(text).suffix.lower()
-        if ext not in FRAME_EXTS:
-            raise OutputError(f"'{text}': frames must be {' or '.join(FRAME_EXTS)} files, "
+        if ext not in exts:
+            raise OutputError(f"'{text}': frames must be {' or '.join(exts)} files, "
                               f"not '{ext or 'none'}'")
         return text
     if "%" in stripped:
         raise OutputError(f"'{text}': unsupported % field (use one integer field like %04d)")
     if text.endswith(("/", os.sep)) or Path(text).is_dir() or not Path(text).suffix:
-        return os.path.join(text, DEFAULT_FOLDER_PATTERN)
-    raise OutputError(f"'{text}': a film needs a frame pattern such as out/%04d.png or a folder, "
+        return os.path.join(text, folder_pattern)
+    raise OutputError(f"'{text}': a film needs a frame pattern such as {example} or a folder, "
                       "not a single file name")
 
 

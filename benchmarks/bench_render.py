@@ -1,20 +1,40 @@
-"""Phong ray-tracing throughput: pixel samples per second (target later: >= Mitsuba llvm, ~40 M/s).
+"""Phong ray-tracing throughput, JIT and numpy engines against Mitsuba 3 on the same scene, one run.
 
-Run: .venv/bin/python -m benchmarks.bench_render [--size 640x480] [--spp 4] [--tile 64] [--repeat 3]
-The frame is built by hand (no parsing, no time layer): 5 objects (sphere, textured sphere,
-cylinder, textured plane, path tube), 2 point lights, shadows on. The figure is the pure numpy
-path; a JIT path comes later.
+Run: .venv/bin/python -m benchmarks.bench_render [--size 640x480] [--spp 64] [--numpy-spp 4]
+     [--repeat 3] [--variants scalar_rgb,llvm_ad_rgb] [--no-mitsuba]
+
+Target (issue): JIT pixel-samples/s >= 1x Mitsuba llvm_ad_rgb and >= 5x scalar_rgb, same scene, size
+and spp, Mitsuba's `direct` integrator. The frame is built by hand (no parsing, no time layer): 5
+objects (sphere, textured sphere, textured cylinder, textured plane, path tube), 2 point lights,
+shadows on. Mitsuba gets it through fdd_engine.export.mitsuba.frame_to_dict and runs in a subprocess
+per variant (a JIT variant may abort its process: "LLVM ERROR: Cannot select ... fminimum"). Each
+figure is the best of --repeat renders after a warm-up render (JIT compilation and Mitsuba kernel
+compilation are not counted; first-render times are printed beside). The numpy engine runs at
+--numpy-spp (cost per sample does not depend on spp) so the benchmark stays short.
+
+Rates are given per wall second and per CPU second (all threads of the process): the development
+machine is shared, and the CPU-second rates are the steadier basis for the ratios.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import subprocess
+import sys
 import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
 
 from fdd_engine.frame import FrameState
 from fdd_engine.render import handmade as hm
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_lang import ir
+
+MITSUBA_TIMEOUT_S = 900.0
 
 
 def build() -> FrameState:
@@ -35,26 +55,132 @@ def build() -> FrameState:
     return hm.frame(objs, cam, ambient=(0.1, 0.1, 0.1))
 
 
+@dataclass
+class Rate:
+    """Best wall and CPU seconds of one renderer, with the first (warm-up) render's wall time."""
+
+    name: str
+    samples: int
+    wall_s: float
+    cpu_s: float
+    first_s: float
+
+    @property
+    def per_wall(self) -> float:
+        return self.samples / self.wall_s
+
+    @property
+    def per_cpu(self) -> float:
+        return self.samples / self.cpu_s
+
+    def line(self, detail: str) -> str:
+        return (f"  {self.name:<12} {self.per_wall / 1e6:8.2f} M samples/s wall ({self.wall_s:.3f} s), "
+                f"{self.per_cpu / 1e6:8.2f} M/CPU-s; first {self.first_s:.2f} s  [{detail}]")
+
+
+def _timed(fn, repeat: int) -> tuple[float, float, float]:
+    t0 = time.perf_counter()
+    fn()
+    first = time.perf_counter() - t0
+    walls, cpus = [], []
+    for _ in range(max(1, repeat)):
+        c0, t0 = time.process_time(), time.perf_counter()
+        fn()
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return min(walls), min(cpus), first
+
+
+def bench_engine(engine: str, w: int, h: int, spp: int, repeat: int) -> Rate:
+    frame = build()
+    opts = PhongOptions(spp=spp, engine=engine)
+    wall, cpu, first = _timed(lambda: render_phong(frame, w, h, opts), repeat)
+    return Rate(engine, w * h * spp, wall, cpu, first)
+
+
+def _mitsuba_child(variant: str, w: int, h: int, spp: int, repeat: int) -> None:
+    import mitsuba as mi
+
+    mi.set_variant(variant)
+    from fdd_engine.export.mitsuba import frame_to_dict
+
+    scene = mi.load_dict(frame_to_dict(build(), size=(w, h), spp=spp, integrator="direct"))
+    out: dict[str, float] = {}
+
+    def render() -> None:
+        out["mean"] = float(np.array(mi.render(scene, seed=0)).mean())
+
+    wall, cpu, first = _timed(render, repeat)
+    print(json.dumps({"variant": variant, "wall_s": wall, "cpu_s": cpu, "first_s": first,
+                      "mean": out["mean"]}))
+
+
+def bench_mitsuba(variant: str, w: int, h: int, spp: int, repeat: int) -> Rate | str:
+    """Mitsuba in a subprocess: its Rate, or a one-line reason it gave none."""
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    cmd = [sys.executable, "-m", "benchmarks.bench_render", "--mitsuba-child", variant, "--size", f"{w}x{h}",
+           "--spp", str(spp), "--repeat", str(repeat)]
+    try:
+        res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=root,
+                             timeout=MITSUBA_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        return f"timed out after {MITSUBA_TIMEOUT_S:.0f} s"
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("{")]
+    if res.returncode != 0 or not lines:
+        err = [ln for ln in (res.stderr or "").splitlines() if ln.strip()]
+        return f"failed (exit {res.returncode}): {err[-1] if err else 'no output'}"
+    r = json.loads(lines[-1])
+    return Rate(variant, w * h * spp, r["wall_s"], r["cpu_s"], r["first_s"])
+
+
+def agreement(w: int = 160, h: int = 120, spp: int = 4) -> tuple[float, float]:
+    """(max |JIT - numpy|, share of pixels differing by more than 1e-4) on the benchmark scene."""
+    frame = build()
+    a = render_phong(frame, w, h, PhongOptions(spp=spp, engine="jit"))
+    b = render_phong(frame, w, h, PhongOptions(spp=spp, engine="numpy"))
+    d = np.abs(a - b)
+    return float(d.max()), float(np.mean(d.max(axis=2) > 1e-4))
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--size", default="640x480")
-    ap.add_argument("--spp", type=int, default=4)
-    ap.add_argument("--tile", type=int, default=64)
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--numpy-spp", type=int, default=4)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
+    ap.add_argument("--no-mitsuba", action="store_true")
+    ap.add_argument("--mitsuba-child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))
-    frame = build()
-    opts = PhongOptions(spp=args.spp, tile=args.tile)
-    times = []
-    for _ in range(max(1, args.repeat)):
-        t0 = time.perf_counter()
-        render_phong(frame, w, h, opts)
-        times.append(time.perf_counter() - t0)
-    best = min(times)
-    samples = w * h * args.spp
-    print(f"bench_render: phong {w}x{h} spp {args.spp} tile {args.tile}, 5 objects, 2 lights, shadows")
-    print(f"  best of {len(times)}: {best:.3f} s  ->  {samples / best / 1e6:.2f} M pixel-samples/s "
-          f"(numpy path; target >= 40 M/s needs the JIT path)")
+    if args.mitsuba_child:
+        _mitsuba_child(args.mitsuba_child, w, h, args.spp, args.repeat)
+        return 0
+    print(f"bench_render: phong {w}x{h}, 5 objects, 2 lights, shadows; {os.cpu_count()} CPUs, "
+          f"load average {os.getloadavg()[0]:.2f}", flush=True)
+    jit = bench_engine("jit", w, h, args.spp, args.repeat)
+    print(jit.line(f"spp {args.spp}"), flush=True)
+    ref = bench_engine("numpy", w, h, args.numpy_spp, 1)
+    print(ref.line(f"spp {args.numpy_spp}"), flush=True)
+    dmax, share = agreement()
+    print(f"  agreement JIT vs numpy (160x120 spp 4): max |diff| {dmax:.2e}, pixels > 1e-4: {share:.3%}")
+    print(f"  JIT / numpy: {jit.per_wall / ref.per_wall:.1f}x wall, {jit.per_cpu / ref.per_cpu:.1f}x CPU")
+    if args.no_mitsuba:
+        return 0
+    targets = {"scalar_rgb": 5.0, "llvm_ad_rgb": 1.0}
+    for variant in [v for v in args.variants.split(",") if v]:
+        m = bench_mitsuba(variant, w, h, args.spp, args.repeat)
+        if isinstance(m, str):
+            print(f"  mitsuba {variant}: {m}", flush=True)
+            continue
+        print(m.line(f"mitsuba, spp {args.spp}, direct"), flush=True)
+        need = targets.get(variant)
+        verdict = "" if need is None else (
+            f"; target >= {need:g}x: {'met' if jit.per_cpu >= need * m.per_cpu else 'NOT met'} (CPU basis)")
+        print(f"  JIT / {variant}: {jit.per_wall / m.per_wall:.2f}x wall, {jit.per_cpu / m.per_cpu:.2f}x CPU"
+              f"{verdict}", flush=True)
     return 0
 
 

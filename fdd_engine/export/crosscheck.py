@@ -136,10 +136,8 @@ def render_matched_engine(frame: FrameState, size: tuple[int, int], spp: int, *,
     """The engine's half: render_phong with inverse-square falloff (frame from matched_frames)."""
     from fdd_engine.render.phong import PhongOptions, render_phong
 
-    kwargs: dict[str, Any] = {"spp": spp, "falloff": "inverse-square", "base_dir": base_dir, "seed": seed}
-    if "engine" in {f.name for f in dataclasses.fields(PhongOptions)}:
-        kwargs["engine"] = engine
-    return render_phong(frame, size[0], size[1], PhongOptions(**kwargs))
+    options = PhongOptions(spp=spp, falloff="inverse-square", base_dir=base_dir, seed=seed, engine=engine)
+    return render_phong(frame, size[0], size[1], options)
 
 
 def _shapes(tree: Node) -> list[Node]:

@@ -31,7 +31,7 @@ from fdd_engine.render.textures import PictureCache
 
 Array = NDArray[np.float64]
 
-__all__ = ["BACKGROUND", "PhongOptions", "render_phong", "shade_rays"]
+__all__ = ["BACKGROUND", "ENGINES", "PhongOptions", "render_phong", "shade_rays"]
 
 #: Colour of rays that hit nothing (linear RGB): black, as in Mitsuba with no environment light.
 BACKGROUND = (0.0, 0.0, 0.0)
@@ -49,6 +49,11 @@ class PhongOptions:
     base_dir: Path | None = None
     """Folder that relative picture paths are read from (the scene file's folder)."""
     tube_radius: float = TUBE_RADIUS
+    engine: str = "auto"
+    """"jit" (numba kernels, fdd_engine.render.jit), "numpy" (this module, the reference) or "auto":
+    jit when numba imports and the frame has at least JIT_MIN_SAMPLES pixel-samples, else numpy (a
+    cold JIT compiles for ~30-40 CPU-seconds, more than numpy needs for a small frame). A frame the
+    JIT cannot draw falls back to numpy (logged)."""
 
 
 def _falloff(name: str) -> Falloff:
@@ -125,6 +130,25 @@ def shade_rays(tracer: Tracer, lights: list[PointLight], ambient: Array, o: Arra
     return out
 
 
+ENGINES = ("auto", "jit", "numpy")
+#: "auto" renders frames smaller than this many pixel-samples with numpy (about a second there).
+JIT_MIN_SAMPLES = 1_000_000
+
+
+def _use_jit(engine: str, samples: int) -> bool:
+    if engine not in ENGINES:
+        raise RenderError(f"unknown Phong engine '{engine}' (known: {', '.join(ENGINES)})")
+    if engine == "numpy" or (engine == "auto" and samples < JIT_MIN_SAMPLES):
+        return False
+    from fdd_engine.render.jit import numba_available
+
+    if numba_available():
+        return True
+    if engine == "jit":
+        raise RenderError("Phong engine 'jit' needs numba (pip install 'numba>=0.60'); use engine 'numpy'")
+    return False
+
+
 def render_phong(frame: FrameState, width: int, height: int, options: PhongOptions = PhongOptions()
                  ) -> NDArray[np.float32]:
     """The frame as a linear RGB image (height, width, 3), float32."""
@@ -136,6 +160,12 @@ def render_phong(frame: FrameState, width: int, height: int, options: PhongOptio
         view = View.from_state(frame.camera, width, height)
     except ValueError as exc:
         raise RenderError(str(exc)) from None
+    if _use_jit(options.engine, width * height * max(1, options.spp)):
+        from fdd_engine.render.jit import try_render
+
+        jit_image = try_render(frame, width, height, options)
+        if jit_image is not None:
+            return jit_image
     tracer = Tracer.from_states(frame.objects, options.tube_radius)
     lights = point_lights(frame)
     ambient = np.asarray(frame.ambient, dtype=np.float64)

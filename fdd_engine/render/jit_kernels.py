@@ -1,0 +1,244 @@
+"""The JIT engine's render kernel (numba): sampling, Phong shading, shadows; image rows in parallel.
+
+Every function transcribes its numpy twin (camera.py, lights.py, phong.py) for a single sample:
+the same sample offsets come out of the same hash, a shadow ray uses the same offset and limits,
+the Phong sum adds the same terms in the same order. What differs is round-off (scalar code with
+fused multiply-adds against numpy's vector loops), so the engines agree to float32 precision except
+where a ray grazes a silhouette or a texture edge. Work that cannot change a pixel is skipped
+(docs/render.md, "JIT path"). Ray tests are in jit_shapes.py, array layouts in jit_scene.py.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+from numpy.typing import NDArray
+
+from fdd_engine.render.jit_scene import (
+    PF_W,
+    PI_KIND,
+    PI_STATE_A,
+    PI_STATE_B,
+    SF_KD,
+    SF_KE,
+    SF_KS,
+    SF_N,
+    SF_SCALE,
+    ST_PICTURE,
+    ST_TEXTURE,
+    TUBE,
+)
+from fdd_engine.render.jit_shapes import intersect, occluded, pixel_candidates, surface
+from fdd_engine.render.jit_textures import FASTMATH, picture, procedural
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
+SHADOW_EPS = 1e-6
+SHADOW_TMAX = 1.0 - 1e-9
+_MASK = np.uint64(0xFFFFFFFF)
+_M1 = np.uint64(0x7FEB352D)
+_M2 = np.uint64(0x846CA68B)
+_S15 = np.uint64(15)
+_S16 = np.uint64(16)
+_KY = np.uint64(0x9E3779B1)
+_KX = np.uint64(0x85EBCA77)
+_KK = np.uint64(0xC2B2AE3D)
+
+
+# --------------------------------------------------------------------------- sampling (camera.py)
+
+
+@njit(**_OPTS)
+def _hash_u32(x: np.uint64) -> np.uint64:
+    x = x & _MASK
+    x ^= x >> _S16
+    x = (x * _M1) & _MASK
+    x ^= x >> _S15
+    x = (x * _M2) & _MASK
+    x ^= x >> _S16
+    return x
+
+
+@njit(**_OPTS)
+def uniform(ix: int, iy: int, k: int, salt: np.uint64) -> float:
+    """camera._uniform for one (pixel, sample); `salt` is (salt·0x27D4EB2F + seed) mod 2^32."""
+    key = (np.uint64(iy) * _KY) ^ (np.uint64(ix) * _KX) ^ (np.uint64(k) * _KK) ^ salt
+    return (np.float64(_hash_u32(_hash_u32(key))) + 0.5) / 4294967296.0
+
+
+# --------------------------------------------------------------------------- shading (phong.py)
+
+
+@njit(inline="always", **_OPTS)
+def _diffuse_of(si: IntArray, sf: Array, pixels: Array, meta: IntArray, st: int, u: float, v: float,
+                x: float, y: float, z: float) -> tuple[float, float, float]:
+    kind = si[st, 0]
+    if kind == ST_TEXTURE:
+        return procedural(si[st, 1], u, v, x, y, z, sf[st, SF_SCALE])
+    if kind == ST_PICTURE:
+        return picture(pixels, meta, si[st, 1], u, v, sf[st, SF_SCALE])
+    return sf[st, SF_KD], sf[st, SF_KD + 1], sf[st, SF_KD + 2]
+
+
+@njit(inline="always", **_OPTS)
+def _colour(sf: Array, st: int, kd: tuple[float, float, float], amb: Array, diff: tuple[float, float, float],
+            spec: tuple[float, float, float]) -> tuple[float, float, float]:
+    return (sf[st, SF_KE] + kd[0] * (amb[0] + diff[0]) + sf[st, SF_KS] * spec[0],
+            sf[st, SF_KE + 1] + kd[1] * (amb[1] + diff[1]) + sf[st, SF_KS + 1] * spec[1],
+            sf[st, SF_KE + 2] + kd[2] * (amb[2] + diff[2]) + sf[st, SF_KS + 2] * spec[2])
+
+
+@njit(inline="always", **_OPTS)
+def _needs_spec(sf: Array, st: int) -> bool:
+    """False where ks = 0 and n >= 0: then ks·Σ rad·rvⁿ is exactly 0 and pow can be skipped."""
+    return sf[st, SF_KS] != 0.0 or sf[st, SF_KS + 1] != 0.0 or sf[st, SF_KS + 2] != 0.0 or sf[st, SF_N] < 0.0
+
+
+@njit(inline="always", **_OPTS)
+def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: Array, pixels: Array,
+          meta: IntArray, lights: Array, amb: Array, shadows: bool, falloff: int, last: IntArray,
+          t: float, k: int, aux: int, ox: float, oy: float, oz: float, dx: float, dy: float,
+          dz: float) -> tuple[float, float, float]:
+    """phong.shade_rays for one unit ray whose closest hit (t, primitive k >= 0, aux) is known."""
+    px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
+    nx, ny, nz, lx, ly, lz, u, v = surface(pi, pf, seg, k, aux, px, py, pz)
+    vx, vy, vz = -dx, -dy, -dz
+    if nx * vx + ny * vy + nz * vz < 0.0:  # two-sided: the normal faces the viewer
+        nx, ny, nz = -nx, -ny, -nz
+    sa, sb = pi[k, PI_STATE_A], pi[k, PI_STATE_B]
+    spec_a = _needs_spec(sf, sa)
+    spec_b = sb >= 0 and _needs_spec(sf, sb)
+    na = sf[sa, SF_N]
+    nb = sf[sb, SF_N] if sb >= 0 else 0.0
+    # a shadowed light adds 0·rvⁿ = 0 to the sums, except where rvⁿ is inf (n < 0, rv = 0)
+    dark_adds_nothing = na >= 0.0 and nb >= 0.0
+    # a light behind the surface (N·L <= 0) gives max(N·L, 0) = 0 and rv = 0, so it adds nothing
+    # either (no shadow ray needed) unless a state that uses its specular term has n <= 0 (0⁰ = 1)
+    back_adds_nothing = (not spec_a or na > 0.0) and (not spec_b or nb > 0.0)
+    convex = pi[k, PI_KIND] != TUBE
+    dr = dg = db = 0.0
+    ar = ag = ab = 0.0
+    br = bgr = bb = 0.0
+    off = SHADOW_EPS * (1.0 + max(abs(px), abs(py), abs(pz)))
+    for li in range(lights.shape[0]):
+        qx, qy, qz = lights[li, 0], lights[li, 1], lights[li, 2]
+        tx, ty, tz = qx - px, qy - py, qz - pz
+        dist2 = tx * tx + ty * ty + tz * tz
+        dist = math.sqrt(max(dist2, 1e-300))
+        ldx, ldy, ldz = tx / dist, ty / dist, tz / dist
+        ndl = nx * ldx + ny * ldy + nz * ldz
+        if ndl <= 0.0 and back_adds_nothing:
+            continue
+        f = 1.0 if falloff == 0 else 1.0 / max(dist2, 1e-12)
+        rr, rg, rb = lights[li, 3] * f, lights[li, 4] * f, lights[li, 5] * f
+        if shadows:
+            side = 1.0 if ndl > 0.0 else (-1.0 if ndl < 0.0 else 0.0)
+            so = side * off
+            sx, sy, sz = px + so * nx, py + so * ny, pz + so * nz
+            # a ray leaving a convex primitive toward the light's side cannot meet it again
+            skip = k if (convex and ndl > 0.0) else -1
+            if occluded(pi, pf, seg, chunk, last, li, skip, sx, sy, sz, qx - sx, qy - sy, qz - sz,
+                        SHADOW_TMAX):
+                if dark_adds_nothing:
+                    continue
+                rr = rg = rb = 0.0
+        m = max(ndl, 0.0)
+        dr += rr * m
+        dg += rg * m
+        db += rb * m
+        rv = 0.0
+        if ndl > 0.0:
+            rv = max((2.0 * ndl * nx - ldx) * vx + (2.0 * ndl * ny - ldy) * vy + (2.0 * ndl * nz - ldz) * vz,
+                     0.0)
+        if spec_a:
+            e = rv**na
+            ar += rr * e
+            ag += rg * e
+            ab += rb * e
+        if spec_b:
+            e = rv**nb
+            br += rr * e
+            bgr += rg * e
+            bb += rb * e
+    diff = (dr, dg, db)
+    kd = _diffuse_of(si, sf, pixels, meta, sa, u, v, lx, ly, lz)
+    ca = _colour(sf, sa, kd, amb, diff, (ar, ag, ab))
+    if sb < 0:
+        return ca
+    kd = _diffuse_of(si, sf, pixels, meta, sb, u, v, lx, ly, lz)
+    cb = _colour(sf, sb, kd, amb, diff, (br, bgr, bb))
+    w = pf[k, PF_W]
+    return ((1.0 - w) * ca[0] + w * cb[0], (1.0 - w) * ca[1] + w * cb[1], (1.0 - w) * ca[2] + w * cb[2])
+
+
+@njit(parallel=True, **_OPTS)
+def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int, salt_x: np.uint64,
+                  salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray,
+                  sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
+                  shadows: bool, falloff: int) -> None:
+    """Fill image (H, W, 3) with the box-filter mean of `spp` samples per pixel, rows in parallel."""
+    height = image.shape[0]
+    width = image.shape[1]
+    ex, ey, ez = cam[0], cam[1], cam[2]
+    dist, scale, hw, hh = cam[12], cam[13], cam[14], cam[15]
+    # half-angle of a pixel's cone of sample rays, doubled for safety: sin θ <= δ / distance for a
+    # view-plane offset δ (at most half the pixel diagonal), and the plane is >= distance away
+    alpha = 2.0 * (0.5 * math.sqrt(2.0) / scale) / dist + 1e-6
+    cos_a, sin_a = math.cos(alpha), math.sin(alpha)
+    n_prim = pi.shape[0]
+    for row in prange(height):
+        cand = np.arange(n_prim)
+        last = np.full(lights.shape[0], -1, dtype=np.int64)
+        # a pixel's samples go through three short loops (directions, hits, shading) rather than one
+        # long one: independent iterations of a short loop overlap in the CPU, long chains do not
+        ray = np.empty((spp, 3))
+        hit_t = np.empty(spp)
+        hit_k = np.empty(spp, dtype=np.int64)
+        hit_aux = np.empty(spp, dtype=np.int64)
+        for col in range(width):
+            ncand = n_prim
+            if spp >= 4 and alpha < 1.0:  # worth it when several samples share the pixel's list
+                y = (hw - (col + 0.5)) / scale
+                z = (hh - (row + 0.5)) / scale
+                norm = math.sqrt(dist * dist + y * y + z * z)
+                cx, cy, cz = dist / norm, y / norm, z / norm
+                ncand = pixel_candidates(pf, cand, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
+                                         cx * cam[6] + cy * cam[7] + cz * cam[8],
+                                         cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a)
+            for k in range(spp):
+                if spp == 1:
+                    fx = fy = 0.5
+                else:
+                    fx = ((k % nx) + uniform(col, row, k, salt_x)) / nx
+                    fy = ((k // nx) + uniform(col, row, k, salt_y)) / ny
+                y = (hw - (col + fx)) / scale
+                z = (hh - (row + fy)) / scale
+                norm = math.sqrt(dist * dist + y * y + z * z)
+                cx, cy, cz = dist / norm, y / norm, z / norm
+                ray[k, 0] = cx * cam[3] + cy * cam[4] + cz * cam[5]
+                ray[k, 1] = cx * cam[6] + cy * cam[7] + cz * cam[8]
+                ray[k, 2] = cx * cam[9] + cy * cam[10] + cz * cam[11]
+            for k in range(spp):
+                t, prim, aux = intersect(pi, pf, seg, chunk, cand, ncand, ex, ey, ez, ray[k, 0], ray[k, 1],
+                                         ray[k, 2])
+                hit_t[k] = t
+                hit_k[k] = prim
+                hit_aux[k] = aux
+            sr = sg = sb = 0.0
+            for k in range(spp):
+                if hit_k[k] >= 0:
+                    r, g, b = shade(pi, pf, seg, chunk, si, sf, pixels, meta, lights, amb, shadows, falloff,
+                                    last, hit_t[k], hit_k[k], hit_aux[k], ex, ey, ez, ray[k, 0], ray[k, 1],
+                                    ray[k, 2])
+                else:
+                    r, g, b = bg[0], bg[1], bg[2]
+                sr += r
+                sg += g
+                sb += b
+            image[row, col, 0] = sr / spp
+            image[row, col, 1] = sg / spp
+            image[row, col, 2] = sb / spp

@@ -1,0 +1,235 @@
+"""A frame flattened into plain numpy arrays for the JIT kernels (jit_kernels.py).
+
+Numba kernels cannot walk dataclasses, so every primitive, surface state, picture and light is
+packed into a few C-contiguous arrays of fixed layout (the column constants below). The packing
+reuses the numpy path's own objects (`Tracer.from_states`, `point_lights`, `PictureCache`), so both
+paths start from exactly the same primitive parameters and inverse world matrices.
+
+Anything the kernels cannot express raises `JitUnsupported` with the reason; the caller then renders
+the frame with the numpy path, which also reports errors (unknown texture, unreadable picture)
+exactly as before and only where the bad surface is actually seen.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fdd_engine.frame import FrameState
+from fdd_engine.render.camera import View
+from fdd_engine.render.lights import FALLOFFS, point_lights
+from fdd_engine.render.shapes import CylinderPrim, PlanePrim, Primitive, SpherePrim, Tracer, TubePrim
+from fdd_engine.render.textures import TEXTURES, PictureCache, TextureError
+from fdd_lang import ir
+
+Array = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+__all__ = ["JitScene", "JitUnsupported", "flatten", "texture_ids"]
+
+# primitive kinds
+SPHERE, CYLINDER, PLANE, TUBE = 0, 1, 2, 3
+# prim_i columns
+PI_KIND, PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV = range(8)
+PI_COLS = 8
+# prim_f columns: 0..11 inverse world matrix rows 0-2 (row-major 3 x 4), then shape parameters
+PF_P0, PF_P1, PF_W, PF_BX, PF_BY, PF_BZ, PF_BR = 12, 13, 14, 15, 16, 17, 18
+# a world-space sphere enclosing the primitive (with a safety margin): rays that miss it skip the test
+PF_CX, PF_CR2 = 19, 22
+# the eye in the primitive's CS (every primary ray starts there), a plane's constant world normal
+PF_EYE, PF_NRM = 23, 26
+PF_COLS = 29
+#: Relative and absolute margins on the culling spheres, far above the round-off of any hit test.
+CULL_REL, CULL_ABS = 1e-6, 1e-9
+# surface state kinds and float columns
+ST_COLOUR, ST_TEXTURE, ST_PICTURE = 0, 1, 2
+SF_KD, SF_KS, SF_KE, SF_N, SF_SCALE = 0, 3, 6, 9, 10
+SF_COLS = 11
+#: Falloff codes the kernels know, by lights.FALLOFFS name.
+FALLOFF_CODES = {"none": 0, "inverse-square": 1}
+
+
+class JitUnsupported(Exception):
+    """The frame uses something the JIT kernels do not implement; the message says what."""
+
+
+def texture_ids() -> dict[str, int]:
+    """Kernel id of each procedural texture (jit_textures dispatches on these)."""
+    return {name: i for i, name in enumerate(("chessboard", "chessboard3d", "mandelbrot", "rainbow",
+                                              "rubik", "waves", "yinyang"))}
+
+
+@dataclass
+class JitScene:
+    """Everything one frame's render kernel reads, as arrays (layouts in the module constants)."""
+
+    prim_i: IntArray
+    prim_f: Array
+    seg: Array
+    """(S, 10): tube segment start (3), end (3), bounding-sphere centre (3) and radius."""
+    chunk: Array
+    """(C, 4): bounding spheres of groups of tube segments: centre (3), radius."""
+    state_i: IntArray
+    """(M, 2): kind, texture or picture id."""
+    state_f: Array
+    pixels: Array
+    """(T, 3): every picture's texels, rows top to bottom, concatenated."""
+    pic_meta: IntArray
+    """(Q, 3): offset into `pixels`, height, width."""
+    lights: Array
+    """(L, 6): position, colour × intensity."""
+    camera: Array
+    """(16,): eye (3), camera basis R row-major (9), distance, pixels per view-plane unit, W/2, H/2."""
+    ambient: Array
+    background: Array
+    falloff: int
+
+
+def _state_index(state: ir.SurfaceState, states: list[ir.SurfaceState], rows_i: list[list[int]],
+                 rows_f: list[list[float]], pictures: PictureCache, pics: dict[str, int],
+                 images: list[Array]) -> int:
+    """Index of `state` in the packed state table, appending it (and its picture) when new."""
+    for i, s in enumerate(states):
+        if s is state:
+            return i
+    ids = texture_ids()
+    if state.kind == "texture":
+        if not state.texture or state.texture.lower() not in TEXTURES:
+            raise JitUnsupported(f"texture {state.texture!r} is not a known texture")
+        kind, ident = ST_TEXTURE, ids[state.texture.lower()]
+    elif state.kind == "picture":
+        if not state.picture:
+            raise JitUnsupported("picture surface without a file name")
+        key = str(pictures.resolve(state.picture))
+        if key not in pics:
+            try:
+                images.append(pictures.get(state.picture))
+            except TextureError as exc:
+                raise JitUnsupported(str(exc)) from None
+            pics[key] = len(images) - 1
+        kind, ident = ST_PICTURE, pics[key]
+    else:
+        kind, ident = ST_COLOUR, 0
+    states.append(state)
+    rows_i.append([kind, ident])
+    rows_f.append([*map(float, state.diffuse), *map(float, state.specular), *map(float, state.emission),
+                   float(state.exponent), float(state.scale)])
+    return len(states) - 1
+
+
+def _needs_uv(kind: int, ident: int) -> bool:
+    ids = texture_ids()
+    return kind == ST_PICTURE or (kind == ST_TEXTURE and ident not in (ids["chessboard3d"], ids["waves"]))
+
+
+def _shape_row(p: Primitive) -> tuple[int, list[float]]:
+    if isinstance(p, SpherePrim):
+        return SPHERE, [p.radius, 0.0]
+    if isinstance(p, CylinderPrim):
+        return CYLINDER, [p.radius, p.height]
+    if isinstance(p, PlanePrim):
+        return PLANE, [p.width, p.depth]
+    if isinstance(p, TubePrim):
+        return TUBE, [p.radius, 0.0]
+    raise JitUnsupported(f"primitive type {type(p).__name__} has no JIT kernel")
+
+
+def _cull_sphere(p: Primitive) -> tuple[Array, float]:
+    """Centre and squared radius of a world sphere that certainly contains every hit on p."""
+    if isinstance(p, TubePrim):
+        centre, radius = np.asarray(p.centre, dtype=np.float64), float(p.bound)
+    else:
+        if isinstance(p, SpherePrim):
+            local, r = np.zeros(3), abs(p.radius)
+        elif isinstance(p, CylinderPrim):
+            local, r = np.array([0.0, 0.0, p.height / 2]), math.hypot(p.radius, p.height / 2)
+        else:
+            assert isinstance(p, PlanePrim)
+            local, r = np.zeros(3), math.hypot(p.width / 2, p.depth / 2)
+        world = np.asarray(p.world, dtype=np.float64)
+        centre = world[:3, :3] @ local + world[:3, 3]
+        radius = r * float(np.linalg.norm(world[:3, :3], 2))
+    radius = radius * (1.0 + CULL_REL) + CULL_ABS * (1.0 + float(np.max(np.abs(centre))))
+    return centre, radius * radius
+
+
+def _camera_row(view: View) -> Array:
+    eye = view.eye_world
+    return np.array([*eye, *view.world[:3, :3].reshape(-1), view.distance, view.scale,
+                     view.width / 2.0, view.height / 2.0], dtype=np.float64)
+
+
+def flatten(frame: FrameState, view: View, tracer: Tracer, pictures: PictureCache, falloff: str,
+            background: tuple[float, float, float]) -> JitScene:
+    """Pack a frame for the kernels; `JitUnsupported` when some part has no kernel."""
+    if falloff not in FALLOFF_CODES or falloff not in FALLOFFS:
+        raise JitUnsupported(f"light falloff {falloff!r} has no JIT kernel")
+    states: list[ir.SurfaceState] = []
+    st_i: list[list[int]] = []
+    st_f: list[list[float]] = []
+    pics: dict[str, int] = {}
+    images: list[Array] = []
+    prim_i = np.zeros((len(tracer.primitives), PI_COLS), dtype=np.int64)
+    prim_f = np.zeros((len(tracer.primitives), PF_COLS), dtype=np.float64)
+    segs: list[Array] = []
+    chunks: list[Array] = []
+    n_seg = n_chunk = 0
+    eye = view.eye_world
+    for k, p in enumerate(tracer.primitives):
+        if p.index != k:
+            raise JitUnsupported("primitive indices are not consecutive")
+        kind, params = _shape_row(p)
+        blend = p.state.surface
+        a = _state_index(blend.a, states, st_i, st_f, pictures, pics, images)
+        b, w = -1, 0.0
+        if blend.b is not None and blend.w > 0.0:
+            b = _state_index(blend.b, states, st_i, st_f, pictures, pics, images)
+            w = float(np.clip(blend.w, 0.0, 1.0))
+        needs = _needs_uv(*st_i[a]) or (b >= 0 and _needs_uv(*st_i[b]))
+        prim_i[k, [PI_KIND, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV]] = kind, a, b, int(needs)
+        prim_f[k, :12] = np.asarray(p.inverse, dtype=np.float64)[:3, :4].reshape(-1)
+        prim_f[k, PF_P0], prim_f[k, PF_P1], prim_f[k, PF_W] = params[0], params[1], w
+        centre, r2 = _cull_sphere(p)
+        prim_f[k, PF_CX:PF_CX + 3] = centre
+        prim_f[k, PF_CR2] = r2
+        inv = np.asarray(p.inverse, dtype=np.float64)
+        prim_f[k, PF_EYE:PF_EYE + 3] = inv[:3, :3] @ eye + inv[:3, 3]
+        if kind == PLANE:
+            n = inv[2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3], as Primitive.surface computes it
+            prim_f[k, PF_NRM:PF_NRM + 3] = n / max(float(np.linalg.norm(n)), 1e-300)
+        if isinstance(p, TubePrim):
+            prim_i[k, [PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK]] = n_seg, len(p.a), n_chunk, len(p.chunk_mid)
+            prim_f[k, PF_BX:PF_BZ + 1] = p.centre
+            prim_f[k, PF_BR] = p.bound
+            segs.append(np.column_stack([p.a, p.b, p.seg_mid, p.seg_half]))
+            chunks.append(np.column_stack([p.chunk_mid, p.chunk_half]))
+            n_seg += len(p.a)
+            n_chunk += len(p.chunk_mid)
+    meta = np.zeros((len(images), 3), dtype=np.int64)
+    offset = 0
+    for q, img in enumerate(images):
+        meta[q] = offset, img.shape[0], img.shape[1]
+        offset += img.shape[0] * img.shape[1]
+    pixels = (np.concatenate([img.reshape(-1, 3) for img in images]) if images
+              else np.zeros((0, 3), dtype=np.float64))
+    lights = point_lights(frame)
+    light_rows = np.array([[*lt.position, *lt.radiance] for lt in lights], dtype=np.float64).reshape(-1, 6)
+    cam = _camera_row(view)
+    if not np.all(np.isfinite(cam)):
+        raise JitUnsupported("camera parameters are not finite")
+    if not math.isfinite(float(np.sum(prim_f))):
+        raise JitUnsupported("a primitive has non-finite parameters")
+    return JitScene(
+        prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f),
+        seg=np.ascontiguousarray(np.concatenate(segs) if segs else np.zeros((0, 10))),
+        chunk=np.ascontiguousarray(np.concatenate(chunks) if chunks else np.zeros((0, 4))),
+        state_i=np.ascontiguousarray(np.array(st_i, dtype=np.int64).reshape(-1, 2)),
+        state_f=np.ascontiguousarray(np.array(st_f, dtype=np.float64).reshape(-1, SF_COLS)),
+        pixels=np.ascontiguousarray(pixels, dtype=np.float64), pic_meta=meta,
+        lights=np.ascontiguousarray(light_rows), camera=cam,
+        ambient=np.asarray(frame.ambient, dtype=np.float64).copy(),
+        background=np.asarray(background, dtype=np.float64).copy(),
+        falloff=FALLOFF_CODES[falloff])

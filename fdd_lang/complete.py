@@ -9,9 +9,10 @@ constants, textures and generators for the placeholders it knows how to fill.
 
 from __future__ import annotations
 
+from fdd_lang.keywords import STATEMENT_WORDS
 from fdd_lang.lexer import COMMENT, NUMBER, WORD, normalize, scan_line
 from fdd_lang.parser import _PUNCT_TYPES, convert, lark_parser
-from fdd_lang.statements import STATEMENT_WORDS, split, statement_tokens
+from fdd_lang.statements import split, statement_tokens
 
 _PLACEHOLDERS = {
     "NAME": "<name>",

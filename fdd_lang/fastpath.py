@@ -16,6 +16,7 @@ import re
 from typing import Any
 
 from fdd_lang import ir
+from fdd_lang.keywords import CLASSIC_RESERVED
 from fdd_lang.registry import CLASSIC_DISPLACEMENTS, PRIMITIVES
 from fdd_lang.span import Pos, Span
 
@@ -33,32 +34,6 @@ _ITEM = re.compile(
     rf"|(va|vb)\s+({_N}))"
 )
 _SPACE = re.compile(r"\s*\Z")
-_RESERVED = frozenset(
-    {
-        "NEW",
-        "t",
-        "p",
-        "l",
-        "d",
-        "va",
-        "vb",
-        "target",
-        "derivative",
-        "let",
-        "include",
-        "scene",
-        "key",
-        "sphere",
-        "cylinder",
-        "plane",
-        "light",
-        "camera",
-        "curve",
-        "chain",
-        "displacement",
-        "cut",
-    }
-)
 _INTERP = re.compile(r"C[0-9]+\Z")
 
 # A fast line: (gen, gen_col, gen_end, kind, params, states, start_col, end_col)
@@ -69,7 +44,7 @@ FastLine = tuple
 
 
 def _bad_name(name: str) -> bool:
-    return name in _RESERVED or _INTERP.match(name) is not None
+    return name in CLASSIC_RESERVED or _INTERP.match(name) is not None
 
 
 def scan_fast(line: str) -> FastLine | None:

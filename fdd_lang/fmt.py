@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from fdd_lang.compiler import DocumentParser
 from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.keywords import EXTENDED_KEYWORDS
 from fdd_lang.lexer import COMMENT, DOTDOT, PUNCT, STRING, WORD, LineScan, LineTok, normalize, scan_line
-from fdd_lang.parser import EXTENDED_KEYWORDS
 from fdd_lang.statements import split
 
 _OBJECT_WORDS = frozenset({"sphere", "cylinder", "plane", "light", "camera", "key"})

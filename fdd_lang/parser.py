@@ -23,87 +23,15 @@ from lark.exceptions import UnexpectedInput
 
 from fdd_lang import syntax as S
 from fdd_lang.expr import hint
+from fdd_lang.keywords import CLASSIC_KEYWORDS, EXTENDED_KEYWORDS, STATEMENT_WORDS
 from fdd_lang.lexer import BAD, COMMENT, DOTDOT, DOTTED, NUMBER, PUNCT, STRING, USTRING, WORD, LineTok
 from fdd_lang.statements import HEADER_PREFIX
 from fdd_lang.syntax import RSpan
 
 # --------------------------------------------------------------------------- token classification
 
-CLASSIC_KEYWORDS = frozenset({"NEW", "t", "p", "l", "d", "va", "vb", "target", "derivative"})
-EXTENDED_KEYWORDS = frozenset(
-    {
-        "let",
-        "include",
-        "cut",
-        "scene",
-        "duration",
-        "fps",
-        "frames",
-        "spp",
-        "ambient",
-        "cyclic",
-        "shading",
-        "size",
-        "title",
-        "sphere",
-        "cylinder",
-        "plane",
-        "light",
-        "camera",
-        "key",
-        "radius",
-        "height",
-        "intensity",
-        "distance",
-        "magnification",
-        "color",
-        "at",
-        "rotate",
-        "in",
-        "track",
-        "surface",
-        "diffuse",
-        "specular",
-        "emission",
-        "exponent",
-        "scale",
-        "texture",
-        "picture",
-        "curve",
-        "degree",
-        "chain",
-        "times",
-        "tangent",
-        "displacement",
-        "p",
-        "l",
-        "d",
-        "va",
-        "vb",
-        "target",
-        "derivative",
-    }
-)
-_STATEMENT_KEYWORDS = frozenset(
-    {
-        "NEW",
-        "let",
-        "include",
-        "scene",
-        "key",
-        "sphere",
-        "cylinder",
-        "plane",
-        "light",
-        "camera",
-        "curve",
-        "chain",
-        "displacement",
-        "cut",
-    }
-)
-_CLASSIC_TYPES = {w: w.upper() for w in CLASSIC_KEYWORDS | _STATEMENT_KEYWORDS}
-_EXTENDED_TYPES = {w: w.upper() for w in EXTENDED_KEYWORDS | _STATEMENT_KEYWORDS}
+_CLASSIC_TYPES = {w: w.upper() for w in CLASSIC_KEYWORDS | STATEMENT_WORDS}
+_EXTENDED_TYPES = {w: w.upper() for w in EXTENDED_KEYWORDS | STATEMENT_WORDS}
 _PUNCT_TYPES = {
     "(": "LPAR",
     ")": "RPAR",

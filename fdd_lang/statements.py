@@ -11,26 +11,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from fdd_lang.keywords import STATEMENT_WORDS
 from fdd_lang.lexer import COMMENT, DOTTED, PUNCT, WORD, LineScan, LineTok
 
-STATEMENT_WORDS = frozenset(
-    {
-        "NEW",
-        "let",
-        "include",
-        "scene",
-        "key",
-        "sphere",
-        "cylinder",
-        "plane",
-        "light",
-        "camera",
-        "curve",
-        "chain",
-        "displacement",
-        "cut",
-    }
-)
 HEADER_PREFIX = "FDDScript."
 
 

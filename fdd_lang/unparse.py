@@ -9,7 +9,7 @@ line end cannot be written; names must be identifiers that are not reserved word
 from __future__ import annotations
 
 from fdd_lang import ir
-from fdd_lang.parser import EXTENDED_KEYWORDS
+from fdd_lang.keywords import EXTENDED_KEYWORDS
 
 _DEFAULT_SETTINGS = ir.Settings()
 

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from fdd_lang import compile_text, ir
 from fdd_lang.fmt import format_text
-from fdd_lang.parser import EXTENDED_KEYWORDS
+from fdd_lang.keywords import EXTENDED_KEYWORDS
 from fdd_lang.registry import TEXTURES
 from fdd_lang.unparse import scene_to_text
 

@@ -11,8 +11,11 @@ runlength and the delta method of fdd_engine.film.store and the rows i–x of Ta
 measured on the files. Sizes are in KB = 1000 bytes; an "adjustment" is a changed pixel.
 
 Part 2 renders 100 frames at 320x240 (phong, the thesis demo scene) with workers=1, workers=2 and a
-2-worker local Dask cluster on loopback, checks that all three give the same bytes, and prints the
-speed-ups (targets: >= 1.8x for 2 processes, >= 1.6x for Dask). Cluster start-up is timed apart.
+2-worker local Dask cluster on loopback, checks that all give the same bytes, and prints the
+speed-ups (targets: >= 1.8x for 2 processes, >= 1.6x for Dask). Cluster start-up is timed apart;
+every Dask run gets a fresh cluster, once with plain workers and once with workers started with
+`--preload fdd_engine.film.warm` (which load the renderer before taking tasks). Each way runs
+--repeat times (default 3) and the median is reported: this machine's timings vary by 10-20 %.
 --quick renders 20 frames at spp 1 instead of 100 at --spp (default 16: with the JIT phong renderer
 a frame at spp 4 takes ~25 ms of CPU, so worker start-up, not rendering, would dominate). The serial
 baseline runs with one renderer thread (NUMBA_NUM_THREADS=1; the phong kernel is itself
@@ -216,7 +219,15 @@ def _timed(fn: Callable[[], list[Path]]) -> tuple[float, list[bytes]]:
     return dt, [p.read_bytes() for p in paths]
 
 
-def speed(frames: int, spp: int) -> None:
+def _median(xs: list[float]) -> float:
+    return sorted(xs)[len(xs) // 2]
+
+
+def _runs(xs: list[float]) -> str:
+    return " ".join(f"{x:.2f}" for x in xs)
+
+
+def speed(frames: int, spp: int, repeat: int = 3) -> None:
     from distributed import LocalCluster
 
     from fdd_engine.film import scene_renderer
@@ -233,27 +244,50 @@ def speed(frames: int, spp: int) -> None:
     times = frame_times(0.0, 10.0, frames, False)
     print(f"Parallel rendering: {frames} frames at 320x240, phong, spp {spp}, demo scene; "
           f"{os.cpu_count()} cores on this machine, load average {os.getloadavg()[0]:.1f} before; "
-          f"renderer threads in this process: NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'all')}")
+          f"renderer threads in this process: "
+          f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'all')}; "
+          f"median of {repeat} runs (all runs in brackets)")
+    outputs: dict[str, list[bytes]] = {}
     with tempfile.TemporaryDirectory(prefix="fdd-bench-speed-") as d:
         run = functools.partial(render_film, scene, times, render_one=render_one, progress=False)
         w0 = time.perf_counter()
         render_one(scene, float(times[0]))  # JIT compilation / cache load, not part of the baseline
         print(f"  warm-up frame    {time.perf_counter() - w0:7.2f} s   (renderer start-up in this process)")
-        t1, serial = _timed(lambda: run(out=Path(d) / "w1", workers=1))
-        print(f"  workers=1        {t1:7.2f} s   {frames / t1:6.2f} frames/s")
-        t2, pool = _timed(lambda: run(out=Path(d) / "w2", workers=2))
+
+        ways = ["w1", "w2", "dask0", "dask1"]  # dask1: workers preloaded with fdd_engine.film.warm
+        ts: dict[str, list[float]] = {w: [] for w in ways}
+        starts: dict[str, list[float]] = {"dask0": [], "dask1": []}
+        for k in range(repeat):  # the ways take turns, so that a slow spell of the machine hits all
+            for way in ways:
+                out = Path(d) / f"{way}-{k}"
+                if way.startswith("w"):
+                    n = int(way[1])
+                    t, outputs[f"{way}-{k}"] = _timed(lambda out=out, n=n: run(out=out, workers=n))
+                    ts[way].append(t)
+                    continue
+                preload = ["fdd_engine.film.warm"] if way == "dask1" else []
+                c0 = time.perf_counter()  # a fresh cluster per run: its workers have rendered nothing
+                with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None, preload=preload) as cluster:
+                    starts[way].append(time.perf_counter() - c0)
+                    t, outputs[f"{way}-{k}"] = _timed(
+                        lambda out=out, cluster=cluster: run(out=out, scheduler=cluster.scheduler_address))
+                    ts[way].append(t)
+        t1 = _median(ts["w1"])
+        print(f"  workers=1        {t1:7.2f} s   {frames / t1:6.2f} frames/s   [{_runs(ts['w1'])}]")
+        t2 = _median(ts["w2"])
         print(f"  workers=2        {t2:7.2f} s   {frames / t2:6.2f} frames/s   speed-up {t1 / t2:.2f}x "
-              f"(target >= 1.8x; pool start-up included)")
-        c0 = time.perf_counter()
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None) as cluster:
-            start = time.perf_counter() - c0
-            t3, dask = _timed(lambda: run(out=Path(d) / "dask", scheduler=cluster.scheduler_address))
-        print(f"  dask, 2 workers  {t3:7.2f} s   {frames / t3:6.2f} frames/s   speed-up {t1 / t3:.2f}x "
-              f"(target >= 1.6x; cluster start-up {start:.1f} s not counted)")
+              f"(target >= 1.8x; pool start-up included)   [{_runs(ts['w2'])}]")
+        hows = {"dask0": "fresh workers", "dask1": "workers preloaded with fdd_engine.film.warm"}
+        for way, how in hows.items():
+            t3 = _median(ts[way])
+            print(f"  dask, 2 workers  {t3:7.2f} s   {frames / t3:6.2f} frames/s   speed-up {t1 / t3:.2f}x "
+                  f"(target >= 1.6x; {how}; cluster start-up {_median(starts[way]):.1f} s not counted)   "
+                  f"[{_runs(ts[way])}]")
         print(f"  load average after: {os.getloadavg()[0]:.1f} (speed-ups need idle cores to mean much)")
-        same = serial == pool == dask
-        print(f"  identical bytes in all three runs: {same}")
+        first = next(iter(outputs.values()))
+        same = all(v == first for v in outputs.values())
+        print(f"  identical bytes in all {len(outputs)} runs: {same}")
         if not same:
             raise SystemExit("parallel output differs from serial output")
 
@@ -263,6 +297,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="20 frames at spp 1 for the speed part")
     p.add_argument("--spp", type=int, default=16, help="samples per pixel of the speed part (default 16)")
     p.add_argument("--frames", type=int, default=100, help="frames of the speed part (default 100)")
+    p.add_argument("--repeat", type=int, default=3, help="runs of each way in the speed part (default 3)")
     p.add_argument("--renderer-threads", action="store_true",
                    help="let the renderer use its own threads in the serial run (default: one thread, so "
                         "workers=1 is a one-core baseline)")
@@ -278,7 +313,7 @@ def main(argv: list[str] | None = None) -> int:
         table()
         print()
     if not args.table_only:
-        speed(20 if args.quick else args.frames, 1 if args.quick else args.spp)
+        speed(20 if args.quick else args.frames, 1 if args.quick else args.spp, max(1, args.repeat))
     return 0
 
 

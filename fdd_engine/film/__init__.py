@@ -6,14 +6,40 @@
 docs/film.md describes the file naming, the atomic-write and resume rules and the film format.
 """
 
-from fdd_engine.film.arguments import add_film_arguments, parse_frames, run_film
+from typing import TYPE_CHECKING, Any
+
 from fdd_engine.film.jobs import render_scene_frame, scene_renderer
 from fdd_engine.film.output import OutputError, frame_is_complete, frame_paths, resolve_pattern
-from fdd_engine.film.pack import collect_frames, pack, unpack
-from fdd_engine.film.preview import PreviewError, contact_sheet, nxny, write_contact_sheet, write_gif
 from fdd_engine.film.progress import Progress
 from fdd_engine.film.render_film import FilmError, render_film
-from fdd_engine.film.store import METHODS, FilmFormatError, FilmInfo, iter_frames, read_info, write_film
+
+if TYPE_CHECKING:
+    from fdd_engine.film.arguments import add_film_arguments, parse_frames, run_film
+    from fdd_engine.film.pack import collect_frames, pack, unpack
+    from fdd_engine.film.preview import PreviewError, contact_sheet, nxny, write_contact_sheet, write_gif
+    from fdd_engine.film.store import METHODS, FilmFormatError, FilmInfo, iter_frames, read_info, write_film
+
+# Imported on first use: a render worker needs only render_film and jobs, and `arguments` alone
+# pulls in the whole language front end (about 0.15 s of every worker's start-up otherwise).
+_LAZY = {
+    "arguments": ("add_film_arguments", "parse_frames", "run_film"),
+    "pack": ("collect_frames", "pack", "unpack"),
+    "preview": ("PreviewError", "contact_sheet", "nxny", "write_contact_sheet", "write_gif"),
+    "store": ("METHODS", "FilmFormatError", "FilmInfo", "iter_frames", "read_info", "write_film"),
+}
+_WHERE = {name: module for module, names in _LAZY.items() for name in names}
+
+
+def __getattr__(name: str) -> Any:
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'fdd_engine.film' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"fdd_engine.film.{module}"), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "METHODS",

@@ -1,4 +1,5 @@
-"""Rendering a film: one job per frame, run in-process, on a local process pool, or on a Dask cluster.
+"""Rendering a film: one job per frame, run in-process, by this process and a local process pool
+together, or on a Dask cluster (a few consecutive frames per task).
 
 Every way of running produces the same bytes: a job renders the frame and *encodes* it
 (output.encode_frame, a pure function of the pixels) where it runs, and the parent writes the
@@ -12,9 +13,11 @@ import contextlib
 import multiprocessing
 import os
 import sys
+import threading
 import uuid
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_EXCEPTION, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +33,7 @@ from fdd_engine.film.output import (
 )
 from fdd_engine.film.progress import Progress
 
-__all__ = ["FilmError", "RenderOne", "default_workers", "render_film", "render_job"]
+__all__ = ["FilmError", "RenderOne", "default_workers", "render_film", "render_job", "render_jobs"]
 
 RenderOne = Callable[[Any, float], NDArray[np.floating]]
 #: (width, height, encoded file bytes) of one frame.
@@ -54,6 +57,23 @@ def render_job(scene: Any, t: float, render_one: RenderOne, ext: str) -> JobResu
     pixels = np.asarray(render_one(scene, float(t)))
     data = encode_frame(pixels, ext)
     return int(pixels.shape[1]), int(pixels.shape[0]), data
+
+
+def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: str) -> list[JobResult]:
+    """Several frames, each rendered and encoded as by render_job: one Dask task for a few frames
+    costs the scheduler, the client and the worker's event loop one round trip instead of several."""
+    return [render_job(scene, t, render_one, ext) for t in times]
+
+
+#: A Dask task renders at most this many frames; fewer when there are too few frames to give every
+#: worker DASK_TASKS_PER_WORKER tasks (so that the film's end is still shared out evenly).
+DASK_CHUNK = 4
+DASK_TASKS_PER_WORKER = 8
+
+
+def _chunks(jobs: list[tuple[int, float]], workers: int) -> list[list[tuple[int, float]]]:
+    size = max(1, min(DASK_CHUNK, len(jobs) // max(1, workers * DASK_TASKS_PER_WORKER)))
+    return [jobs[k:k + size] for k in range(0, len(jobs), size)]
 
 
 # Per-process state of a pool worker, set once by the initializer so the scene is pickled once per
@@ -83,8 +103,10 @@ def _preload_for(render_one: RenderOne) -> list[str]:
     (modules its function imports lazily). A module that fails to import is skipped by the server."""
     func = getattr(render_one, "func", render_one)
     name = getattr(func, "__module__", None)
-    mods = ["__main__", *_BASE_PRELOAD]
-    if name and name != "__main__":
+    mods = list(_BASE_PRELOAD)
+    if name == "__main__":  # only then: a command's main module may import far more than it renders
+        mods.insert(0, "__main__")
+    elif name:
         mods.append(name)
         mods.extend(getattr(sys.modules.get(name), "WORKER_PRELOAD", ()))
     return list(dict.fromkeys(mods))
@@ -141,19 +163,95 @@ def _run_serial(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne
         sink(i, render_job(scene, t, render_one, ext))
 
 
+#: Jobs handed to each child process ahead of time, so that it never waits for the parent (which
+#: renders too) to hand it the next one.
+_AHEAD = 2
+
+
+@contextlib.contextmanager
+def _one_renderer_thread(render_one: RenderOne) -> Iterator[None]:
+    """While the parent renders beside its children, give its Numba kernels one thread (when
+    render_one's module preloads Numba), as the children have: otherwise it would run a thread per
+    core next to them. The previous setting is restored."""
+    if "numba" not in _preload_for(render_one):
+        yield
+        return
+    try:
+        import numba
+    except Exception:  # not installed, or at odds with this numpy: the renderer will not use it
+        yield
+        return
+    previous = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
+
+
+def _steal(futures: dict[Future[JobResult], tuple[int, float]]) -> tuple[int, float] | None:
+    """Cancel a submitted job that no child has started and return its (index, time), or None."""
+    for fut in list(futures):
+        if fut.cancel():
+            return futures.pop(fut)
+    return None
+
+
 def _run_pool(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, ext: str, sink: _Sink,
               workers: int) -> None:
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=_pool_context(render_one),
+    """`workers` renderers: this process and workers - 1 pool processes. The parent renders from
+    the front of the queue while its children start (a second or so of imports and kernel loading
+    in which it would otherwise idle) and then beside them; each child always has _AHEAD jobs, and
+    at the end the parent takes back any a child has not started."""
+    children = workers - 1
+    pool = ProcessPoolExecutor(max_workers=children, mp_context=_pool_context(render_one),
                                initializer=_init_worker, initargs=(scene, render_one, ext))
+    queue = deque(jobs)
+    futures: dict[Future[JobResult], tuple[int, float]] = {}
+
+    def top_up() -> None:
+        while queue and len(futures) < children * _AHEAD:
+            job = queue.pop()  # children from the back, the parent from the front
+            futures[pool.submit(_pool_job, job[1])] = job
+
+    failed: list[BaseException] = []
+
+    def start() -> None:
+        try:
+            with _single_threaded_children():  # the pool starts its processes inside submit()
+                top_up()
+        except BaseException as exc:  # re-raised in the parent once the starter has ended
+            failed.append(exc)
+
+    # Starting the forkserver blocks until it has imported its preload list (about 0.4 s): do it
+    # beside the parent's first frames. Until the starter ends, `futures` is its alone; both take
+    # jobs from `queue`, whose pop and popleft are atomic.
+    starter = threading.Thread(target=start, name="fdd-film-pool-start", daemon=True)
+    starter.start()
     try:
-        with _single_threaded_children():  # the pool starts its processes inside submit()
-            futures: dict[Future[JobResult], int] = {pool.submit(_pool_job, t): i for i, t in jobs}
-        pending: set[Future[JobResult]] = set(futures)
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_EXCEPTION)
-            for fut in sorted(done, key=lambda f: futures[f]):
-                sink(futures[fut], fut.result())  # re-raises a worker's exception here
+        with _one_renderer_thread(render_one):
+            while starter.is_alive():
+                try:
+                    job = queue.popleft()
+                except IndexError:
+                    break
+                sink(job[0], render_job(scene, job[1], render_one, ext))
+            starter.join()
+            if failed:
+                raise failed[0]
+            while queue or futures:
+                done = [f for f in futures if f.done()]
+                for fut in sorted(done, key=lambda f: futures[f][0]):
+                    i, _ = futures.pop(fut)
+                    sink(i, fut.result())  # re-raises a worker's exception here
+                top_up()
+                job = queue.popleft() if queue else (_steal(futures) if futures else None)
+                if job is not None:
+                    sink(job[0], render_job(scene, job[1], render_one, ext))
+                elif futures:
+                    wait(futures, return_when=FIRST_COMPLETED)
     except BaseException:
+        starter.join()
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
@@ -174,16 +272,17 @@ def _run_dask(address: str, scene: Any, jobs: list[tuple[int, float]], render_on
             client.wait_for_workers(1, timeout=DASK_CONNECT_TIMEOUT)
         scene_ref = client.scatter(scene, broadcast=True, hash=False)
         token = uuid.uuid4().hex[:12]
-        index: dict[str, int] = {}
+        index: dict[str, list[int]] = {}
         futures = []
-        for i, t in jobs:
-            fut = client.submit(render_job, scene_ref, t, render_one, ext, key=f"fdd-frame-{token}-{i}",
-                                pure=False)
-            index[fut.key] = i
+        for chunk in _chunks(jobs, len(client.scheduler_info().get("workers", {})) or 1):
+            fut = client.submit(render_jobs, scene_ref, [t for _, t in chunk], render_one, ext,
+                                key=f"fdd-frames-{token}-{chunk[0][0]}", pure=False)
+            index[fut.key] = [i for i, _ in chunk]
             futures.append(fut)
         try:
             for fut in as_completed(futures, loop=client.loop):
-                sink(index[fut.key], fut.result())
+                for i, result in zip(index[fut.key], fut.result(), strict=True):
+                    sink(i, result)
         except BaseException:
             client.cancel(futures)
             raise
@@ -198,9 +297,10 @@ def render_film(scene: Any, times: Iterable[float], out: str | os.PathLike[str],
                 progress: bool = True, size: tuple[int, int] | None = None) -> list[Path]:
     """Render frame i at times[i] to OUT's i-th file; returns every frame's path.
 
-    workers: processes (None = all cores; 1 = in this process). scheduler: a Dask scheduler address;
-    the frames are sent there instead. resume: keep frames whose file exists and decodes completely
-    (at `size` = (width, height) when given). progress: a bar on stderr when it is a terminal.
+    workers: rendering processes, this one included (None = all cores; 1 = only this one).
+    scheduler: a Dask scheduler address; the frames are sent there instead. resume: keep frames
+    whose file exists and decodes completely (at `size` = (width, height) when given).
+    progress: a bar on stderr when it is a terminal.
     """
     ts = [float(t) for t in np.asarray(list(times), dtype=np.float64).ravel()]
     paths = frame_paths(out, len(ts), create=True)

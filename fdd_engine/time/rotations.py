@@ -40,30 +40,32 @@ def exp(w: Array) -> Array:
     w = w.reshape(-1, 3)
     if w.shape[0] <= 2:  # a border sample or two: scalar arithmetic beats a dozen array passes
         return np.array([_exp_row(*row) for row in w.tolist()]).reshape(*shape, 3, 3)
-    th2 = np.einsum("ni,ni->n", w, w)
+    x, y, z = w[:, 0], w[:, 1], w[:, 2]
+    th2 = x * x + y * y + z * z
     th = np.sqrt(th2)
+    c = np.cos(th)
     if th.size and th.min() >= 1e-4:
-        c = np.cos(th)
         a = np.sin(th) / th
         b = (1.0 - c) / th2
     else:
         small = th < 1e-4
         safe = np.where(small, 1.0, th)
-        c = np.cos(th)
         a = np.where(small, 1.0 - th2 / 6.0 + th2 * th2 / 120.0, np.sin(safe) / safe)
         b = np.where(small, 0.5 - th2 / 24.0 + th2 * th2 / 720.0, (1.0 - np.cos(safe)) / (safe * safe))
-    bw = b[:, None] * w
-    out = bw[:, :, None] * w[:, None, :]
-    aw = a[:, None] * w
-    out[:, 0, 0] += c
-    out[:, 1, 1] += c
-    out[:, 2, 2] += c
-    out[:, 0, 1] -= aw[:, 2]
-    out[:, 1, 0] += aw[:, 2]
-    out[:, 0, 2] += aw[:, 1]
-    out[:, 2, 0] -= aw[:, 1]
-    out[:, 1, 2] -= aw[:, 0]
-    out[:, 2, 1] += aw[:, 0]
+    # entry by entry, each written once: fewer passes over the (n, 3, 3) result than an outer product
+    out = np.empty((w.shape[0], 3, 3))
+    bx, by, bz = b * x, b * y, b * z
+    ax, ay, az = a * x, a * y, a * z
+    bxy, bxz, byz = bx * y, bx * z, by * z
+    np.add(c, bx * x, out=out[:, 0, 0])
+    np.add(c, by * y, out=out[:, 1, 1])
+    np.add(c, bz * z, out=out[:, 2, 2])
+    np.subtract(bxy, az, out=out[:, 0, 1])
+    np.add(bxy, az, out=out[:, 1, 0])
+    np.add(bxz, ay, out=out[:, 0, 2])
+    np.subtract(bxz, ay, out=out[:, 2, 0])
+    np.subtract(byz, ax, out=out[:, 1, 2])
+    np.add(byz, ax, out=out[:, 2, 1])
     return out.reshape(*shape, 3, 3)
 
 

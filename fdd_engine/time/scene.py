@@ -4,6 +4,7 @@ frame sampling, and the `evaluate_frame(s)` entry points the renderers use.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass
 
 import numpy as np
@@ -129,12 +130,17 @@ def evaluate_objects(scene: ir.Scene, names: list[str] | tuple[str, ...], times:
     # Filled object by object into contiguous (M, N) blocks, handed out as an (N, M) view.
     world = np.empty((m, n, 4, 4))
     exists = np.empty((m, n), dtype=bool)
+    picks: dict[int, NDArray[np.intp] | None] = {}  # per time set (a group's members share one)
     for j, name in enumerate(names):
         r = res[name]
-        if r.times.shape == t.shape and np.array_equal(r.times, t):
+        key = id(r.times)
+        if key not in picks:
+            same = r.times.shape == t.shape and np.array_equal(r.times, t)
+            picks[key] = None if same else np.searchsorted(r.times, t)
+        k = picks[key]
+        if k is None:
             world[j], exists[j] = r.world, r.exists
         else:
-            k = np.searchsorted(r.times, t)
             world[j], exists[j] = r.world[k], r.exists[k]
     return FrameArrays(tuple(names), t, world.transpose(1, 0, 2, 3), exists.T)
 
@@ -144,17 +150,30 @@ def evaluate_frames(scene: ir.Scene, times: Array) -> FrameArrays:
     return evaluate_objects(scene, _names(scene), times)
 
 
+def _take(arrays: FrameArrays, sl: slice) -> FrameArrays:
+    return FrameArrays(arrays.names, arrays.times[sl], arrays.world[sl], arrays.exists[sl])
+
+
 def evaluate_frame_states(scene: ir.Scene, times: Array) -> list[FrameState]:
-    """`evaluate_frame` for many times with one vectorised evaluation (what a film renderer wants)."""
-    arrays = evaluate_frames(scene, times)
+    """`evaluate_frame` for many times with one vectorised evaluation (what a film renderer wants).
+    A scene without a camera gets its default camera from the same evaluation: its sample times
+    are evaluated along with `times`, so every object is evaluated once per call."""
+    t = np.asarray(times, dtype=np.float64).reshape(-1)
     first = {o.name: o for o in reversed(scene.objects)}
-    objs = [first[n] for n in arrays.names]
-    default = None if any(o.kind == "camera" for o in objs) else default_camera(scene)
+    names = _names(scene)
+    objs = [first[n] for n in names]
+    default = None
+    if any(o.kind == "camera" for o in objs):
+        arrays = evaluate_objects(scene, names, t)
+    else:
+        both = evaluate_objects(scene, names, np.concatenate((t, _camera_samples(scene))))
+        arrays = _take(both, slice(0, t.shape[0]))
+        default = _default_camera_from(scene, _take(both, slice(t.shape[0], None)))
     out = []
-    for k, t in enumerate(arrays.times.tolist()):
+    for k, tk in enumerate(arrays.times.tolist()):
         states = tuple(ObjectState(o, arrays.world[k, j].copy(), bool(arrays.exists[k, j]),
-                                   surface_at(o.surface, t)) for j, o in enumerate(objs))
-        cam_name = active_camera(scene, t)
+                                   surface_at(o.surface, tk)) for j, o in enumerate(objs))
+        cam_name = active_camera(scene, tk)
         if cam_name is None:
             assert default is not None
             camera = default
@@ -163,7 +182,7 @@ def evaluate_frame_states(scene: ir.Scene, times: Array) -> list[FrameState]:
                 camera = states[arrays.index(cam_name)]
             except ValueError:
                 raise EvalError(f"the cut list names {cam_name!r}, which is not defined") from None
-        out.append(FrameState(t, states, camera, ambient(scene), scene.settings))
+        out.append(FrameState(tk, states, camera, ambient(scene), scene.settings))
     return out
 
 
@@ -176,34 +195,44 @@ def evaluate_frame(scene: ir.Scene, t: float) -> FrameState:
 # --------------------------------------------------------------------------- default camera
 
 
+def _local_points(o: ir.Object) -> tuple[Hashable, Array] | None:
+    """A key for the shape and the local points that bound what the renderers draw of `o`."""
+    g = o.geometry
+    if isinstance(g, ir.Sphere):
+        r = g.radius
+        return ("sphere", r), np.array([[x, y, z] for x in (-r, r) for y in (-r, r) for z in (-r, r)])
+    if isinstance(g, ir.Cylinder):
+        r = g.radius
+        return (("cylinder", r, g.height),
+                np.array([[x, y, z] for x in (-r, r) for y in (-r, r) for z in (0.0, g.height)]))
+    if isinstance(g, ir.Plane):
+        hw, hd = g.width / 2, g.depth / 2
+        return ("plane", hw, hd), np.array([[x, y, 0.0] for x in (-hw, hw) for y in (-hd, hd)])
+    if o.kind in _VISIBLE:
+        path = path_for(g)
+        if path is not None:
+            return (id(o), np.asarray(path.point(np.linspace(0.0, 1.0, 17)), dtype=np.float64))
+    return None
+
+
 def _visible_points(scene: ir.Scene, arrays: FrameArrays) -> Array:
-    """World points bounding what the renderers draw, over all sampled times."""
+    """World points bounding what the renderers draw, over all sampled times. Objects of one shape
+    are transformed together (a scene may hold a thousand equal spheres)."""
     first = {o.name: o for o in reversed(scene.objects)}
-    pts: list[Array] = []
+    shapes: dict[Hashable, tuple[Array, list[Array]]] = {}
     origins: list[Array] = []
     for j, name in enumerate(arrays.names):
-        o = first[name]
         w = arrays.world[arrays.exists[:, j], j]
         if w.shape[0] == 0:
             continue
         origins.append(w[:, :3, 3])
-        g = o.geometry
-        local: Array | None = None
-        if isinstance(g, ir.Sphere):
-            r = g.radius
-            local = np.array([[x, y, z] for x in (-r, r) for y in (-r, r) for z in (-r, r)])
-        elif isinstance(g, ir.Cylinder):
-            r = g.radius
-            local = np.array([[x, y, z] for x in (-r, r) for y in (-r, r) for z in (0.0, g.height)])
-        elif isinstance(g, ir.Plane):
-            hw, hd = g.width / 2, g.depth / 2
-            local = np.array([[x, y, 0.0] for x in (-hw, hw) for y in (-hd, hd)])
-        elif o.kind in _VISIBLE:
-            path = path_for(g)
-            if path is not None:
-                local = np.asarray(path.point(np.linspace(0.0, 1.0, 17)), dtype=np.float64)
-        if local is not None:
-            pts.append(at.apply_points(w, np.broadcast_to(local, (w.shape[0], *local.shape))).reshape(-1, 3))
+        found = _local_points(first[name])
+        if found is not None:
+            shapes.setdefault(found[0], (found[1], []))[1].append(w)
+    pts = []
+    for local, ws in shapes.values():
+        w = np.concatenate(ws)
+        pts.append(at.apply_points(w, np.broadcast_to(local, (w.shape[0], *local.shape))).reshape(-1, 3))
     if pts:
         return np.concatenate(pts)
     if origins:
@@ -211,11 +240,19 @@ def _visible_points(scene: ir.Scene, arrays: FrameArrays) -> Array:
     return np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]])
 
 
+def _camera_samples(scene: ir.Scene) -> Array:
+    return frame_times(0.0, scene_duration(scene), _SAMPLES, False)
+
+
 def default_camera(scene: ir.Scene) -> ObjectState:
     """A static camera that frames the bounding box of everything drawable over the whole duration,
     looking along DEFAULT_VIEW with +z up; it fits the box's bounding sphere in the narrower of the
     vertical and horizontal fields of view."""
-    arrays = evaluate_frames(scene, frame_times(0.0, scene_duration(scene), _SAMPLES, False))
+    return _default_camera_from(scene, evaluate_frames(scene, _camera_samples(scene)))
+
+
+def _default_camera_from(scene: ir.Scene, arrays: FrameArrays) -> ObjectState:
+    """The default camera from every declared object evaluated at `_camera_samples`."""
     pts = _visible_points(scene, arrays)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     centre = (lo + hi) / 2

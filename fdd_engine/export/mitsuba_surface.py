@@ -34,7 +34,7 @@ from fdd_lang.span import NO_SPAN
 
 Array = NDArray[np.float64]
 
-TEXTURE_RES = 512
+TEXTURE_RES = 1024
 """Texels along the longer axis of a baked texture (docs/mitsuba.md)."""
 
 class ExportError(ValueError):

@@ -31,12 +31,12 @@ from fdd_engine.render.jit_scene import (
     TUBE,
 )
 from fdd_engine.render.jit_shapes import intersect, occluded, pixel_candidates, surface
-from fdd_engine.render.jit_textures import FASTMATH, picture, procedural
+from fdd_engine.render.jit_textures import JIT_OPTS, picture, procedural
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
+_OPTS = JIT_OPTS
 SHADOW_EPS = 1e-6
 SHADOW_TMAX = 1.0 - 1e-9
 _MASK = np.uint64(0xFFFFFFFF)

@@ -34,12 +34,12 @@ from fdd_engine.render.jit_scene import (
     SPHERE,
     TUBE,
 )
-from fdd_engine.render.jit_textures import FASTMATH, pymod
+from fdd_engine.render.jit_textures import JIT_OPTS, pymod
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
+_OPTS = JIT_OPTS
 _INF = np.inf
 _TWO_PI = 2.0 * np.pi
 _CHUNK = 8

@@ -16,9 +16,11 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-#: LLVM fast-math flags of every kernel (jit_kernels.FASTMATH explains the choice).
+#: LLVM fast-math flags of every kernel (docs/render.md, "JIT path", explains the choice).
 FASTMATH = {"arcp", "contract"}
-_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
+#: Compile options shared by every JIT module (cached to disk; numpy semantics for division).
+JIT_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH}
+_OPTS = JIT_OPTS
 
 LIGHT_V = 0.9
 DARK_V = 0.05

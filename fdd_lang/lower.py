@@ -235,26 +235,11 @@ class Lowering:
     # ----------------------------------------------------------------- statements
 
     def statement(self, node: S.Statement) -> None:
-        t = type(node)
-        if t is S.ClassicNew:
-            self.classic(node)  # type: ignore[arg-type]
-        elif t is S.ObjectDecl:
-            self.object_decl(node)  # type: ignore[arg-type]
-        elif t is S.CurveDecl:
-            self.curve_decl(node)  # type: ignore[arg-type]
-        elif t is S.Let:
-            self.let(node)  # type: ignore[arg-type]
-        elif t is S.DisDecl:
-            self.dis_decl(node)  # type: ignore[arg-type]
-        elif t is S.CutDecl:
-            self.cut(node)  # type: ignore[arg-type]
-        elif t is S.SceneBlock:
-            self.scene_block(node)  # type: ignore[arg-type]
-        elif t is S.Include:
-            self.include(node)  # type: ignore[arg-type]
-        elif t is S.Header:
-            if self.header_title is None:
-                self.header_title = node.title  # type: ignore[union-attr]
+        handler = _HANDLERS.get(type(node))
+        if handler is not None:
+            getattr(self, handler)(node)
+        elif type(node) is S.Header and self.header_title is None:
+            self.header_title = node.title  # type: ignore[union-attr]
 
     def let(self, node: S.Let) -> None:
         try:
@@ -771,3 +756,10 @@ def _merge_shorthand(st: ir.ATState, track: tuple[ir.ATState, ...]) -> tuple[ir.
 
 _INTERP_RE = re.compile(r"C[0-9]+\Z")
 _AUTO_RE = re.compile(r"(sphere|cylinder|plane|light|camera|key|parabola)_[0-9]+\Z")
+
+
+#: Statement type -> the lowering method for it (a header only sets the title).
+_HANDLERS: dict[type, str] = {
+    S.ClassicNew: "classic", S.ObjectDecl: "object_decl", S.CurveDecl: "curve_decl", S.Let: "let",
+    S.DisDecl: "dis_decl", S.CutDecl: "cut", S.SceneBlock: "scene_block", S.Include: "include",
+}

@@ -218,6 +218,29 @@ class _Times(NamedTuple):
     span: RSpan
 
 
+def _curve_decl(kind: str, c: list) -> S.CurveDecl:
+    """`curve NAME SHAPE ...` and `chain NAME SHAPE ...`: the grammar gives `degree` only to curves and
+    `times` only to chains, so one pass over the children serves both."""
+    kw, name, shape = c[0], c[1], c[2]
+    degree = parent = times = times_span = None
+    points: list[S.CurvePoint] = []
+    blocks: list[S.Block] = []
+    for x in c[3:]:
+        if isinstance(x, _Degree):
+            degree = x.value
+        elif isinstance(x, _Parent):
+            parent = (x.name, x.name_span)
+        elif isinstance(x, S.CurvePoint):
+            points.append(x)
+        elif isinstance(x, S.Block):
+            blocks.append(x)
+        elif isinstance(x, _Times):
+            times, times_span = x.values, x.span
+    return S.CurveDecl(kind, str(name), _sp(name), str(shape), _sp(shape), degree, parent, tuple(points),
+                       tuple(blocks), times, times_span, _j(kw, c[-1]))
+
+
+
 class _Build(Transformer):
     """Callbacks run by the LALR parser on each reduction: they build syntax nodes directly."""
 
@@ -385,68 +408,13 @@ class _Build(Transformer):
         return S.SurfItem(str(c[0]), _sp(c[0]), str(c[1]), _sp(c[1]), _j(c[0], c[1]))
 
     def curve_stmt(self, c):
-        kw, name, shape = c[0], c[1], c[2]
-        degree = None
-        parent = None
-        points: list[S.CurvePoint] = []
-        blocks: list[S.Block] = []
-        for x in c[3:]:
-            if isinstance(x, _Degree):
-                degree = x.value
-            elif isinstance(x, _Parent):
-                parent = (x.name, x.name_span)
-            elif isinstance(x, S.CurvePoint):
-                points.append(x)
-            elif isinstance(x, S.Block):
-                blocks.append(x)
-        return S.CurveDecl(
-            "curve",
-            str(name),
-            _sp(name),
-            str(shape),
-            _sp(shape),
-            degree,
-            parent,
-            tuple(points),
-            tuple(blocks),
-            None,
-            None,
-            _j(kw, c[-1]),
-        )
+        return _curve_decl("curve", c)
+
+    def chain_stmt(self, c):
+        return _curve_decl("chain", c)
 
     def degree(self, c):
         return _Degree(c[1], _j(c[0], c[1]))
-
-    def chain_stmt(self, c):
-        kw, name, shape = c[0], c[1], c[2]
-        parent = None
-        points: list[S.CurvePoint] = []
-        blocks: list[S.Block] = []
-        times = None
-        times_span = None
-        for x in c[3:]:
-            if isinstance(x, _Parent):
-                parent = (x.name, x.name_span)
-            elif isinstance(x, S.CurvePoint):
-                points.append(x)
-            elif isinstance(x, S.Block):
-                blocks.append(x)
-            elif isinstance(x, _Times):
-                times, times_span = x.values, x.span
-        return S.CurveDecl(
-            "chain",
-            str(name),
-            _sp(name),
-            str(shape),
-            _sp(shape),
-            None,
-            parent,
-            tuple(points),
-            tuple(blocks),
-            times,
-            times_span,
-            _j(kw, c[-1]),
-        )
 
     def times(self, c):
         values = tuple(x for x in c[2:-1] if not isinstance(x, Token))

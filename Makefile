@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 EXT     := vscode-extension
 
-.PHONY: setup demo test lint bench ext llvm clean
+.PHONY: setup demo test lint bench ext llvm bytecode clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -13,7 +13,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install -q -e '.[dev]'
 	@touch $(STAMP)
 
-setup: $(STAMP) ext llvm
+setup: $(STAMP) ext llvm bytecode
+
+# An editable install leaves our modules without bytecode, and where PYTHONDONTWRITEBYTECODE is set
+# (as on our CI machines) every process, film workers included, compiles them again (~0.13 s each).
+# A stale file is harmless: Python sees the newer source and compiles it in memory.
+bytecode: $(STAMP)
+	@$(BIN)/python -m compileall -q fdd_lang fdd_engine lsp benchmarks >/dev/null
 
 # Mitsuba's llvm_ad_rgb variant needs LLVM >= 17 (Debian's 15/16 abort in the x86 backend): install
 # libllvm19 where we can (root with apt); everything falls back to scalar_rgb where we cannot.
@@ -51,3 +57,4 @@ bench: setup
 
 clean:
 	rm -rf $(VENV) build .pytest_cache
+	find . -name __pycache__ -not -path './$(VENV)/*' -prune -exec rm -rf {} +

@@ -12,10 +12,13 @@ measured on the files. Sizes are in KB = 1000 bytes; an "adjustment" is a change
 
 Part 2 renders 100 frames at 320x240 (phong, the thesis demo scene) with workers=1, workers=2 and a
 2-worker local Dask cluster on loopback, checks that all give the same bytes, and prints the
-speed-ups (targets: >= 1.8x for 2 processes, >= 1.6x for Dask). Cluster start-up is timed apart;
-every Dask run gets a fresh cluster, once with plain workers and once with workers started with
-`--preload fdd_engine.film.warm` (which load the renderer before taking tasks). Each way runs
---repeat times (default 3) and the median is reported: this machine's timings vary by 10-20 %.
+speed-ups (targets: >= 1.8x for 2 processes, >= 1.6x for Dask). Beside them it times two bare
+forked processes sharing out the frames by a counter (no pool, no files): the most two processes get
+out of this machine's two vCPUs, which are shared with other tenants and do not always give 2x.
+Cluster start-up is timed apart; every Dask run gets a fresh cluster, once with plain workers and
+once with workers started with `--preload fdd_engine.film.warm` (which load the renderer before
+taking tasks). Each way runs --repeat times (default 5), the ways taking turns, and the median is
+reported: this machine's timings vary by 10-20 %.
 --quick renders 20 frames at spp 1 instead of 100 at --spp (default 16: with the JIT phong renderer
 a frame at spp 4 takes ~25 ms of CPU, so worker start-up, not rendering, would dominate). The serial
 baseline runs with one renderer thread (NUMBA_NUM_THREADS=1; the phong kernel is itself
@@ -40,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from fdd_engine.film import render_film, write_film
+from fdd_engine.film.output import encode_frame
 from fdd_engine.film.store import count_adjustments, encode_delta
 from fdd_engine.film.synthetic import rotating_bars, static_with_ball, textured_disc
 from fdd_engine.render.image import file_data
@@ -227,7 +231,38 @@ def _runs(xs: list[float]) -> str:
     return " ".join(f"{x:.2f}" for x in xs)
 
 
-def speed(frames: int, spp: int, repeat: int = 3) -> None:
+def _bare_worker(scene: Any, times: list[float], render_one: Callable[[Any, float], np.ndarray],
+                 counter: Any) -> None:
+    while True:
+        with counter.get_lock():
+            i = counter.value
+            counter.value += 1
+        if i >= len(times):
+            return
+        encode_frame(render_one(scene, times[i]), ".png")
+
+
+def bare_pair(scene: Any, times: Any, render_one: Callable[[Any, float], np.ndarray]) -> float:
+    """Wall seconds for two forked processes to render and encode the frames, each taking the next
+    one from a shared counter, with no film machinery (no pool, no result transfer, no files): what
+    this machine gives two processes doing the film's work, the ceiling of a 2-worker speed-up."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    counter = ctx.Value("i", 0)
+    ts = [float(t) for t in times]
+    procs = [ctx.Process(target=_bare_worker, args=(scene, ts, render_one, counter)) for _ in range(2)]
+    t0 = time.perf_counter()
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    if any(p.exitcode != 0 for p in procs):
+        raise SystemExit("a bare render process failed")
+    return time.perf_counter() - t0
+
+
+def speed(frames: int, spp: int, repeat: int = 5) -> None:
     from distributed import LocalCluster
 
     from fdd_engine.film import scene_renderer
@@ -254,12 +289,15 @@ def speed(frames: int, spp: int, repeat: int = 3) -> None:
         render_one(scene, float(times[0]))  # JIT compilation / cache load, not part of the baseline
         print(f"  warm-up frame    {time.perf_counter() - w0:7.2f} s   (renderer start-up in this process)")
 
-        ways = ["w1", "w2", "dask0", "dask1"]  # dask1: workers preloaded with fdd_engine.film.warm
+        ways = ["w1", "w2", "dask0", "dask1", "bare"]  # dask1: workers preloaded with fdd_engine.film.warm
         ts: dict[str, list[float]] = {w: [] for w in ways}
         starts: dict[str, list[float]] = {"dask0": [], "dask1": []}
         for k in range(repeat):  # the ways take turns, so that a slow spell of the machine hits all
             for way in ways:
                 out = Path(d) / f"{way}-{k}"
+                if way == "bare":
+                    ts[way].append(bare_pair(scene, times, render_one))
+                    continue
                 if way.startswith("w"):
                     n = int(way[1])
                     t, outputs[f"{way}-{k}"] = _timed(lambda out=out, n=n: run(out=out, workers=n))
@@ -278,6 +316,10 @@ def speed(frames: int, spp: int, repeat: int = 3) -> None:
         t2 = _median(ts["w2"])
         print(f"  workers=2        {t2:7.2f} s   {frames / t2:6.2f} frames/s   speed-up {t1 / t2:.2f}x "
               f"(target >= 1.8x; pool start-up included)   [{_runs(ts['w2'])}]")
+        tb = _median(ts["bare"])
+        print(f"  2 bare processes {tb:7.2f} s   {frames / tb:6.2f} frames/s   speed-up {t1 / tb:.2f}x "
+              f"(this machine's ceiling for two processes: same frames, no pool, no files; workers=2 "
+              f"reaches {tb / t2:.0%} of it)   [{_runs(ts['bare'])}]")
         hows = {"dask0": "fresh workers", "dask1": "workers preloaded with fdd_engine.film.warm"}
         for way, how in hows.items():
             t3 = _median(ts[way])
@@ -297,7 +339,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quick", action="store_true", help="20 frames at spp 1 for the speed part")
     p.add_argument("--spp", type=int, default=16, help="samples per pixel of the speed part (default 16)")
     p.add_argument("--frames", type=int, default=100, help="frames of the speed part (default 100)")
-    p.add_argument("--repeat", type=int, default=3, help="runs of each way in the speed part (default 3)")
+    p.add_argument("--repeat", type=int, default=5, help="runs of each way in the speed part (default 5)")
     p.add_argument("--renderer-threads", action="store_true",
                    help="let the renderer use its own threads in the serial run (default: one thread, so "
                         "workers=1 is a one-core baseline)")

@@ -174,6 +174,31 @@ def test_auto_engine_is_the_jit_and_tiles_do_not_matter() -> None:
     assert np.array_equal(auto, jit)
 
 
+def test_one_thread_renders_with_the_serial_kernel_to_the_same_bytes(monkeypatch) -> None:
+    """A film worker (one Numba thread) runs render_kernel_serial; its image must be the parallel
+    kernel's exactly, or a film's frames would depend on which process rendered them."""
+    import numba
+
+    from fdd_engine.render import jit_kernels
+
+    f = every_primitive({"floor": tex("chessboard", 2.0), "ball": tex("yinyang")})
+    opts = PhongOptions(spp=4, engine="jit")
+    parallel = render_phong(f, W, H, opts)
+    calls: list[str] = []
+    serial_kernel = jit_kernels.render_kernel_serial
+    monkeypatch.setattr(jit_kernels, "render_kernel_serial",
+                        lambda *a: (calls.append("serial"), serial_kernel(*a))[1])
+    previous = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        serial = render_phong(f, W, H, opts)
+    finally:
+        numba.set_num_threads(previous)
+    assert calls == ["serial"]
+    assert np.array_equal(serial, parallel)
+    assert serial.max() > 0.1
+
+
 def test_unknown_engine_is_a_render_error() -> None:
     with pytest.raises(RenderError, match="unknown Phong engine 'cuda'"):
         render_phong(every_primitive(), 8, 6, PhongOptions(engine="cuda"))

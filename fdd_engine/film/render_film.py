@@ -13,7 +13,6 @@ import contextlib
 import multiprocessing
 import os
 import sys
-import threading
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -82,6 +81,7 @@ _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(scene: Any, render_one: RenderOne, ext: str) -> None:
+    _one_thread_libraries()
     _WORKER.update(scene=scene, render_one=render_one, ext=ext)
 
 
@@ -89,8 +89,24 @@ def _pool_job(t: float) -> JobResult:
     return render_job(_WORKER["scene"], t, _WORKER["render_one"], _WORKER["ext"])
 
 
+def _one_thread_libraries() -> None:
+    """In a pool worker: one Numba thread (the phong renderer then runs its serial kernel, which never
+    enters OpenMP) and no OpenEXR thread pool. A forked worker must not use either runtime's threads,
+    which stayed behind in the parent: it would wait for them forever (measured: an EXR frame encoded
+    in a forked child after the parent had encoded one never finished)."""
+    if "numba" in sys.modules:
+        import numba
+
+        numba.set_num_threads(1)
+    if "OpenImageIO" in sys.modules:
+        import OpenImageIO
+
+        OpenImageIO.attribute("exr_threads", -1)
+
+
 #: Thread pools of numerical libraries: one thread per worker process, as Dask's nanny does, or a
-#: pool of N processes would run N x cores threads.
+#: pool of N processes would run N x cores threads. (A forked worker has its libraries' settings from
+#: the parent; _one_thread_libraries sets them.)
 _SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
@@ -112,21 +128,26 @@ def _preload_for(render_one: RenderOne) -> list[str]:
     return list(dict.fromkeys(mods))
 
 
-def _pool_context(render_one: RenderOne) -> multiprocessing.context.BaseContext:
-    """forkserver where the platform has it: workers fork from a clean server process (no inherited
-    threads or locks, unlike plain fork) that has imported numpy, OpenImageIO and the renderer once,
-    so workers do not each re-import them as under spawn (measured once, on a busy 2-core machine:
-    2.9 s instead of 4.4 s to start two workers and render a frame in each). Elsewhere spawn."""
-    if "forkserver" not in multiprocessing.get_all_start_methods():
-        return multiprocessing.get_context("spawn")
-    ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(_preload_for(render_one))  # no effect once the server runs
+#: How pool workers start: "fork" on Linux, else "forkserver" where the platform has it, else "spawn".
+START_METHOD = ("fork" if sys.platform.startswith("linux") else
+                "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn")
+
+
+def _pool_context(render_one: RenderOne, method: str = START_METHOD) -> multiprocessing.context.BaseContext:
+    """fork: a worker is a copy of this process made after its first frame, with every module imported
+    and the renderer's kernels loaded, so it starts in milliseconds (under forkserver, measured on this
+    2-core machine, ~0.65 s a worker of imports and Numba cache loading, a sixth of a 100-frame
+    320x240 film). macOS cannot fork safely once system frameworks are loaded, and Windows has no
+    fork: there, workers fork from a server that has imported the renderer (forkserver) or spawn."""
+    ctx = multiprocessing.get_context(method)
+    if method == "forkserver":
+        ctx.set_forkserver_preload(_preload_for(render_one))  # no effect once the server runs
     return ctx
 
 
 @contextlib.contextmanager
 def _single_threaded_children() -> Iterator[None]:
-    """While worker processes (and the forkserver, which starts with the first of them) start, ask
+    """While worker processes (and a forkserver, which starts with the first of them) start, ask
     their numerical libraries for one thread each unless the user set these variables; the parent's
     environment is restored afterwards."""
     added = [k for k in _SINGLE_THREAD_ENV if k not in os.environ]
@@ -165,7 +186,7 @@ def _run_serial(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne
 
 #: Jobs handed to each child process ahead of time, so that it never waits for the parent (which
 #: renders too) to hand it the next one.
-_AHEAD = 2
+_AHEAD = 4
 
 
 @contextlib.contextmanager
@@ -198,47 +219,30 @@ def _steal(futures: dict[Future[JobResult], tuple[int, float]]) -> tuple[int, fl
 
 
 def _run_pool(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, ext: str, sink: _Sink,
-              workers: int) -> None:
-    """`workers` renderers: this process and workers - 1 pool processes. The parent renders from
-    the front of the queue while its children start (a second or so of imports and kernel loading
-    in which it would otherwise idle) and then beside them; each child always has _AHEAD jobs, and
-    at the end the parent takes back any a child has not started."""
+              workers: int, method: str | None = None) -> None:
+    """`workers` renderers: this process and workers - 1 pool processes. The parent renders the first
+    frame before the children exist (under fork they inherit what it loaded), then beside them from
+    the front of the queue; each child always has _AHEAD jobs, and at the end the parent takes back
+    any a child has not started. The children are started here, on this thread, while no other
+    thread of ours renders or encodes: a fork copies only the calling thread, and a lock that
+    another thread held at that moment would stay locked in the child."""
     children = workers - 1
-    pool = ProcessPoolExecutor(max_workers=children, mp_context=_pool_context(render_one),
-                               initializer=_init_worker, initargs=(scene, render_one, ext))
     queue = deque(jobs)
     futures: dict[Future[JobResult], tuple[int, float]] = {}
+    with _one_renderer_thread(render_one):
+        job = queue.popleft()
+        sink(job[0], render_job(scene, job[1], render_one, ext))
+        pool = ProcessPoolExecutor(max_workers=children, mp_context=_pool_context(render_one, method or START_METHOD),
+                                   initializer=_init_worker, initargs=(scene, render_one, ext))
 
-    def top_up() -> None:
-        while queue and len(futures) < children * _AHEAD:
-            job = queue.pop()  # children from the back, the parent from the front
-            futures[pool.submit(_pool_job, job[1])] = job
+        def top_up() -> None:
+            while queue and len(futures) < children * _AHEAD:
+                job = queue.pop()  # children from the back, the parent from the front
+                futures[pool.submit(_pool_job, job[1])] = job
 
-    failed: list[BaseException] = []
-
-    def start() -> None:
         try:
             with _single_threaded_children():  # the pool starts its processes inside submit()
                 top_up()
-        except BaseException as exc:  # re-raised in the parent once the starter has ended
-            failed.append(exc)
-
-    # Starting the forkserver blocks until it has imported its preload list (about 0.4 s): do it
-    # beside the parent's first frames. Until the starter ends, `futures` is its alone; both take
-    # jobs from `queue`, whose pop and popleft are atomic.
-    starter = threading.Thread(target=start, name="fdd-film-pool-start", daemon=True)
-    starter.start()
-    try:
-        with _one_renderer_thread(render_one):
-            while starter.is_alive():
-                try:
-                    job = queue.popleft()
-                except IndexError:
-                    break
-                sink(job[0], render_job(scene, job[1], render_one, ext))
-            starter.join()
-            if failed:
-                raise failed[0]
             while queue or futures:
                 done = [f for f in futures if f.done()]
                 for fut in sorted(done, key=lambda f: futures[f][0]):
@@ -250,11 +254,10 @@ def _run_pool(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, 
                     sink(job[0], render_job(scene, job[1], render_one, ext))
                 elif futures:
                     wait(futures, return_when=FIRST_COMPLETED)
-    except BaseException:
-        starter.join()
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown(wait=True)
 
 
 def _run_dask(address: str, scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, ext: str,

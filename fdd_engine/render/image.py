@@ -69,6 +69,9 @@ def store_image(path: str | os.PathLike[str], data: NDArray, name: str | None = 
     if out is None:
         raise ImageError(f"{label}: no image writer for '{Path(file).suffix}' ({oiio.geterror()})")
     spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
+    # no creation date (OpenEXR's capDate): the file is then a function of the pixels alone, and a
+    # film's frames come out byte-identical however and whenever they were rendered
+    spec.attribute("DateTime", "")
     if not out.open(file, spec):
         raise ImageError(f"{label}: cannot open for writing ({out.geterror()})")
     ok = out.write_image(np.ascontiguousarray(data))

@@ -1,8 +1,10 @@
 """The JIT (numba) engine of the Phong ray tracer: same image as the numpy path, much faster.
 
-`render_jit` packs the frame into arrays (jit_scene.flatten) and runs one parallel numba kernel
-(jit_kernels.render_kernel) over the image rows; a row needs only a few spp-long scratch arrays, so
-memory is the output image plus the packed scene at any resolution. The numpy path (phong.py)
+`render_jit` packs the frame into arrays (jit_scene.flatten) and runs one numba kernel over the
+image rows: in parallel over Numba's threads (jit_kernels.render_kernel), or, where this thread may
+use only one (a film worker), on this thread alone (render_kernel_serial; both call one row
+function). A row needs only a few spp-long scratch arrays, so memory is the output image plus the
+packed scene at any resolution. The numpy path (phong.py)
 stays the reference: tests/test_render_jit*.py render varied scenes both ways and compare them.
 
 `try_render` is what `render_phong` calls for engine "jit"/"auto": it returns None, after logging
@@ -71,14 +73,17 @@ def render_jit(frame: FrameState, width: int, height: int, options: PhongOptions
     nx = int(math.ceil(math.sqrt(spp)))
     ny = int(math.ceil(spp / nx))
     image = np.empty((height, width, 3), dtype=np.float32)
+    args = (image, scene.camera, spp, nx, ny, _salt(1, options.seed), _salt(2, options.seed), scene.prim_i,
+            scene.prim_f, scene.seg, scene.chunk, scene.state_i, scene.state_f, scene.pixels, scene.pic_meta,
+            scene.lights, scene.ambient, scene.background, bool(options.shadows), scene.falloff)
+    if numba.get_num_threads() == 1:  # a film worker: no OpenMP at all (jit_kernels.render_kernel_serial)
+        kern.render_kernel_serial(*args)
+        return image
     # rows cost very different amounts (sky against floor): hand them out a few at a time rather than
     # in one static block per thread, or one thread gets all the expensive half of the image
     previous = numba.set_parallel_chunksize(ROWS_PER_CHUNK)
     try:
-        kern.render_kernel(image, scene.camera, spp, nx, ny, _salt(1, options.seed), _salt(2, options.seed),
-                           scene.prim_i, scene.prim_f, scene.seg, scene.chunk, scene.state_i, scene.state_f,
-                           scene.pixels, scene.pic_meta, scene.lights, scene.ambient, scene.background,
-                           bool(options.shadows), scene.falloff)
+        kern.render_kernel(*args)
     finally:
         numba.set_parallel_chunksize(previous)
     return image

@@ -11,9 +11,11 @@ where a ray grazes a silhouette or a texture edge. Work that cannot change a pix
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from numba import njit, prange
+from numba.core.errors import NumbaPerformanceWarning
 from numpy.typing import NDArray
 
 from fdd_engine.render.jit_scene import (
@@ -175,13 +177,24 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: A
     return ((1.0 - w) * ca[0] + w * cb[0], (1.0 - w) * ca[1] + w * cb[1], (1.0 - w) * ca[2] + w * cb[2])
 
 
-@njit(parallel=True, **_OPTS)
-def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int, salt_x: np.uint64,
-                  salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray,
-                  sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
-                  shadows: bool, falloff: int) -> None:
-    """Fill image (H, W, 3) with the box-filter mean of `spp` samples per pixel, rows in parallel."""
-    height = image.shape[0]
+#: Numba's parallel pipeline with every parallel transform off (no prange, no array expression
+#: becomes a parallel loop, so code built with it never enters OpenMP). Numba compiles the row
+#: function several times faster with it than with its plain pipeline, for the same pixels (measured:
+#: a 320x240 spp 16 frame on one thread in 0.056 s against 0.41 s).
+NO_PARALLEL_TRANSFORMS = {"comprehension": False, "prange": False, "setitem": False, "reduction": False,
+                          "numpy": False, "stencil": False, "fusion": False, "inplace_binop": False}
+# what Numba says of a function built so, once per compilation
+warnings.filterwarnings("ignore", category=NumbaPerformanceWarning,
+                        message="\\nThe keyword argument 'parallel=True' was specified but no transformation")
+
+
+@njit(parallel=NO_PARALLEL_TRANSFORMS, **_OPTS)
+def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: int, ny: int,
+               salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array,
+               si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
+               shadows: bool, falloff: int) -> None:
+    """Fill image row `row` with the box-filter mean of `spp` samples per pixel. One compiled
+    function that both kernels below call, so a row comes out the same whichever ran it."""
     width = image.shape[1]
     ex, ey, ez = cam[0], cam[1], cam[2]
     dist, scale, hw, hh = cam[12], cam[13], cam[14], cam[15]
@@ -190,55 +203,77 @@ def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny:
     alpha = 2.0 * (0.5 * math.sqrt(2.0) / scale) / dist + 1e-6
     cos_a, sin_a = math.cos(alpha), math.sin(alpha)
     n_prim = pi.shape[0]
-    for row in prange(height):
-        cand = np.arange(n_prim)
-        last = np.full(lights.shape[0], -1, dtype=np.int64)
-        # a pixel's samples go through three short loops (directions, hits, shading) rather than one
-        # long one: independent iterations of a short loop overlap in the CPU, long chains do not
-        ray = np.empty((spp, 3))
-        hit_t = np.empty(spp)
-        hit_k = np.empty(spp, dtype=np.int64)
-        hit_aux = np.empty(spp, dtype=np.int64)
-        for col in range(width):
-            ncand = n_prim
-            if spp >= 4 and alpha < 1.0:  # worth it when several samples share the pixel's list
-                y = (hw - (col + 0.5)) / scale
-                z = (hh - (row + 0.5)) / scale
-                norm = math.sqrt(dist * dist + y * y + z * z)
-                cx, cy, cz = dist / norm, y / norm, z / norm
-                ncand = pixel_candidates(pf, cand, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
-                                         cx * cam[6] + cy * cam[7] + cz * cam[8],
-                                         cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a)
-            for k in range(spp):
-                if spp == 1:
-                    fx = fy = 0.5
-                else:
-                    fx = ((k % nx) + uniform(col, row, k, salt_x)) / nx
-                    fy = ((k // nx) + uniform(col, row, k, salt_y)) / ny
-                y = (hw - (col + fx)) / scale
-                z = (hh - (row + fy)) / scale
-                norm = math.sqrt(dist * dist + y * y + z * z)
-                cx, cy, cz = dist / norm, y / norm, z / norm
-                ray[k, 0] = cx * cam[3] + cy * cam[4] + cz * cam[5]
-                ray[k, 1] = cx * cam[6] + cy * cam[7] + cz * cam[8]
-                ray[k, 2] = cx * cam[9] + cy * cam[10] + cz * cam[11]
-            for k in range(spp):
-                t, prim, aux = intersect(pi, pf, seg, chunk, cand, ncand, ex, ey, ez, ray[k, 0], ray[k, 1],
-                                         ray[k, 2])
-                hit_t[k] = t
-                hit_k[k] = prim
-                hit_aux[k] = aux
-            sr = sg = sb = 0.0
-            for k in range(spp):
-                if hit_k[k] >= 0:
-                    r, g, b = shade(pi, pf, seg, chunk, si, sf, pixels, meta, lights, amb, shadows, falloff,
-                                    last, hit_t[k], hit_k[k], hit_aux[k], ex, ey, ez, ray[k, 0], ray[k, 1],
-                                    ray[k, 2])
-                else:
-                    r, g, b = bg[0], bg[1], bg[2]
-                sr += r
-                sg += g
-                sb += b
-            image[row, col, 0] = sr / spp
-            image[row, col, 1] = sg / spp
-            image[row, col, 2] = sb / spp
+    cand = np.arange(n_prim)
+    last = np.full(lights.shape[0], -1, dtype=np.int64)
+    # a pixel's samples go through three short loops (directions, hits, shading) rather than one
+    # long one: independent iterations of a short loop overlap in the CPU, long chains do not
+    ray = np.empty((spp, 3))
+    hit_t = np.empty(spp)
+    hit_k = np.empty(spp, dtype=np.int64)
+    hit_aux = np.empty(spp, dtype=np.int64)
+    for col in range(width):
+        ncand = n_prim
+        if spp >= 4 and alpha < 1.0:  # worth it when several samples share the pixel's list
+            y = (hw - (col + 0.5)) / scale
+            z = (hh - (row + 0.5)) / scale
+            norm = math.sqrt(dist * dist + y * y + z * z)
+            cx, cy, cz = dist / norm, y / norm, z / norm
+            ncand = pixel_candidates(pf, cand, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
+                                     cx * cam[6] + cy * cam[7] + cz * cam[8],
+                                     cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a)
+        for k in range(spp):
+            if spp == 1:
+                fx = fy = 0.5
+            else:
+                fx = ((k % nx) + uniform(col, row, k, salt_x)) / nx
+                fy = ((k // nx) + uniform(col, row, k, salt_y)) / ny
+            y = (hw - (col + fx)) / scale
+            z = (hh - (row + fy)) / scale
+            norm = math.sqrt(dist * dist + y * y + z * z)
+            cx, cy, cz = dist / norm, y / norm, z / norm
+            ray[k, 0] = cx * cam[3] + cy * cam[4] + cz * cam[5]
+            ray[k, 1] = cx * cam[6] + cy * cam[7] + cz * cam[8]
+            ray[k, 2] = cx * cam[9] + cy * cam[10] + cz * cam[11]
+        for k in range(spp):
+            t, prim, aux = intersect(pi, pf, seg, chunk, cand, ncand, ex, ey, ez, ray[k, 0], ray[k, 1],
+                                     ray[k, 2])
+            hit_t[k] = t
+            hit_k[k] = prim
+            hit_aux[k] = aux
+        sr = sg = sb = 0.0
+        for k in range(spp):
+            if hit_k[k] >= 0:
+                r, g, b = shade(pi, pf, seg, chunk, si, sf, pixels, meta, lights, amb, shadows, falloff,
+                                last, hit_t[k], hit_k[k], hit_aux[k], ex, ey, ez, ray[k, 0], ray[k, 1],
+                                ray[k, 2])
+            else:
+                r, g, b = bg[0], bg[1], bg[2]
+            sr += r
+            sg += g
+            sb += b
+        image[row, col, 0] = sr / spp
+        image[row, col, 1] = sg / spp
+        image[row, col, 2] = sb / spp
+
+
+@njit(parallel=True, **_OPTS)
+def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int, salt_x: np.uint64,
+                  salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray,
+                  sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
+                  shadows: bool, falloff: int) -> None:
+    """Fill image (H, W, 3), rows in parallel over Numba's threads."""
+    for row in prange(image.shape[0]):
+        render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
+                   lights, amb, bg, shadows, falloff)
+
+
+@njit(parallel=NO_PARALLEL_TRANSFORMS, **_OPTS)
+def render_kernel_serial(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int,
+                         salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array,
+                         chunk: Array, si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array,
+                         amb: Array, bg: Array, shadows: bool, falloff: int) -> None:
+    """render_kernel on the calling thread only. A film worker renders with it: it never enters the
+    OpenMP runtime, so a process forked from one that has (the film's parent) can run it safely."""
+    for row in range(image.shape[0]):
+        render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
+                   lights, amb, bg, shadows, falloff)

@@ -12,8 +12,8 @@ figure is the best of --repeat renders after a warm-up render (JIT compilation a
 compilation are not counted; first-render times are printed beside). The numpy engine runs at
 --numpy-spp (cost per sample does not depend on spp) so the benchmark stays short.
 
-Rates are given per wall second and per CPU second (all threads of the process): the development
-machine is shared, and the CPU-second rates are the steadier basis for the ratios.
+Rates are given per wall second and per CPU second (all threads of the process); the targets are
+judged on wall time, what a user waits for. The development machine is shared, so run it twice.
 """
 
 from __future__ import annotations
@@ -178,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
         print(m.line(f"mitsuba, spp {args.spp}, direct"), flush=True)
         need = targets.get(variant)
         verdict = "" if need is None else (
-            f"; target >= {need:g}x: {'met' if jit.per_cpu >= need * m.per_cpu else 'NOT met'} (CPU basis)")
+            f"; target >= {need:g}x wall: {'met' if jit.per_wall >= need * m.per_wall else 'NOT met'}")
         print(f"  JIT / {variant}: {jit.per_wall / m.per_wall:.2f}x wall, {jit.per_cpu / m.per_cpu:.2f}x CPU"
               f"{verdict}", flush=True)
     return 0

@@ -95,3 +95,15 @@ def test_ties_go_to_the_first_primitive_in_both_engines() -> None:
     seen = images[1].reshape(-1, 3)
     assert np.sum(seen[:, 0] > 0.5) > 10 and np.sum(seen[:, 1] > 0.5) > 10  # sphere a, plane p
     assert np.all(seen[:, 2] == 0.0)  # sphere b and plane q never win
+
+
+@pytest.mark.parametrize("height", [1, 2, 3, 36, 240, 480, 1080, 2160, 997])
+def test_row_stride_visits_every_row_once(height: int) -> None:
+    from fdd_engine.render.jit import row_stride
+
+    s = row_stride(height)
+    rows = sorted((i * s) % height for i in range(height))
+    assert rows == list(range(height))
+    if height >= 36:  # spread: the first half of the iterations covers both halves of the image
+        first = [(i * s) % height for i in range(height // 2)]
+        assert min(first) < height // 4 and max(first) > 3 * height // 4

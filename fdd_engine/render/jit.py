@@ -38,8 +38,16 @@ __all__ = ["JitUnsupported", "numba_available", "render_jit", "try_render"]
 
 log = logging.getLogger(__name__)
 
-#: Image rows per unit of parallel work (dynamic scheduling; numba.set_parallel_chunksize).
-ROWS_PER_CHUNK = 2
+def row_stride(height: int) -> int:
+    """The stride s (coprime with height, near height / golden ratio) by which the parallel kernel
+    visits rows: iteration i draws row (i * s) mod height. Numba hands each thread one contiguous
+    block of iterations (its OpenMP loop is statically scheduled, whatever the chunk size), and
+    contiguous rows cost very different amounts (sky against floor); strided, every block holds
+    rows from all over the image."""
+    s = max(1, round(height / 1.618033988749895))
+    while math.gcd(s, height) != 1:
+        s += 1
+    return s
 
 
 @functools.cache
@@ -79,13 +87,7 @@ def render_jit(frame: FrameState, width: int, height: int, options: PhongOptions
     if numba.get_num_threads() == 1:  # a film worker: no OpenMP at all (jit_kernels.render_kernel_serial)
         kern.render_kernel_serial(*args)
         return image
-    # rows cost very different amounts (sky against floor): hand them out a few at a time rather than
-    # in one static block per thread, or one thread gets all the expensive half of the image
-    previous = numba.set_parallel_chunksize(ROWS_PER_CHUNK)
-    try:
-        kern.render_kernel(*args)
-    finally:
-        numba.set_parallel_chunksize(previous)
+    kern.render_kernel(*args, row_stride(height))
     return image
 
 

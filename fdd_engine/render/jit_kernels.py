@@ -11,11 +11,9 @@ where a ray grazes a silhouette or a texture edge. Work that cannot change a pix
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 from numba import njit, prange
-from numba.core.errors import NumbaPerformanceWarning
 from numpy.typing import NDArray
 
 from fdd_engine.render.jit_scene import (
@@ -177,18 +175,7 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: A
     return ((1.0 - w) * ca[0] + w * cb[0], (1.0 - w) * ca[1] + w * cb[1], (1.0 - w) * ca[2] + w * cb[2])
 
 
-#: Numba's parallel pipeline with every parallel transform off (no prange, no array expression
-#: becomes a parallel loop, so code built with it never enters OpenMP). Numba compiles the row
-#: function several times faster with it than with its plain pipeline, for the same pixels (measured:
-#: a 320x240 spp 16 frame on one thread in 0.056 s against 0.41 s).
-NO_PARALLEL_TRANSFORMS = {"comprehension": False, "prange": False, "setitem": False, "reduction": False,
-                          "numpy": False, "stencil": False, "fusion": False, "inplace_binop": False}
-# what Numba says of a function built so, once per compilation
-warnings.filterwarnings("ignore", category=NumbaPerformanceWarning,
-                        message="\\nThe keyword argument 'parallel=True' was specified but no transformation")
-
-
-@njit(parallel=NO_PARALLEL_TRANSFORMS, **_OPTS)
+@njit(**_OPTS)
 def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: int, ny: int,
                salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array,
                si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
@@ -256,18 +243,21 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
         image[row, col, 2] = sb / spp
 
 
-@njit(parallel=True, **_OPTS)
+@njit(**{**_OPTS, "parallel": True})
 def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int, salt_x: np.uint64,
                   salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray,
                   sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
-                  shadows: bool, falloff: int) -> None:
-    """Fill image (H, W, 3), rows in parallel over Numba's threads."""
-    for row in prange(image.shape[0]):
+                  shadows: bool, falloff: int, stride: int) -> None:
+    """Fill image (H, W, 3), rows in parallel over Numba's threads: iteration i draws row
+    (i * stride) mod H, a permutation when stride and H are coprime (jit.row_stride)."""
+    height = image.shape[0]
+    for i in prange(height):
+        row = (i * stride) % height
         render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
                    lights, amb, bg, shadows, falloff)
 
 
-@njit(parallel=NO_PARALLEL_TRANSFORMS, **_OPTS)
+@njit(**_OPTS)
 def render_kernel_serial(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int,
                          salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array,
                          chunk: Array, si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array,

@@ -52,7 +52,10 @@ def _film(scene, out: Path, workers: int) -> list[bytes]:
 
 
 @pytest.mark.parametrize("ext", [".png", ".exr"])
-def test_forked_workers_after_the_parent_used_openmp_and_openexr(scene, tmp_path: Path, ext: str) -> None:
+def test_workers_after_the_parent_used_openmp_and_openexr(scene, tmp_path: Path, ext: str) -> None:
+    """PNG films fork their workers, EXR films start them from a forkserver (render_film._start_method)."""
+    expected = "forkserver" if ext == ".exr" else render_film_module.START_METHOD
+    assert render_film_module._start_method(ext) == expected
     # what makes a forked child hang if it touches these runtimes: the parallel kernel with all
     # threads, and an EXR encoded, in this (the parent) process first
     frame = evaluate_frame(scene, 0.3)

@@ -133,6 +133,15 @@ START_METHOD = ("fork" if sys.platform.startswith("linux") else
                 "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn")
 
 
+def _start_method(ext: str) -> str:
+    """START_METHOD, except for EXR films: a forked worker encoding EXR frames hung when the parent
+    had used Mitsuba in-process (our test suite does), even with OpenEXR's thread pool off, so those
+    workers start from a forkserver, which has loaded neither."""
+    if ext == ".exr" and START_METHOD == "fork" and "forkserver" in multiprocessing.get_all_start_methods():
+        return "forkserver"
+    return START_METHOD
+
+
 def _pool_context(render_one: RenderOne, method: str = START_METHOD) -> multiprocessing.context.BaseContext:
     """fork: a worker is a copy of this process made after its first frame, with every module imported
     and the renderer's kernels loaded, so it starts in milliseconds (under forkserver, measured on this
@@ -232,8 +241,9 @@ def _run_pool(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, 
     with _one_renderer_thread(render_one):
         job = queue.popleft()
         sink(job[0], render_job(scene, job[1], render_one, ext))
-        pool = ProcessPoolExecutor(max_workers=children, mp_context=_pool_context(render_one, method or START_METHOD),
-                                   initializer=_init_worker, initargs=(scene, render_one, ext))
+        context = _pool_context(render_one, method or _start_method(ext))
+        pool = ProcessPoolExecutor(max_workers=children, mp_context=context, initializer=_init_worker,
+                                   initargs=(scene, render_one, ext))
 
         def top_up() -> None:
             while queue and len(futures) < children * _AHEAD:

@@ -21,7 +21,26 @@ def test_warm_up_loads_the_jit_phong_kernel() -> None:
     pytest.importorskip("numba")
     kernels = importlib.import_module("fdd_engine.render.jit_kernels")
     warm_up()
-    assert kernels.render_kernel.signatures  # compiled or loaded from the cache: the first film frame is not
+    # compiled or loaded from the cache, both of them: the first film frame is not
+    assert kernels.render_kernel.signatures
+    assert kernels.render_kernel_serial.signatures
+
+
+def test_a_dask_task_renders_on_one_numba_thread_and_restores_the_count() -> None:
+    numba = pytest.importorskip("numba")
+    seen: list[int] = []
+
+    def render_one(scene, t):
+        import numpy as np
+
+        seen.append(numba.get_num_threads())
+        return np.zeros((2, 3, 3), dtype=np.float32)
+
+    before = numba.get_num_threads()
+    results = render_film_module.render_jobs(None, [0.0, 1.0], render_one, ".png")
+    assert seen == [1, 1]
+    assert [(w, h) for w, h, _ in results] == [(3, 2), (3, 2)]
+    assert numba.get_num_threads() == before
 
 
 @pytest.mark.parametrize(("n", "workers"), [(1, 2), (7, 2), (100, 2), (100, 1), (1000, 4), (30, 16)])

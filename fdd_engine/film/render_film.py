@@ -60,8 +60,32 @@ def render_job(scene: Any, t: float, render_one: RenderOne, ext: str) -> JobResu
 
 def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: str) -> list[JobResult]:
     """Several frames, each rendered and encoded as by render_job: one Dask task for a few frames
-    costs the scheduler, the client and the worker's event loop one round trip instead of several."""
-    return [render_job(scene, t, render_one, ext) for t in times]
+    costs the scheduler, the client and the worker's event loop one round trip instead of several.
+    The frames render on this thread alone (one Numba thread, restored afterwards): Dask runs one
+    task per worker thread, so a renderer with a thread per core in each would oversubscribe the
+    cores, as Dask's nanny already prevents for OpenMP, MKL and OpenBLAS."""
+    with _numba_threads(1):
+        return [render_job(scene, t, render_one, ext) for t in times]
+
+
+@contextlib.contextmanager
+def _numba_threads(n: int) -> Iterator[None]:
+    """This thread's Numba kernels use n threads inside the block (when Numba is loaded at all; the
+    setting is per thread), and what they used before afterwards."""
+    numba = sys.modules.get("numba")
+    if numba is None:
+        import importlib.util
+
+        if importlib.util.find_spec("numba") is None:
+            yield
+            return
+        import numba
+    previous = numba.get_num_threads()
+    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
 
 
 #: A Dask task renders at most this many frames; fewer when there are too few frames to give every

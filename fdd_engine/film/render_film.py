@@ -70,16 +70,13 @@ def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: 
 
 @contextlib.contextmanager
 def _numba_threads(n: int) -> Iterator[None]:
-    """This thread's Numba kernels use n threads inside the block (when Numba is loaded at all; the
-    setting is per thread), and what they used before afterwards."""
-    numba = sys.modules.get("numba")
-    if numba is None:
-        import importlib.util
-
-        if importlib.util.find_spec("numba") is None:
-            yield
-            return
+    """This thread's Numba kernels use n threads inside the block (the setting is per thread), and
+    what they used before afterwards; nothing where Numba does not import."""
+    try:
         import numba
+    except Exception:  # not installed, or at odds with this numpy: the renderer will not use it
+        yield
+        return
     previous = numba.get_num_threads()
     numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
     try:
@@ -222,25 +219,13 @@ def _run_serial(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne
 _AHEAD = 4
 
 
-@contextlib.contextmanager
-def _one_renderer_thread(render_one: RenderOne) -> Iterator[None]:
+def _one_renderer_thread(render_one: RenderOne) -> contextlib.AbstractContextManager[None]:
     """While the parent renders beside its children, give its Numba kernels one thread (when
     render_one's module preloads Numba), as the children have: otherwise it would run a thread per
     core next to them. The previous setting is restored."""
     if "numba" not in _preload_for(render_one):
-        yield
-        return
-    try:
-        import numba
-    except Exception:  # not installed, or at odds with this numpy: the renderer will not use it
-        yield
-        return
-    previous = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        yield
-    finally:
-        numba.set_num_threads(previous)
+        return contextlib.nullcontext()
+    return _numba_threads(1)
 
 
 def _steal(futures: dict[Future[JobResult], tuple[int, float]]) -> tuple[int, float] | None:

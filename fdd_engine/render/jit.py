@@ -4,8 +4,8 @@
 image rows: in parallel over Numba's threads (jit_kernels.render_kernel), or, where this thread may
 use only one (a film worker), on this thread alone (render_kernel_serial; both call one row
 function). A row needs only a few spp-long scratch arrays, so memory is the output image plus the
-packed scene at any resolution. The numpy path (phong.py)
-stays the reference: tests/test_render_jit*.py render varied scenes both ways and compare them.
+packed scene at any resolution. The numpy path (phong.py) stays the reference: tests/test_render_jit*.py
+render varied scenes both ways and compare them.
 
 `try_render` is what `render_phong` calls for engine "jit"/"auto": it returns None, after logging
 the reason, when the frame needs something the kernels do not implement (jit_scene.JitUnsupported:

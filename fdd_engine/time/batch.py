@@ -22,6 +22,7 @@ from fdd_engine.time import rotations as so3
 from fdd_engine.time.displacements import smoothstep, state_fraction
 from fdd_engine.time.interpolate import hermite, time_warp
 from fdd_engine.time.positioning import Requests
+from fdd_engine.time.restored import Restored
 from fdd_engine.time.track import F, Pair, TrackPlan
 from fdd_lang import ir
 
@@ -74,28 +75,6 @@ def member_deps(plan: TrackPlan, req: Requests) -> dict[str, list[Array]]:
     return deps
 
 
-class _Restored:
-    """Restores of one state for every member: times (k,), local ATs (G, k, 4, 4), existence (G, k)."""
-
-    __slots__ = ("times", "m", "ex")
-
-    def __init__(self, times: Array, m: Array, ex: Mask) -> None:
-        self.times, self.m, self.ex = times, m, ex
-
-    def at(self, t: Array) -> tuple[Array, Mask]:
-        j = np.searchsorted(self.times, t)
-        if j.size and j[-1] - j[0] == j.size - 1:  # a run of the restore times (the usual case): a view
-            k = slice(int(j[0]), int(j[-1]) + 1)
-            return self.m[:, k], self.ex[:, k]
-        return self.m[:, j], self.ex[:, j]
-
-    def one(self, t: float) -> tuple[Array, Mask]:
-        j = int(np.searchsorted(self.times, t))
-        if j >= self.times.shape[0] or self.times[j] != t:  # pragma: no cover - an internal invariant
-            raise RuntimeError(f"internal: restore at {t} was not requested")
-        return self.m[:, j], self.ex[:, j]
-
-
 class _Ends:
     """PairEnds with a leading member axis."""
 
@@ -129,7 +108,7 @@ class _GroupEval:
         self.plans = [ctx.plan(n) for n in names]
         self.plan = self.plans[0]
         self.req = req
-        self.restored: dict[int, _Restored] = {}
+        self.restored: dict[int, Restored] = {}
         self.ends: dict[Pair, _Ends] = {}
 
     def _states(self, i: int) -> list[ir.ATState]:
@@ -173,7 +152,7 @@ class _GroupEval:
             rot = r if rot is None else rot @ r
         return rot, move
 
-    def restore(self, i: int, t: Array) -> _Restored:
+    def restore(self, i: int, t: Array) -> Restored:
         states = self._states(i)
         g, k = len(states), t.shape[0]
         pos = states[0].position
@@ -205,7 +184,7 @@ class _GroupEval:
         else:
             out[..., :3, :3] = rot
         out[..., :3, 3] = move
-        return _Restored(t, out, ex)
+        return Restored(t, out, ex, lead=1)
 
     def _between_bounds(self, i: int, t: Array, g: int) -> tuple[Array, Mask]:
         p = self.plan.abs_pair(i)

@@ -31,6 +31,7 @@ from fdd_engine.space import at
 from fdd_engine.time import displacements
 from fdd_engine.time import rotations as so3
 from fdd_engine.time.interpolate import PairEnds, interpolate
+from fdd_engine.time.restored import Restored
 from fdd_engine.time.track import F, Pair, TrackPlan
 from fdd_lang import ir
 
@@ -149,25 +150,6 @@ def _state_deps(ctx: EvalContext, obj: ir.Object, st: ir.ATState, t: Array,
 # --------------------------------------------------------------------------- phase 2
 
 
-class _Restored:
-    """The restores of one state: times (sorted), local ATs, existence."""
-
-    __slots__ = ("times", "m", "ex")
-
-    def __init__(self, times: Array, m: Array, ex: Mask) -> None:
-        self.times, self.m, self.ex = times, m, ex
-
-    def at(self, t: Array) -> tuple[Array, Mask]:
-        j = np.searchsorted(self.times, t)
-        return self.m[j], self.ex[j]
-
-    def one(self, t: float) -> tuple[Array, bool]:
-        j = int(np.searchsorted(self.times, t))
-        if j >= self.times.shape[0] or self.times[j] != t:  # pragma: no cover - an internal invariant
-            raise RuntimeError(f"internal: restore at {t} was not requested")
-        return self.m[j], bool(self.ex[j])
-
-
 class _ObjectEval:
     def __init__(self, ctx: EvalContext, name: str, req: Requests) -> None:
         self.ctx = ctx
@@ -175,7 +157,7 @@ class _ObjectEval:
         self.plan: TrackPlan = ctx.plan(name)
         self.req = req
         self.parent = self.obj.parent.name if self.obj.parent is not None else None
-        self.restored: dict[int, _Restored] = {}
+        self.restored: dict[int, Restored] = {}
         self.ends: dict[Pair, tuple[PairEnds, bool]] = {}
 
     # ----------------------------------------------------------------- helpers
@@ -190,7 +172,7 @@ class _ObjectEval:
 
     # ----------------------------------------------------------------- restore R(s, t)
 
-    def restore(self, i: int, t: Array) -> _Restored:
+    def restore(self, i: int, t: Array) -> Restored:
         st = self.plan.states[i]
         n = t.shape[0]
         ex = np.ones(n, dtype=bool)
@@ -213,7 +195,7 @@ class _ObjectEval:
         if st.look_at is not None:
             m, e = self._look_at(st, t, m, inv_pw)
             ex &= e
-        return _Restored(t, m, ex)
+        return Restored(t, m, ex)
 
     def _referenced(self, st: ir.ATState, target: str, t: Array,
                     inv_pw: Array | None) -> tuple[Array, Mask]:

@@ -21,13 +21,6 @@ GREY = ir.SurfaceState(0, 0, diffuse=(0.8, 0.8, 0.8))
 BLACK = ir.SurfaceState(0, 0, diffuse=(0.0, 0.0, 0.0))
 
 
-@pytest.fixture(scope="module")
-def mi():
-    mitsuba = pytest.importorskip("mitsuba")
-    mitsuba.set_variant("scalar_rgb")
-    return mitsuba
-
-
 def at(x: float = 0.0, y: float = 0.0, z: float = 0.0, basis: np.ndarray | None = None) -> np.ndarray:
     m = np.eye(4)
     if basis is not None:

@@ -13,13 +13,6 @@ from fdd_engine.export import mitsuba_runtime as rt
 from fdd_lang import ir
 
 
-@pytest.fixture(scope="module")
-def mi():
-    mitsuba = pytest.importorskip("mitsuba")
-    mitsuba.set_variant("scalar_rgb")
-    return mitsuba
-
-
 @pytest.fixture
 def fresh(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Path:
     """No memo, an empty disk cache, no forced variant."""

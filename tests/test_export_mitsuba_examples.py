@@ -18,13 +18,6 @@ FILES = sorted(EXAMPLES.glob("*.fdd"))
 SIZE, SPP = (32, 24), 4
 
 
-@pytest.fixture(scope="module")
-def mi():
-    mitsuba = pytest.importorskip("mitsuba")
-    mitsuba.set_variant("scalar_rgb")
-    return mitsuba
-
-
 @functools.cache
 def _scene(path: Path) -> ir.Scene:
     result = compile_file(path)

@@ -23,13 +23,6 @@ FLIGHT = EXAMPLES / "flight_camera.fdd"
 W, H = 32, 24
 
 
-@pytest.fixture(scope="module")
-def mi():
-    mitsuba = pytest.importorskip("mitsuba")
-    mitsuba.set_variant("scalar_rgb")
-    return mitsuba
-
-
 @pytest.fixture
 def writes(monkeypatch: pytest.MonkeyPatch) -> dict[str, int]:
     """How often each resource file is written (the real writer still runs)."""

@@ -427,13 +427,13 @@ def test_work_grows_linearly_with_chain_depth(monkeypatch: pytest.MonkeyPatch):
     from fdd_engine.time import positioning
 
     calls = {"n": 0}
-    original = positioning._ObjectEval.restore
+    original = positioning._GroupEval.restore
 
     def counting(self, i, t):
         calls["n"] += 1
         return original(self, i, t)
 
-    monkeypatch.setattr(positioning._ObjectEval, "restore", counting)
+    monkeypatch.setattr(positioning._GroupEval, "restore", counting)
 
     def restores(depth: int) -> int:
         objs = [obj("o0", S(0, 0, position=P(0, 0, 0)), S(4, 4, position=P(2, 0, 0)))]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -61,24 +62,43 @@ def test_identity_time_warp_and_eased_warp():
     np.testing.assert_allclose(time_warp(s, 0.0, 0.0), 3 * s**2 - 2 * s**3)
 
 
+def _ends(t0: float, t1: float, members: list[tuple[np.ndarray, ...]], manner: str) -> PairEnds:
+    """PairEnds of a group: per member (p0, r0, p1, r1, v0, w0, v1, w1)."""
+    cols = [np.stack(c) for c in zip(*members, strict=True)]
+    return PairEnds(t0, t1, *cols, manner)
+
+
 @given(vec, vec, vec, vec, st.sampled_from(["C0", "C1"]))
 @settings(max_examples=60)
 def test_interpolated_bases_stay_orthonormal_and_hit_both_ends(w0, w1, om0, om1, manner):
+    """Two members with swapped ends in one group: each gets its own motion."""
     r0, r1 = _random_rotation(w0), _random_rotation(w1)
-    ends = PairEnds(1.0, 3.0, np.zeros(3), r0, np.ones(3), r1, np.zeros(3), om0, np.zeros(3), om1, manner)
+    z, one = np.zeros(3), np.ones(3)
+    ends = _ends(1.0, 3.0, [(z, r0, one, r1, z, om0, z, om1), (one, r1, z, r0, z, om1, z, om0)], manner)
     t = np.linspace(1.0, 3.0, 41)
     m = interpolate(ends, t)
+    assert m.shape == (2, 41, 4, 4)
     assert np.all(at.is_rigid(m, tol=1e-9))
-    np.testing.assert_allclose(m[0, :3, :3], r0, atol=1e-9)
-    np.testing.assert_allclose(m[-1, :3, :3], r1, atol=1e-9)
+    for g, (a, b) in enumerate(((r0, r1), (r1, r0))):
+        np.testing.assert_allclose(m[g, 0, :3, :3], a, atol=1e-9)
+        np.testing.assert_allclose(m[g, -1, :3, :3], b, atol=1e-9)
+    np.testing.assert_allclose(m[0, [0, -1], :3, 3], [z, one], atol=1e-12)
+    np.testing.assert_allclose(m[1, [0, -1], :3, 3], [one, z], atol=1e-12)
 
 
 def test_c1_rotation_reproduces_both_end_angular_velocities():
     r0 = _random_rotation(np.array([0.3, -0.2, 0.5]))
     r1 = _random_rotation(np.array([-1.0, 0.7, 0.2]))
     om0, om1 = np.array([0.5, 0.0, -0.3]), np.array([0.0, 1.2, 0.4])
-    ends = PairEnds(0.0, 2.0, np.zeros(3), r0, np.zeros(3), r1, np.zeros(3), om0, np.zeros(3), om1, "C1")
+    z = np.zeros(3)
+    ends = _ends(0.0, 2.0, [(z, r0, z, r1, z, om0, z, om1)], "C1")
     h = 1e-6
-    m = interpolate(ends, np.array([0.0, h, 2.0 - h, 2.0]))[:, :3, :3]
+    m = interpolate(ends, np.array([0.0, h, 2.0 - h, 2.0]))[0, :, :3, :3]
     np.testing.assert_allclose(so3.log((m[0].T @ m[1])[None])[0] / h, om0, atol=1e-5)
     np.testing.assert_allclose(so3.log((m[2].T @ m[3])[None])[0] / h, om1, atol=1e-5)
+
+
+def test_an_unknown_manner_raises():
+    z, r = np.zeros(3), np.eye(3)
+    with pytest.raises(ValueError, match="C2"):
+        interpolate(_ends(0.0, 1.0, [(z, r, z, r, z, z, z, z)], "C2"), np.array([0.5]))

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.space.curves import Path, path_for
-from fdd_engine.time import batch, positioning
+from fdd_engine.time import positioning
 from fdd_engine.time.track import EvalError, TrackPlan
 from fdd_lang import graph, ir
 
@@ -110,44 +110,28 @@ class EvalContext:
         for members in reversed(groups):  # consumers first: every need of a member is known by then
             parts = [a for n in members for a in need.pop(n, ())]
             u = np.unique(np.concatenate(parts)) if parts else np.zeros(0)
-            req = positioning.requests(self, members[0], u)
+            req = positioning.requests(self.plan(members[0]), u)
             reqs.append(req)
-            if len(members) == 1:
-                for dep, arrs in req.deps.items():
-                    need[dep].extend(arrs)
-                continue
             for n in members:
-                for dep, arrs in batch.member_deps(self.plan(n), req).items():
+                for dep, arrs in positioning.member_deps(self, n, req).items():
                     need[dep].extend(arrs)
         reqs.reverse()
         for members, req in zip(groups, reqs, strict=True):  # dependencies first
-            if len(members) == 1:
-                world, exists = positioning.evaluate(self, members[0], req)
-                self.results[members[0]] = Result(req.u, world, exists)
-                continue
-            gw, ge = batch.evaluate_group(self, members, req)
+            gw, ge = positioning.evaluate(self, members, req)
             for j, n in enumerate(members):
                 self.results[n] = Result(req.u, gw[j], ge[j])
         return {n: self.results[n] for n in wanted}
 
     def _groups(self, order: list[str]) -> list[list[str]]:
-        """`order` (dependencies first) cut into evaluation groups: objects of one dependency depth
-        and one track signature (batch.signature) form a group, every other object its own."""
+        """`order` (dependencies first) cut into evaluation groups: the objects of one dependency
+        depth and one track signature (`positioning.signature`), in the order of their first member."""
         depth: dict[str, int] = {}
         for n in order:
             depth[n] = 1 + max((depth[d] for d in self.influences[n]), default=-1)
         keyed: dict[tuple[int, Hashable], list[str]] = {}
-        singles: list[tuple[int, int, list[str]]] = []
-        for k, n in enumerate(order):
-            sig = batch.signature(self, n)
-            if sig is None:
-                singles.append((depth[n], k, [n]))
-            else:
-                keyed.setdefault((depth[n], sig), []).append(n)
-        first = {id(g): order.index(g[0]) for g in keyed.values()}
-        out = singles + [(d, first[id(g)], g) for (d, _), g in keyed.items()]
-        out.sort(key=lambda x: (x[0], x[1]))
-        return [g for _, _, g in out]
+        for n in order:
+            keyed.setdefault((depth[n], positioning.signature(self, n)), []).append(n)
+        return sorted(keyed.values(), key=lambda g: depth[g[0]])
 
     def lookup(self, name: str, t: Array) -> tuple[Array, NDArray[np.bool_]]:
         """World (N, 4, 4) and existence (N,) of an already evaluated object at times it was asked for."""

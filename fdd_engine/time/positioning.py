@@ -1,14 +1,21 @@
-"""The space-time positioning algorithm (thesis §2.2.4, B.2.3.3-B.2.3.4), vectorised over time.
+"""The space-time positioning algorithm (thesis §2.2.4, B.2.3.3-B.2.3.4): the one time evaluator.
 
-For one object and a sorted array of times it works in two passes, so that a whole film is a
-handful of numpy calls per state instead of a recursion per frame:
+It evaluates an *evaluation group* - G objects whose tracks have the same structure (`signature`:
+state times, position and look-at kinds, displacement kinds, interpolation manners, velocities,
+whether there is a parent) and differ only in numbers and names - at a sorted array of times, with a
+leading member axis on every array: shapes are (G, k, ...), and a single object is a group of one.
+`EvalContext` forms the groups and calls it once per group, so a scene of a thousand similar objects
+costs a handful of numpy calls per state, and an object unlike any other costs the same calls with G = 1.
+
+It works in two passes:
 
 1. `requests` classifies every time (before the track, inside state i = restore, after state i =
    interpolate), then closes over what those cases read: an interpolation reads restores of its
    two states at their borders and at the finite-difference samples (2.12)-(2.15); a state without
    a position reads the interpolation between its absolute bounds. The result lists, per state, the
-   times at which that state must be restored, and, per object this one depends on, the times at
-   which its world transform is needed.
+   times at which that state must be restored; it depends on the track structure only, so it holds
+   for every member. `member_deps` then lists, per object a member reads (parent, `p NAME`,
+   `l NAME`), the times at which its world transform is needed.
 2. `evaluate` restores each state once, at all its times together (states with a position first,
    then the others from the last backwards, since a state's absolute bounds and the "next" state
    of (2.15) lie after it), builds each interpolation's end poses once, and fills the frames.
@@ -21,22 +28,21 @@ exponential, time in its depth.
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Hashable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.space import at
-from fdd_engine.time import displacements
+from fdd_engine.space.curves import Path
 from fdd_engine.time import rotations as so3
+from fdd_engine.time.displacements import smoothstep, state_fraction
 from fdd_engine.time.interpolate import PairEnds, interpolate
 from fdd_engine.time.restored import Restored
 from fdd_engine.time.track import F, Pair, TrackPlan
 from fdd_lang import ir
-
-if TYPE_CHECKING:
-    from fdd_engine.time.context import EvalContext
 
 Array = NDArray[np.float64]
 Mask = NDArray[np.bool_]
@@ -49,12 +55,65 @@ _DEGENERATE = 1e-12
 #: Below this sine between the view direction and the up-vector, (2.17) is replaced (docs/engine.md).
 _VERTICAL = 1e-6
 
-__all__ = ["DERIVATIVE_STEP", "Requests", "evaluate", "requests", "target_basis"]
+__all__ = ["DERIVATIVE_STEP", "EvalContext", "Requests", "evaluate", "member_deps", "requests", "signature",
+           "slices", "target_basis"]
+
+
+class EvalContext(Protocol):
+    """What the evaluator reads from its evaluation context (`context.EvalContext` is the one; the
+    evaluator names only this, so the two modules depend one way)."""
+
+    def obj(self, name: str) -> ir.Object: ...
+
+    def plan(self, name: str) -> TrackPlan: ...
+
+    def path(self, name: str) -> Path | None: ...
+
+    def lookup(self, name: str, t: Array) -> tuple[Array, Mask]:
+        """World (k, 4, 4) and existence (k,) of an object evaluated already, at times it was asked for."""
+        ...
+
+
+# --------------------------------------------------------------------------- grouping
+
+
+def _position_kind(ctx: EvalContext, pos: ir.Position | None) -> str | None:
+    if pos is None:
+        return None
+    if isinstance(pos, ir.PointPosition):
+        return "point"
+    if isinstance(pos, ir.RefPosition):
+        target = pos.target.name
+        if ctx.obj(target).kind == "key":
+            return "key"  # a key lends its whole frame
+        return "path" if ctx.path(target) is not None else "ref"
+    raise TypeError(f"unknown position {pos!r}")
+
+
+def _look_kind(ctx: EvalContext, la: ir.LookAt | None) -> tuple[str, bool] | None:
+    if la is None:
+        return None
+    if la.manner not in ("target", "derivative"):
+        raise ValueError(f"unknown look-at manner {la.manner!r}")
+    return la.manner, ctx.path(la.target.name) is not None
+
+
+def signature(ctx: EvalContext, name: str) -> Hashable:
+    """What must be equal for objects to be evaluated in one group: everything but the numbers
+    (points, displacement parameters) and the names they read (parent, targets)."""
+    obj = ctx.obj(name)
+    states = tuple((st.ta, st.tb, _position_kind(ctx, st.position), _look_kind(ctx, st.look_at),
+                    tuple(d.kind for d in st.displacements), st.interpolation, st.vb, st.va)
+                   for st in ctx.plan(name).states)
+    return obj.parent is not None, states
+
+
+# --------------------------------------------------------------------------- phase 1
 
 
 @dataclass
 class Requests:
-    """Phase 1 for one object: what to compute (per-state restore times) and what it reads.
+    """Phase 1 for one group: what to compute (per-state restore times).
 
     `u` is sorted, so the times of state i form one run: u[start:mid] restore it (inside
     [ta_i, tb_i]) and u[mid:end] interpolate after it; u[:start of state 0] lie before the track.
@@ -63,7 +122,6 @@ class Requests:
     u: Array
     slices: list[tuple[int, int, int]]
     rtimes: dict[int, Array] = field(default_factory=dict)
-    deps: dict[str, list[Array]] = field(default_factory=lambda: defaultdict(list))
 
 
 def _uniq(parts: list[Array]) -> Array:
@@ -82,15 +140,12 @@ def slices(plan: TrackPlan, u: Array) -> list[tuple[int, int, int]]:
     return list(zip(start.tolist(), mid.tolist(), end.tolist(), strict=True))
 
 
-def requests(ctx: EvalContext, name: str, u: Array) -> Requests:
-    obj = ctx.obj(name)
-    plan = ctx.plan(name)
+def requests(plan: TrackPlan, u: Array) -> Requests:
+    """Which state is restored at which times so that the track can be read at every time of u."""
     req = Requests(u, slices(plan, u))
-    if obj.parent is not None:
-        req.deps[obj.parent.name].append(u)
-    if len(plan) == 0:
-        return req
     n = len(plan)
+    if n == 0:
+        return req
     parts: dict[int, list[Array]] = defaultdict(list)
     gaps = []
     for i, (s, m, e) in enumerate(req.slices):
@@ -125,139 +180,234 @@ def requests(ctx: EvalContext, name: str, u: Array) -> Requests:
     for i, ts in aux.items():
         parts[i].append(np.fromiter(ts, dtype=np.float64, count=len(ts)))
     for i, p in parts.items():
-        rt = _uniq(p)
-        req.rtimes[i] = rt
-        _state_deps(ctx, obj, plan.states[i], rt, req.deps)
+        req.rtimes[i] = _uniq(p)
     return req
 
 
-def _state_deps(ctx: EvalContext, obj: ir.Object, st: ir.ATState, t: Array,
-                deps: dict[str, list[Array]]) -> None:
-    frame_needed = False
-    if isinstance(st.position, ir.RefPosition):
-        deps[st.position.target.name].append(t)
-        frame_needed = True
-    if st.look_at is not None:
-        target = st.look_at.target.name
-        deps[target].append(t)
-        if st.look_at.manner == "derivative" and not ctx.obj(target).is_path:
-            deps[target].extend((t - DERIVATIVE_STEP, t + DERIVATIVE_STEP))
-        frame_needed = True
-    if frame_needed and obj.parent is not None:
-        deps[obj.parent.name].append(t)
+def member_deps(ctx: EvalContext, name: str, req: Requests) -> dict[str, list[Array]]:
+    """Per object that `name` reads, the times at which it reads that object's world transform."""
+    obj = ctx.obj(name)
+    plan = ctx.plan(name)
+    deps: dict[str, list[Array]] = defaultdict(list)
+    parent = obj.parent.name if obj.parent is not None else None
+    if parent is not None:
+        deps[parent].append(req.u)
+    for i, t in req.rtimes.items():
+        st = plan.states[i]
+        frame_needed = False
+        if isinstance(st.position, ir.RefPosition):
+            deps[st.position.target.name].append(t)
+            frame_needed = True
+        if st.look_at is not None:
+            target = st.look_at.target.name
+            deps[target].append(t)
+            if st.look_at.manner == "derivative" and ctx.path(target) is None:
+                deps[target].extend((t - DERIVATIVE_STEP, t + DERIVATIVE_STEP))
+            frame_needed = True
+        if frame_needed and parent is not None:
+            deps[parent].append(t)
+    return deps
 
 
 # --------------------------------------------------------------------------- phase 2
 
 
-class _ObjectEval:
-    def __init__(self, ctx: EvalContext, name: str, req: Requests) -> None:
+def _rotations(axes: Array, angle: Array) -> Array:
+    """(G, k, 3, 3) rotations about per-member axes (G, 3) by angles (G, k); a zero axis holds still."""
+    norm = np.linalg.norm(axes, axis=-1, keepdims=True)
+    unit = axes / np.where(norm == 0.0, 1.0, norm)
+    g, k = angle.shape
+    return so3.exp((angle[..., None] * unit[:, None, :]).reshape(-1, 3)).reshape(g, k, 3, 3)
+
+
+def _apply(m: Array, p: Array) -> Array:
+    """Points (G, k, 3) through ATs (G, k, 4, 4)."""
+    return np.einsum("gkij,gkj->gki", m[..., :3, :3], p) + m[..., :3, 3]
+
+
+def _turn(m: Array, d: Array) -> Array:
+    """Directions (G, k, 3) through ATs (G, k, 4, 4)."""
+    return np.einsum("gkij,gkj->gki", m[..., :3, :3], d)
+
+
+class _GroupEval:
+    def __init__(self, ctx: EvalContext, names: list[str], req: Requests) -> None:
         self.ctx = ctx
-        self.obj = ctx.obj(name)
-        self.plan: TrackPlan = ctx.plan(name)
+        self.names = names
+        self.objs = [ctx.obj(n) for n in names]
+        self.plans = [ctx.plan(n) for n in names]
+        self.plan = self.plans[0]
+        self.parents = [o.parent.name for o in self.objs if o.parent is not None]
         self.req = req
-        self.parent = self.obj.parent.name if self.obj.parent is not None else None
         self.restored: dict[int, Restored] = {}
-        self.ends: dict[Pair, tuple[PairEnds, bool]] = {}
+        self.ends: dict[Pair, PairEnds] = {}
 
     # ----------------------------------------------------------------- helpers
 
+    def _states(self, i: int) -> list[ir.ATState]:
+        return [p.states[i] for p in self.plans]
+
+    def _gather(self, targets: list[str], t: Array) -> tuple[Array, Mask]:
+        """World (G, k, 4, 4) and existence (G, k) of each member's own target at times t."""
+        if len(targets) == 1:
+            w, e = self.ctx.lookup(targets[0], t)
+            return w[None], e[None]
+        seen: dict[str, tuple[Array, Mask]] = {}
+        ws, es = [], []
+        for name in targets:
+            got = seen.get(name)
+            if got is None:
+                got = seen[name] = self.ctx.lookup(name, t)
+            ws.append(got[0])
+            es.append(got[1])
+        return np.stack(ws), np.stack(es)
+
+    def _path_local(self, targets: list[str], u: Array, derivative: bool) -> Array:
+        """Each member's target curve (point or derivative) at parameters u (k,): (G, k, 3)."""
+        out = []
+        for name in targets:
+            path = self.ctx.path(name)
+            assert path is not None  # the signature says every target is a curve
+            out.append(np.asarray(path.derivative(u) if derivative else path.point(u), dtype=np.float64))
+        return np.stack(out)
+
     def frame(self, t: Array) -> tuple[Array | None, Mask]:
-        """The inverse of the parent's world transform at t (None: the world itself) and whether
-        the parent exists."""
-        if self.parent is None:
-            return None, np.ones(t.shape, dtype=bool)
-        pw, pe = self.ctx.lookup(self.parent, t)
+        """The inverse of each member's parent world transform at t (None: the world itself) and
+        whether the parents exist."""
+        g = len(self.names)
+        if not self.parents:
+            return None, np.ones((g, t.shape[0]), dtype=bool)
+        pw, pe = self._gather(self.parents, t)
         return at.invert(pw), pe
 
     # ----------------------------------------------------------------- restore R(s, t)
 
+    def _displacements(self, i: int, t: Array) -> tuple[Array | None, Array | None] | None:
+        """D_1 ... D_n of state i as (rotation (G, k, 3, 3), translation (G, k, 3)), either None when
+        it is the identity, or None for an empty stack. Kept apart rather than as 4x4 products: a
+        wheel and a salto compose as 3x3 rotations, a translation is only added."""
+        states = self._states(i)
+        st = states[0]
+        if not st.displacements:
+            return None
+        g, k = len(states), t.shape[0]
+        rot: Array | None = None
+        move: Array | None = None
+        for j, d in enumerate(st.displacements):
+            p = np.array([s.displacements[j].params for s in states], dtype=np.float64)
+            if d.kind == "translation":
+                step = state_fraction(st, t)[None, :, None] * p[:, None, :3]
+                step = step if rot is None else np.einsum("gkij,gkj->gki", rot, step)
+                move = step if move is None else move + step
+                continue
+            if d.kind == "wheel":
+                r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * (t - st.ta)[None, :])
+            elif d.kind == "salto":
+                r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * smoothstep(state_fraction(st, t))[None, :])
+            elif d.kind == "rotate":  # constant per member
+                r = np.broadcast_to(_rotations(p[:, :3], np.deg2rad(p[:, 3:4])), (g, k, 3, 3))
+            else:
+                raise ValueError(f"unknown displacement kind {d.kind!r}")
+            rot = r if rot is None else rot @ r
+        return rot, move
+
     def restore(self, i: int, t: Array) -> Restored:
-        st = self.plan.states[i]
-        n = t.shape[0]
-        ex = np.ones(n, dtype=bool)
+        states = self._states(i)
+        st = states[0]
+        g, k = len(states), t.shape[0]
+        ex = np.ones((g, k), dtype=bool)
         inv_pw: Array | None = None
         if isinstance(st.position, ir.RefPosition) or st.look_at is not None:
             inv_pw, pe = self.frame(t)
             ex &= pe
-        pos = st.position
-        if isinstance(pos, ir.PointPosition):
-            m = at.translation(np.broadcast_to(np.asarray(pos.point, dtype=np.float64), (n, 3)))
-        elif isinstance(pos, ir.RefPosition):
-            m, e = self._referenced(st, pos.target.name, t, inv_pw)
+        kind = _position_kind(self.ctx, st.position)
+        rot: Array | None = None  # the absolute part as (rotation or None = identity, translation)
+        if kind == "point":
+            pts = np.array([s.position.point for s in states], dtype=np.float64)  # type: ignore[union-attr]
+            move = np.broadcast_to(pts[:, None, :], (g, k, 3))
+        elif kind is None:
+            m, e = self._between_bounds(i, t, g)
+            rot, move = m[..., :3, :3], m[..., :3, 3]
             ex &= e
         else:
-            m, e = self._between_bounds(i, t)
-            ex &= e
-        d = displacements.stack(st, t)
-        if d is not None:
-            m = m @ d
+            targets = [s.position.target.name for s in states]  # type: ignore[union-attr]
+            yw, ye = self._gather(targets, t)
+            ex &= ye
+            if kind == "key":  # a key lends its whole frame, orientation included
+                m = yw if inv_pw is None else inv_pw @ yw
+                rot, move = m[..., :3, :3], m[..., :3, 3]
+            else:
+                if kind == "path":
+                    move = _apply(yw, self._path_local(targets, state_fraction(st, t), False))
+                else:
+                    move = yw[..., :3, 3]
+                if inv_pw is not None:
+                    move = _apply(inv_pw, move)
+        d = self._displacements(i, t)
+        if d is not None:  # abs · D: (R, p) · (Rd, pd) = (R Rd, R pd + p)
+            drot, dmove = d
+            if dmove is not None:
+                move = move + (dmove if rot is None else np.einsum("gkij,gkj->gki", rot, dmove))
+            if drot is not None:
+                rot = drot if rot is None else rot @ drot
         if st.look_at is not None:
-            m, e = self._look_at(st, t, m, inv_pw)
+            rot, e = self._look_at(i, t, rot, move, inv_pw)
             ex &= e
-        return Restored(t, m, ex)
-
-    def _referenced(self, st: ir.ATState, target: str, t: Array,
-                    inv_pw: Array | None) -> tuple[Array, Mask]:
-        yw, ye = self.ctx.lookup(target, t)
-        tobj = self.ctx.obj(target)
-        if tobj.kind == "key":  # a key lends its whole frame, orientation included
-            m = yw if inv_pw is None else inv_pw @ yw
-            return m.copy(), ye
-        path = self.ctx.path(target)
-        if path is not None:
-            local = np.asarray(path.point(displacements.state_fraction(st, t)), dtype=np.float64)
-            p = np.einsum("nij,nj->ni", yw[:, :3, :3], local) + yw[:, :3, 3]
+        out = np.zeros((g, k, 4, 4))
+        out[..., 3, 3] = 1.0
+        if rot is None:
+            out[..., 0, 0] = out[..., 1, 1] = out[..., 2, 2] = 1.0
         else:
-            p = yw[:, :3, 3]
-        if inv_pw is not None:
-            p = np.einsum("nij,nj->ni", inv_pw[:, :3, :3], p) + inv_pw[:, :3, 3]
-        return at.translation(p), ye
+            out[..., :3, :3] = rot
+        out[..., :3, 3] = move
+        return Restored(t, out, ex)
 
-    def _between_bounds(self, i: int, t: Array) -> tuple[Array, Mask]:
+    def _between_bounds(self, i: int, t: Array, g: int) -> tuple[Array, Mask]:
         p = self.plan.abs_pair(i)
-        n = t.shape[0]
+        k = t.shape[0]
         if p is None:
-            return at.identity(n), np.ones(n, dtype=bool)
+            return np.broadcast_to(np.eye(4), (g, k, 4, 4)), np.ones((g, k), dtype=bool)
         if p.b is None:
             m, e = self.restored[p.a].one(float(self.plan.tb[p.a]))
-            return np.broadcast_to(m, (n, 4, 4)).copy(), np.full(n, e)
-        ends, e = self.pair_ends(p)
-        return interpolate(ends, t), np.full(n, e)
+            return np.repeat(m[:, None], k, axis=1), np.repeat(e[:, None], k, axis=1)
+        ends = self.pair_ends(p)
+        assert ends.ok is not None
+        return interpolate(ends, t), np.repeat(ends.ok[:, None], k, axis=1)
 
-    def _look_at(self, st: ir.ATState, t: Array, m: Array, inv_pw: Array | None) -> tuple[Array, Mask]:
+    def _look_at(self, i: int, t: Array, rot: Array | None, move: Array,
+                 inv_pw: Array | None) -> tuple[Array, Mask]:
+        """(2.17)-(2.18): the rotation replaced by the basis that looks at each member's target."""
+        states = self._states(i)
+        st = states[0]
         la = st.look_at
         assert la is not None
-        target = la.target.name
-        yw, ye = self.ctx.lookup(target, t)
+        targets = [s.look_at.target.name for s in states]  # type: ignore[union-attr]
+        yw, ye = self._gather(targets, t)
         if la.manner == "target":
-            d = yw[:, :3, 3]
+            d = yw[..., :3, 3]
             if inv_pw is not None:
-                d = np.einsum("nij,nj->ni", inv_pw[:, :3, :3], d) + inv_pw[:, :3, 3]
-            d = d - m[:, :3, 3]
+                d = _apply(inv_pw, d)
+            d = d - move
         else:
-            path = self.ctx.path(target)
-            if path is not None:
-                local = np.asarray(path.derivative(displacements.state_fraction(st, t)), dtype=np.float64)
-                d = np.einsum("nij,nj->ni", yw[:, :3, :3], local)
+            if self.ctx.path(targets[0]) is not None:
+                d = _turn(yw, self._path_local(targets, state_fraction(st, t), True))
             else:
-                wp, ep = self.ctx.lookup(target, t + DERIVATIVE_STEP)
-                wm, em = self.ctx.lookup(target, t - DERIVATIVE_STEP)
+                wp, ep = self._gather(targets, t + DERIVATIVE_STEP)
+                wm, em = self._gather(targets, t - DERIVATIVE_STEP)
                 scale = np.where(ep & em, 1.0 / (2 * DERIVATIVE_STEP), 0.0)
-                d = (wp[:, :3, 3] - wm[:, :3, 3]) * scale[:, None]
+                d = (wp[..., :3, 3] - wm[..., :3, 3]) * scale[..., None]
             if inv_pw is not None:
-                d = np.einsum("nij,nj->ni", inv_pw[:, :3, :3], d)
+                d = _turn(inv_pw, d)
         norm = np.linalg.norm(d, axis=-1)
         ok = norm > _DEGENERATE
-        b0 = d / np.where(ok, norm, 1.0)[:, None]
-        basis = target_basis(b0)
-        out = m.copy()
-        out[:, :3, :3] = np.where(ok[:, None, None], basis, m[:, :3, :3])
-        return out, ye
+        b0 = d / np.where(ok, norm, 1.0)[..., None]
+        basis = target_basis(b0.reshape(-1, 3)).reshape(*b0.shape, 3)
+        before = np.eye(3) if rot is None else rot
+        return np.where(ok[..., None, None], basis, before), ye
 
     # ----------------------------------------------------------------- interpolation I(sa, sb, t)
 
-    def pair_ends(self, p: Pair) -> tuple[PairEnds, bool]:
+    def pair_ends(self, p: Pair) -> PairEnds:
         cached = self.ends.get(p)
         if cached is not None:
             return cached
@@ -268,81 +418,79 @@ class _ObjectEval:
         gap = t1 - t0
         m0, e0 = self.restored[a].one(t0)
         m1, e1 = self.restored[b].one(t1)
-        p0, r0, p1, r1 = m0[:3, 3], m0[:3, :3], m1[:3, 3], m1[:3, :3]
-        chord_w = so3.log1(r0.T @ r1)
-
-        v0 = w0 = None
+        p0, r0, p1, r1 = m0[:, :3, 3], m0[:, :3, :3], m1[:, :3, 3], m1[:, :3, :3]
+        chord_w = so3.log(np.swapaxes(r0, -1, -2) @ r1)
+        k = F / gap if gap > 0 else 0.0
+        v0, w0 = k * (p1 - p0), k * chord_w  # (2.14), replaced below where (2.12) applies
         if sa.tb != sa.ta:  # (2.12): backward difference inside sa
             ts = plan.sample_before_end(a)
             ms, es = self.restored[a].one(ts)
             h = t0 - ts
-            if es and h > 0:
-                v0 = (p0 - ms[:3, 3]) / h
-                w0 = so3.log1(ms[:3, :3].T @ r0) / h
-        if v0 is None or w0 is None:  # (2.14): a fraction of the directed distance to b
-            k = F / gap if gap > 0 else 0.0
-            v0, w0 = k * (p1 - p0), k * chord_w
-
-        v1 = w1 = None
+            if h > 0:
+                use = es[:, None]
+                v0 = np.where(use, (p0 - ms[:, :3, 3]) / h, v0)
+                w0 = np.where(use, so3.log(np.swapaxes(ms[:, :3, :3], -1, -2) @ r0) / h, w0)
+        v1, w1 = v0, w0  # (2.16): leave as we arrived, unless (2.13) or (2.15) applies
         if sb.tb != sb.ta:  # (2.13): forward difference inside sb
             ts = plan.sample_after_start(b)
             ms, es = self.restored[b].one(ts)
             h = ts - t1
-            if es and h > 0:
-                v1 = (ms[:3, 3] - p1) / h
-                w1 = so3.log1(r1.T @ ms[:3, :3]) / h
+            if h > 0:
+                use = es[:, None]
+                v1 = np.where(use, (ms[:, :3, 3] - p1) / h, v0)
+                w1 = np.where(use, so3.log(np.swapaxes(r1, -1, -2) @ ms[:, :3, :3]) / h, w0)
         elif b + 1 < len(plan):  # (2.15): a fraction of the directed distance to the state after b
             gap2 = float(plan.ta[b + 1] - plan.tb[b])
             mn, en = self.restored[b + 1].one(float(plan.ta[b + 1]))
-            k = F / gap2 if (gap2 > 0 and en) else 0.0
-            v1, w1 = k * (mn[:3, 3] - p1), k * so3.log1(r1.T @ mn[:3, :3])
-        if v1 is None or w1 is None:  # (2.16): leave as we arrived
-            v1, w1 = v0, w0
-        ends = PairEnds(t0, t1, p0, r0, p1, r1, v0, w0, v1, w1, sa.interpolation, sa.vb, sb.va)
-        out = (ends, e0 and e1)
-        self.ends[p] = out
-        return out
+            kk = np.where(en, F / gap2, 0.0)[:, None] if gap2 > 0 else np.zeros((len(en), 1))
+            v1 = kk * (mn[:, :3, 3] - p1)
+            w1 = kk * so3.log(np.swapaxes(r1, -1, -2) @ mn[:, :3, :3])
+        ends = PairEnds(t0, t1, p0, r0, p1, r1, v0, w0, v1, w1, sa.interpolation, sa.vb, sb.va,
+                        ok=e0 & e1, chord=chord_w)
+        self.ends[p] = ends
+        return ends
 
-    # ----------------------------------------------------------------- whole object
+    # ----------------------------------------------------------------- whole group
 
     def run(self) -> tuple[Array, Mask]:
         req, plan = self.req, self.plan
         u = req.u
-        n = u.shape[0]
-        local = np.zeros((n, 4, 4))
-        local[:, 0, 0] = local[:, 1, 1] = local[:, 2, 2] = local[:, 3, 3] = 1.0
-        lex = np.zeros(n, dtype=bool)
+        g, n = len(self.names), u.shape[0]
+        local = np.zeros((g, n, 4, 4))
+        local[..., 0, 0] = local[..., 1, 1] = local[..., 2, 2] = local[..., 3, 3] = 1.0
+        ex = np.zeros((g, n), dtype=bool)
         if len(plan) == 0:  # no track: the object rests at its parent's origin for ever
-            lex[:] = True
+            ex[:] = True
+        order = [i for i in req.rtimes if plan.positioned[i]]
+        order += sorted((i for i in req.rtimes if not plan.positioned[i]), reverse=True)
+        for i in order:
+            self.restored[i] = self.restore(i, req.rtimes[i])
+        for i, (s, mid, e) in enumerate(req.slices):
+            if mid > s:
+                local[:, s:mid], ex[:, s:mid] = self.restored[i].at(u[s:mid])
+            if e > mid:
+                if i + 1 >= len(plan):  # after the last state: hold its end (frozen at tb)
+                    m, ok = self.restored[i].one(float(plan.tb[i]))
+                    local[:, mid:e], ex[:, mid:e] = m[:, None], ok[:, None]
+                else:
+                    ends = self.pair_ends(Pair(i, i + 1))
+                    interpolate(ends, u[mid:e], out=local[:, mid:e])
+                    assert ends.ok is not None
+                    ex[:, mid:e] = ends.ok[:, None]
+        if self.parents:
+            pw, pe = self._gather(self.parents, u)
+            world, ex = pw @ local, ex & pe
         else:
-            order = [i for i in req.rtimes if plan.positioned[i]]
-            order += sorted((i for i in req.rtimes if not plan.positioned[i]), reverse=True)
-            for i in order:
-                self.restored[i] = self.restore(i, req.rtimes[i])
-            for i, (s, mid, e) in enumerate(req.slices):
-                if mid > s:
-                    local[s:mid], lex[s:mid] = self.restored[i].at(u[s:mid])
-                if e > mid:
-                    if i + 1 >= len(plan):  # after the last state: hold its end (frozen at tb)
-                        m, ok = self.restored[i].one(float(plan.tb[i]))
-                        local[mid:e], lex[mid:e] = m, ok
-                    else:
-                        ends, ok = self.pair_ends(Pair(i, i + 1))
-                        interpolate(ends, u[mid:e], out=local[mid:e])
-                        lex[mid:e] = ok
-        if self.parent is None:
-            world, ex = local, lex
-        else:
-            pw, pe = self.ctx.lookup(self.parent, u)
-            world, ex = pw @ local, lex & pe
+            world = local
         if not ex.all():  # a non-existing object reports the identity, never a half-computed frame
             world[~ex] = np.eye(4)
         return world, ex
 
 
-def evaluate(ctx: EvalContext, name: str, req: Requests) -> tuple[Array, Mask]:
-    """World transforms (N, 4, 4) and existence (N,) of `name` at req.u."""
-    return _ObjectEval(ctx, name, req).run()
+def evaluate(ctx: EvalContext, names: list[str], req: Requests) -> tuple[Array, Mask]:
+    """World transforms (G, N, 4, 4) and existence (G, N) at req.u of the members of one group
+    (objects of one `signature`; a single object is a group of one)."""
+    return _GroupEval(ctx, names, req).run()
 
 
 def target_basis(b0: Array) -> Array:

@@ -15,8 +15,7 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-__all__ = ["axis_angle", "exp", "hat", "log", "log1", "matrix_to_quaternion", "right_jacobian_inv",
-           "right_jacobian_inv1"]
+__all__ = ["axis_angle", "exp", "hat", "log", "matrix_to_quaternion", "right_jacobian_inv"]
 
 _SMALL = 1e-8
 
@@ -87,39 +86,6 @@ def _exp_row(x: float, y: float, z: float) -> list[list[float]]:
 def axis_angle(axis: Array, angle: Array) -> Array:
     """Rotations (N, 3, 3) by angles (N,) about one unit axis (3,), right-hand rule."""
     return exp(np.asarray(angle, dtype=np.float64)[:, None] * np.asarray(axis, dtype=np.float64))
-
-
-def log1(r: Array) -> Array:
-    """`log` of a single rotation (3, 3) -> (3,), in scalar arithmetic (it runs once per
-    interpolation end, where numpy's per-call cost would dominate)."""
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r.tolist()
-    c = (r00 + r11 + r22 - 1.0) / 2.0
-    vx, vy, vz = (r21 - r12) / 2.0, (r02 - r20) / 2.0, (r10 - r01) / 2.0
-    if c > 0.9:  # small angle: sin from the antisymmetric part is well conditioned
-        s = math.sqrt(vx * vx + vy * vy + vz * vz)
-        if s < 1e-12:
-            return np.array([vx, vy, vz])
-        k = math.asin(min(s, 1.0)) / s
-    elif c > -0.9:
-        th = math.acos(c)
-        k = th / math.sin(th)
-    else:  # near a half turn the antisymmetric part vanishes: use the quaternion route
-        return log(r[None])[0]
-    return np.array([vx * k, vy * k, vz * k])
-
-
-def right_jacobian_inv1(phi: Array) -> Array:
-    """`right_jacobian_inv` of a single rotation vector (3,) -> (3, 3)."""
-    x, y, z = phi.tolist()
-    th2 = x * x + y * y + z * z
-    th = math.sqrt(th2)
-    if th < 1e-4:
-        c = 1.0 / 12.0 + th2 / 720.0
-    else:
-        ths = min(th, math.pi - 1e-6)
-        c = 1.0 / (ths * ths) - (1.0 + math.cos(ths)) / (2.0 * ths * math.sin(ths))
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + 0.5 * k + c * (k @ k)
 
 
 def matrix_to_quaternion(r: Array) -> Array:

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from fdd_engine.cli import UsageError
-from fdd_engine.film import add_film_arguments, parse_frames, run_film
+from fdd_engine.cli.film_arguments import add_film_arguments, parse_frames, run_film
 from fdd_engine.film.preview import read_frame8
 from fdd_engine.film.synthetic import moving_square
 

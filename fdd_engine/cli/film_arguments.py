@@ -1,5 +1,6 @@
 """The film options of `fddc render` (`--frames A:B:N`, `--workers`, `--scheduler`, `--resume`,
-`--cyclic`, previews) and the code that runs them, so cli/render.py only has to delegate."""
+`--cyclic`, previews) and the code that runs them on `fdd_engine.film`, so cli/render.py only has
+to delegate. Part of the CLI (it raises UsageError): the film package below knows nothing of it."""
 
 from __future__ import annotations
 

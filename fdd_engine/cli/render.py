@@ -18,7 +18,8 @@ import numpy as np
 
 from fdd_engine import time as time_layer
 from fdd_engine.cli import UsageError, common
-from fdd_engine.film import add_film_arguments, run_film, scene_renderer
+from fdd_engine.cli.film_arguments import add_film_arguments, run_film
+from fdd_engine.film import scene_renderer
 from fdd_engine.time import EvalError, evaluate_frame
 
 _OUT_EXTS = (".png", ".exr", ".jpg", ".jpeg", ".tif", ".tiff")

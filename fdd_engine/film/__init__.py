@@ -14,15 +14,13 @@ from fdd_engine.film.progress import Progress
 from fdd_engine.film.render_film import FilmError, render_film
 
 if TYPE_CHECKING:
-    from fdd_engine.film.arguments import add_film_arguments, parse_frames, run_film
     from fdd_engine.film.pack import collect_frames, pack, unpack
     from fdd_engine.film.preview import PreviewError, contact_sheet, nxny, write_contact_sheet, write_gif
     from fdd_engine.film.store import METHODS, FilmFormatError, FilmInfo, iter_frames, read_info, write_film
 
-# Imported on first use: a render worker needs only render_film and jobs, and `arguments` alone
-# pulls in the whole language front end (about 0.15 s of every worker's start-up otherwise).
+# Imported on first use: a render worker needs only render_film and jobs. (The `fddc render` film
+# options live in fdd_engine.cli.film_arguments: the CLI sits above this package.)
 _LAZY = {
-    "arguments": ("add_film_arguments", "parse_frames", "run_film"),
     "pack": ("collect_frames", "pack", "unpack"),
     "preview": ("PreviewError", "contact_sheet", "nxny", "write_contact_sheet", "write_gif"),
     "store": ("METHODS", "FilmFormatError", "FilmInfo", "iter_frames", "read_info", "write_film"),
@@ -49,7 +47,6 @@ __all__ = [
     "OutputError",
     "PreviewError",
     "Progress",
-    "add_film_arguments",
     "collect_frames",
     "contact_sheet",
     "frame_is_complete",
@@ -57,12 +54,10 @@ __all__ = [
     "iter_frames",
     "nxny",
     "pack",
-    "parse_frames",
     "read_info",
     "render_film",
     "render_scene_frame",
     "resolve_pattern",
-    "run_film",
     "scene_renderer",
     "unpack",
     "write_contact_sheet",

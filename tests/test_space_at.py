@@ -129,3 +129,41 @@ def test_base_transform_general_inverse_agrees() -> None:
 def test_base_transform_dependent_basis_refused() -> None:
     with pytest.raises(ValueError, match="linearly dependent"):
         at.base_transform([(1, 0, 0), (2, 0, 0), (0, 0, 1)], (1, 1, 1))
+
+
+S = math.sqrt(2) / 2
+
+
+def define(*args: float) -> np.ndarray:
+    """The thesis's ATDesc.Define: 12 numbers, the four columns kept together."""
+    c = np.asarray(args, dtype=float).reshape(4, 3)
+    return at.from_basis(c[0], c[1], c[2], c[3])
+
+
+def test_thesis_coordinate_example_runx() -> None:
+    """§1.5 / B.1.4.1 (figure 1.5, the Runx procedure): ab is the root; b1 = Define(1,0,0, 0,1,0,
+    0,0,1, 0,0,2) under ab, b2 = Define(S,S,0, -S,S,0, 0,0,1, -1,2,0) under b1, a1 = Define(1,0,0,
+    0,1,0, 0,0,1, 1,1,1) under ab, a2 = Define(0,1,0, -1,0,0, 0,0,1, 0,2,1) under a1. The point
+    (0,1,0) of a2 expressed in b2 is (sqrt 2, 0, 0): T = T0(b2)^-1 T0(a2) with T0 the chain to ab (1.26)."""
+    b1 = define(1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 2)
+    b2 = define(S, S, 0, -S, S, 0, 0, 0, 1, -1, 2, 0)
+    a1 = define(1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1)
+    a2 = define(0, 1, 0, -1, 0, 0, 0, 0, 1, 0, 2, 1)
+    t = at.compose(at.invert(at.compose(b1, b2)), a1, a2)
+    np.testing.assert_allclose(at.apply_points(t, [[0, 1, 0]]), [[math.sqrt(2), 0, 0]], atol=1e-15)
+    # the rotations the text names: pi/4 and pi/2 about B[2]
+    np.testing.assert_allclose(b2[:3, :3], at.rotation([0, 0, 1], math.pi / 4)[:3, :3], atol=1e-15)
+    np.testing.assert_allclose(a2[:3, :3], at.rotation([0, 0, 1], math.pi / 2)[:3, :3], atol=1e-15)
+    # root coordinates: (0,1,0) in a2 -> (-1,2,1) in a1 -> (0,3,2) in ab; and back again
+    np.testing.assert_allclose(at.apply_points(a2, [[0, 1, 0]]), [[-1, 2, 1]], atol=1e-15)
+    np.testing.assert_allclose(at.apply_points(at.compose(a1, a2), [[0, 1, 0]]), [[0, 3, 2]], atol=1e-15)
+    np.testing.assert_allclose(at.apply_points(at.invert(t), [[math.sqrt(2), 0, 0]]), [[0, 1, 0]], atol=1e-15)
+
+
+def test_points_and_directions_transform_differently() -> None:
+    """(1.27): a point gets R p + t, a direction T p - T 0 = R p."""
+    m = at.compose(at.translation([5, 0, 0]), at.rotation([0, 0, 1], math.pi / 2))
+    np.testing.assert_allclose(at.apply_points(m, [[1, 0, 0]]), [[5, 1, 0]], atol=1e-15)
+    np.testing.assert_allclose(at.apply_directions(m, [[1, 0, 0]]), [[0, 1, 0]], atol=1e-15)
+    diff = at.apply_points(m, [[1, 0, 0]]) - at.apply_points(m, [[0, 0, 0]])
+    np.testing.assert_allclose(at.apply_directions(m, [[1, 0, 0]]), diff, atol=1e-15)

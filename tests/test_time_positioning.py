@@ -386,6 +386,30 @@ def test_vertical_fallback_continues_a_tilt_along_x():
     np.testing.assert_allclose(near, [-1, 0, 0], atol=1e-3)
 
 
+# --------------------------------------------------------------------------- the thesis's CS example
+
+
+def test_the_runx_hierarchy_as_a_scene_gives_the_thesis_coordinates():
+    """§1.5 / B.1.4.1 (figure 1.5) as parented objects: b1 at (0,0,2) under ab; b2 at (-1,2,0) under
+    b1, turned by 45 degrees about z; a1 at (1,1,1) under ab; a2 at (0,2,1) under a1, turned by 90.
+    The point (0,1,0) of a2 expressed in b2 is (sqrt 2, 0, 0); in ab it is (0, 3, 2)."""
+    scene = ir.Scene(objects=(
+        obj("ab", S(0, 0, position=P(0, 0, 0)), geometry=ir.Key()),
+        obj("b1", S(0, 0, position=P(0, 0, 2)), geometry=ir.Key(), parent="ab"),
+        obj("b2", S(0, 0, position=P(-1, 2, 0), displacements=(D("rotate", 0, 0, 1, 45),)),
+            geometry=ir.Key(), parent="b1"),
+        obj("a1", S(0, 0, position=P(1, 1, 1)), geometry=ir.Key(), parent="ab"),
+        obj("a2", S(0, 0, position=P(0, 2, 1), displacements=(D("rotate", 0, 0, 1, 90),)),
+            geometry=ir.Key(), parent="a1"),
+    ))
+    fr = evaluate_frames(scene, np.array([0.0, 3.0]))
+    w = {n: fr.world[:, fr.index(n)] for n in fr.names}
+    point = np.broadcast_to([0.0, 1.0, 0.0], (2, 1, 3))
+    np.testing.assert_allclose(at.apply_points(at.invert(w["b2"]) @ w["a2"], point),
+                               [[[math.sqrt(2), 0, 0]]] * 2, atol=1e-15)
+    np.testing.assert_allclose(at.apply_points(w["a2"], point), [[[0, 3, 2]]] * 2, atol=1e-15)
+
+
 # --------------------------------------------------------------------------- chains
 
 

@@ -1,8 +1,9 @@
 """Displacement stacks (thesis §2.2.2, B.2.2): time-variate ATs overlaid on a state's absolute part.
 
-Each displacement gets the state's times (ta, t, tb) and returns a rigid AT; a stack D_1..D_n
-(text order) acts as abs · D_1 · ... · D_n, so the last-written displacement is applied to a point
-first - the thesis inserts newly added displacements at the head of its list (1.20, D.1.5).
+Each displacement gets the state's times (ta, t, tb) and gives a rigid AT; a stack D_1..D_n (text
+order) acts as abs · D_1 · ... · D_n, so the last-written displacement is applied to a point first -
+the thesis inserts newly added displacements at the head of its list (1.20, D.1.5). Computed for all
+members of an evaluation group at once (positioning.py).
 """
 
 from __future__ import annotations
@@ -10,11 +11,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from fdd_engine.space import at
 from fdd_engine.time import rotations as so3
 from fdd_lang import ir
 
-__all__ = ["displacement", "stack", "state_fraction", "smoothstep"]
+__all__ = ["stack", "state_fraction", "smoothstep"]
 
 Array = NDArray[np.float64]
 
@@ -32,38 +32,40 @@ def smoothstep(u: Array) -> Array:
     return u * u * (3.0 - 2.0 * u)
 
 
-def _rotation(axis: tuple[float, ...], angle: Array) -> Array:
-    out = np.zeros((angle.shape[0], 4, 4))
-    out[:, 3, 3] = 1.0
-    ax = np.asarray(axis[:3], dtype=np.float64)
-    norm = float(np.linalg.norm(ax))
-    if norm == 0.0:  # a zero axis defines no rotation: hold still
-        out[:, 0, 0] = out[:, 1, 1] = out[:, 2, 2] = 1.0
-    else:
-        out[:, :3, :3] = so3.axis_angle(ax / norm, angle)
-    return out
+def _rotations(axes: Array, angle: Array) -> Array:
+    """(G, k, 3, 3) rotations about per-member axes (G, 3) by angles (G, k), right-hand rule. A zero
+    axis defines no rotation: it holds still."""
+    norm = np.linalg.norm(axes, axis=-1, keepdims=True)
+    unit = axes / np.where(norm == 0.0, 1.0, norm)
+    g, k = angle.shape
+    return so3.exp((angle[..., None] * unit[:, None, :]).reshape(-1, 3)).reshape(g, k, 3, 3)
 
 
-def displacement(d: ir.Displacement, state: ir.ATState, t: Array) -> Array:
-    """The AT (N, 4, 4) of one displacement at times t (N,)."""
-    p = d.params
-    if d.kind == "wheel":
-        return _rotation(p, 2.0 * np.pi * p[3] * (t - state.ta))
-    if d.kind == "salto":
-        return _rotation(p, 2.0 * np.pi * p[3] * smoothstep(state_fraction(state, t)))
-    if d.kind == "translation":
-        u = state_fraction(state, t)
-        return at.translation(u[:, None] * np.asarray(p[:3], dtype=np.float64))
-    if d.kind == "rotate":  # constant: one matrix, repeated
-        return np.broadcast_to(_rotation(p, np.array([np.deg2rad(p[3])]))[0], (t.shape[0], 4, 4))
-    raise ValueError(f"unknown displacement kind {d.kind!r}")
-
-
-def stack(state: ir.ATState, t: Array) -> Array | None:
-    """D_1 · ... · D_n at times t, or None for an empty stack (saves a multiply)."""
-    if not state.displacements:
+def stack(states: list[ir.ATState], t: Array) -> tuple[Array | None, Array | None] | None:
+    """D_1 · ... · D_n of one state of each of G group members (same displacement kinds, their own
+    parameters) at times t (k,), as (rotation (G, k, 3, 3), translation (G, k, 3)), either None when it
+    is the identity; None for an empty stack. Kept apart rather than as 4x4 products: a wheel and a
+    salto compose as 3x3 rotations, a translation is only added: (R, p) · (Rd, pd) = (R Rd, R pd + p)."""
+    st = states[0]
+    if not st.displacements:
         return None
-    out = displacement(state.displacements[0], state, t)
-    for d in state.displacements[1:]:
-        out = at.compose(out, displacement(d, state, t))
-    return out
+    g, k = len(states), t.shape[0]
+    rot: Array | None = None
+    move: Array | None = None
+    for j, d in enumerate(st.displacements):
+        p = np.array([s.displacements[j].params for s in states], dtype=np.float64)
+        if d.kind == "translation":
+            step = state_fraction(st, t)[None, :, None] * p[:, None, :3]
+            step = step if rot is None else np.einsum("gkij,gkj->gki", rot, step)
+            move = step if move is None else move + step
+            continue
+        if d.kind == "wheel":
+            r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * (t - st.ta)[None, :])
+        elif d.kind == "salto":
+            r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * smoothstep(state_fraction(st, t))[None, :])
+        elif d.kind == "rotate":  # constant per member
+            r = np.broadcast_to(_rotations(p[:, :3], np.deg2rad(p[:, 3:4])), (g, k, 3, 3))
+        else:
+            raise ValueError(f"unknown displacement kind {d.kind!r}")
+        rot = r if rot is None else rot @ r
+    return rot, move

@@ -37,8 +37,9 @@ from numpy.typing import NDArray
 
 from fdd_engine.space import at
 from fdd_engine.space.curves import Path
+from fdd_engine.time import displacements
 from fdd_engine.time import rotations as so3
-from fdd_engine.time.displacements import smoothstep, state_fraction
+from fdd_engine.time.displacements import state_fraction
 from fdd_engine.time.interpolate import PairEnds, interpolate
 from fdd_engine.time.restored import Restored
 from fdd_engine.time.track import F, Pair, TrackPlan
@@ -212,14 +213,6 @@ def member_deps(ctx: EvalContext, name: str, req: Requests) -> dict[str, list[Ar
 # --------------------------------------------------------------------------- phase 2
 
 
-def _rotations(axes: Array, angle: Array) -> Array:
-    """(G, k, 3, 3) rotations about per-member axes (G, 3) by angles (G, k); a zero axis holds still."""
-    norm = np.linalg.norm(axes, axis=-1, keepdims=True)
-    unit = axes / np.where(norm == 0.0, 1.0, norm)
-    g, k = angle.shape
-    return so3.exp((angle[..., None] * unit[:, None, :]).reshape(-1, 3)).reshape(g, k, 3, 3)
-
-
 def _apply(m: Array, p: Array) -> Array:
     """Points (G, k, 3) through ATs (G, k, 4, 4)."""
     return np.einsum("gkij,gkj->gki", m[..., :3, :3], p) + m[..., :3, 3]
@@ -282,35 +275,6 @@ class _GroupEval:
 
     # ----------------------------------------------------------------- restore R(s, t)
 
-    def _displacements(self, i: int, t: Array) -> tuple[Array | None, Array | None] | None:
-        """D_1 ... D_n of state i as (rotation (G, k, 3, 3), translation (G, k, 3)), either None when
-        it is the identity, or None for an empty stack. Kept apart rather than as 4x4 products: a
-        wheel and a salto compose as 3x3 rotations, a translation is only added."""
-        states = self._states(i)
-        st = states[0]
-        if not st.displacements:
-            return None
-        g, k = len(states), t.shape[0]
-        rot: Array | None = None
-        move: Array | None = None
-        for j, d in enumerate(st.displacements):
-            p = np.array([s.displacements[j].params for s in states], dtype=np.float64)
-            if d.kind == "translation":
-                step = state_fraction(st, t)[None, :, None] * p[:, None, :3]
-                step = step if rot is None else np.einsum("gkij,gkj->gki", rot, step)
-                move = step if move is None else move + step
-                continue
-            if d.kind == "wheel":
-                r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * (t - st.ta)[None, :])
-            elif d.kind == "salto":
-                r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * smoothstep(state_fraction(st, t))[None, :])
-            elif d.kind == "rotate":  # constant per member
-                r = np.broadcast_to(_rotations(p[:, :3], np.deg2rad(p[:, 3:4])), (g, k, 3, 3))
-            else:
-                raise ValueError(f"unknown displacement kind {d.kind!r}")
-            rot = r if rot is None else rot @ r
-        return rot, move
-
     def restore(self, i: int, t: Array) -> Restored:
         states = self._states(i)
         st = states[0]
@@ -343,7 +307,7 @@ class _GroupEval:
                     move = yw[..., :3, 3]
                 if inv_pw is not None:
                     move = _apply(inv_pw, move)
-        d = self._displacements(i, t)
+        d = displacements.stack(states, t)
         if d is not None:  # abs · D: (R, p) · (Rd, pd) = (R Rd, R pd + p)
             drot, dmove = d
             if dmove is not None:

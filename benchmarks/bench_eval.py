@@ -1,6 +1,7 @@
 """How fast the time layer evaluates frame ranges (targets: >= 1,000,000 object-frames/s for keyed
 objects with displacements; per-object-frame cost within 2x between positioning chains of depth 1
-and depth 16).
+and depth 16). Also: parented objects that aim at targets (the cases an evaluation group of one
+used to take alone), and one object at one time after an edit (what the language server asks).
 
 Run: .venv/bin/python -m benchmarks.bench_eval
 Scenes are built as IR directly, so parsing is not counted. Each figure is the best of a few runs;
@@ -15,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from fdd_engine.time import evaluate_frame, evaluate_frames, frame_times
+from fdd_engine.time import evaluate_frame, evaluate_frames, evaluate_objects, frame_times
 from fdd_lang import ir
 
 
@@ -64,6 +65,22 @@ def chains(depth: int, total: int) -> ir.Scene:
     return ir.Scene(objects=tuple(objs), settings=ir.Settings(duration=10.0))
 
 
+def aiming(objects: int, keys: int = 10) -> ir.Scene:
+    """`objects` cameras, each the child of one of `keys` turning keys, travelling between two points
+    of its parent's CS while looking at another key: a parent, a look-at and two interpolations."""
+    spin = (_d("wheel", 0, 0, 1, 0.1),)
+    objs = [ir.Object(f"k{i}", ir.Key(),
+                      track=(ir.ATState(0, 12, position=_p(10 * i, 0, 0), displacements=spin),))
+            for i in range(keys)]
+    for i in range(objects):
+        look = ir.LookAt(ir.Ref(f"k{(i + 1) % keys}"))
+        track = (ir.ATState(0, 2, position=_p(i % 5, 1, 2), look_at=look),
+                 ir.ATState(5, 6, position=_p(-1, i % 3, 4), look_at=look),
+                 ir.ATState(9, 9, "C0", position=_p(2, 2, i % 4), look_at=look))
+        objs.append(ir.Object(f"c{i}", ir.Camera(), parent=ir.Ref(f"k{i % keys}"), track=track))
+    return ir.Scene(objects=tuple(objs), settings=ir.Settings(duration=12.0))
+
+
 def best(fn: Callable[[], object], repeat: int = 3) -> tuple[float, float]:
     """(CPU seconds, wall seconds), each the best of `repeat` runs."""
     cpu, wall = [], []
@@ -90,6 +107,16 @@ def main() -> None:
     t1, w1 = best(lambda: evaluate_frame(scene, 7.0))
     print(f"one frame of that scene (evaluate_frame, with its default camera): {t1 * 1e3:6.1f} ms CPU "
           f"({w1 * 1e3:6.1f} ms wall)")
+    one = np.array([7.0])
+    t1, w1 = best(lambda: evaluate_objects(scene, ["s500"], one))
+    t2, _ = best(lambda: evaluate_frames(scene, one))
+    print(f"one object of that scene at one time (evaluate_objects, what it reads included): "
+          f"{t1 * 1e3:6.1f} ms CPU ({w1 * 1e3:6.1f} ms wall); every object at that time {t2 * 1e3:6.1f} ms")
+    for objects in (100, 1000):
+        scene = aiming(objects)
+        t, wall = best(lambda scene=scene: evaluate_frames(scene, times))
+        print(f"aiming, {objects:>5} parented cameras x {frames} frames: {t:6.3f} s CPU "
+              f"({wall:6.3f} s wall) = {objects * frames / t / 1e6:5.2f} M object-frames/s")
 
     total, frames = 256, 500
     times = frame_times(0.0, 10.0, frames, False)

@@ -42,16 +42,26 @@ def test_log_near_zero_and_at_pi():
     np.testing.assert_allclose(np.abs(w), [np.pi, 0, 0], atol=1e-12)
 
 
+def test_log_is_exact_on_both_sides_of_the_switch_to_the_quaternion_route():
+    """log uses the antisymmetric part unless cos(th) < -0.9 (th > 2.69): sweep the angle across
+    that switch and up to just below a half turn, about a skew axis, in one batch."""
+    axis = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    angles = np.concatenate((np.linspace(2.6, 2.8, 41), [np.arccos(-0.9)], np.pi - np.logspace(-9, -1, 9)))
+    w = angles[:, None] * axis
+    np.testing.assert_allclose(so3.log(so3.exp(w)), w, atol=1e-7)
+    np.testing.assert_allclose(so3.log(so3.exp(w[:42])), w[:42], atol=1e-12)
+
+
 @given(vec, vec)
 @settings(max_examples=50)
 def test_right_jacobian_inverse_gives_the_body_velocity(phi, dphi):
     if np.linalg.norm(phi) > 3.0:
         phi = phi * (3.0 / np.linalg.norm(phi))
     dphi = dphi * 1e-3
-    jinv = so3.right_jacobian_inv(phi[None])[0]
+    jinv_w = so3.right_jacobian_inv(phi[None], dphi[None])[0]
     # exp(phi + J^-1 w h) ~ exp(phi) exp(w h) for small h
     h = 1e-6
-    lhs = so3.exp((phi + jinv @ dphi * h)[None])[0]
+    lhs = so3.exp((phi + jinv_w * h)[None])[0]
     rhs = so3.exp(phi[None])[0] @ so3.exp((dphi * h)[None])[0]
     np.testing.assert_allclose(lhs, rhs, atol=1e-12)
 

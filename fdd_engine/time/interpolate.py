@@ -89,7 +89,7 @@ def interpolate(e: PairEnds, t: Array, out: Array | None = None) -> Array:
     elif e.manner == "C1":
         h = np.stack(hermite(s), axis=1)  # (k, 4): one small product per component family
         p = np.einsum("kj,gjc->gkc", h, np.stack((e.p0, e.v0 * gap, e.p1, e.v1 * gap), axis=1))
-        k1 = np.einsum("gij,gj->gi", so3.right_jacobian_inv(r), e.w1 * gap)
+        k1 = so3.right_jacobian_inv(r, e.w1 * gap)
         phi = np.einsum("kj,gjc->gkc", h[:, 1:], np.stack((e.w0 * gap, r, k1), axis=1))
     else:
         raise ValueError(f"unknown interpolation manner {e.manner!r}")

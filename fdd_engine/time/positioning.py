@@ -383,32 +383,44 @@ class _GroupEval:
         m0, e0 = self.restored[a].one(t0)
         m1, e1 = self.restored[b].one(t1)
         p0, r0, p1, r1 = m0[:, :3, 3], m0[:, :3, :3], m1[:, :3, 3], m1[:, :3, :3]
-        chord_w = so3.log(np.swapaxes(r0, -1, -2) @ r1)
+        g = p0.shape[0]
+        # The relative rotations whose logs the cases below need, taken in one `log` call.
+        rel = [np.swapaxes(r0, -1, -2) @ r1]
+        before = after = None
+        if sa.tb != sa.ta and t0 - plan.sample_before_end(a) > 0:  # (2.12) applies
+            before = self.restored[a].one(plan.sample_before_end(a))
+            rel.append(np.swapaxes(before[0][:, :3, :3], -1, -2) @ r0)
+        if sb.tb != sb.ta:
+            if plan.sample_after_start(b) - t1 > 0:  # (2.13) applies
+                after = self.restored[b].one(plan.sample_after_start(b))
+        elif b + 1 < len(plan):  # (2.15) applies
+            after = self.restored[b + 1].one(float(plan.ta[b + 1]))
+        if after is not None:
+            rel.append(np.swapaxes(r1, -1, -2) @ after[0][:, :3, :3])
+        logs = so3.log(np.concatenate(rel)).reshape(len(rel), g, 3)
+        chord_w = logs[0]
         k = F / gap if gap > 0 else 0.0
         v0, w0 = k * (p1 - p0), k * chord_w  # (2.14), replaced below where (2.12) applies
-        if sa.tb != sa.ta:  # (2.12): backward difference inside sa
-            ts = plan.sample_before_end(a)
-            ms, es = self.restored[a].one(ts)
-            h = t0 - ts
-            if h > 0:
-                use = es[:, None]
-                v0 = np.where(use, (p0 - ms[:, :3, 3]) / h, v0)
-                w0 = np.where(use, so3.log(np.swapaxes(ms[:, :3, :3], -1, -2) @ r0) / h, w0)
+        if before is not None:  # (2.12): backward difference inside sa
+            ms, es = before
+            h = t0 - plan.sample_before_end(a)
+            use = es[:, None]
+            v0 = np.where(use, (p0 - ms[:, :3, 3]) / h, v0)
+            w0 = np.where(use, logs[1] / h, w0)
         v1, w1 = v0, w0  # (2.16): leave as we arrived, unless (2.13) or (2.15) applies
-        if sb.tb != sb.ta:  # (2.13): forward difference inside sb
-            ts = plan.sample_after_start(b)
-            ms, es = self.restored[b].one(ts)
-            h = ts - t1
-            if h > 0:
+        if sb.tb != sb.ta:
+            if after is not None:  # (2.13): forward difference inside sb
+                ms, es = after
+                h = plan.sample_after_start(b) - t1
                 use = es[:, None]
                 v1 = np.where(use, (ms[:, :3, 3] - p1) / h, v0)
-                w1 = np.where(use, so3.log(np.swapaxes(r1, -1, -2) @ ms[:, :3, :3]) / h, w0)
-        elif b + 1 < len(plan):  # (2.15): a fraction of the directed distance to the state after b
+                w1 = np.where(use, logs[-1] / h, w0)
+        elif after is not None:  # (2.15): a fraction of the directed distance to the state after b
+            mn, en = after
             gap2 = float(plan.ta[b + 1] - plan.tb[b])
-            mn, en = self.restored[b + 1].one(float(plan.ta[b + 1]))
-            kk = np.where(en, F / gap2, 0.0)[:, None] if gap2 > 0 else np.zeros((len(en), 1))
+            kk = np.where(en, F / gap2, 0.0)[:, None] if gap2 > 0 else np.zeros((g, 1))
             v1 = kk * (mn[:, :3, 3] - p1)
-            w1 = kk * so3.log(np.swapaxes(r1, -1, -2) @ mn[:, :3, :3])
+            w1 = kk * logs[-1]
         ends = PairEnds(t0, t1, p0, r0, p1, r1, v0, w0, v1, w1, sa.interpolation, sa.vb, sb.va,
                         ok=e0 & e1, chord=chord_w)
         self.ends[p] = ends

@@ -15,17 +15,9 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-__all__ = ["axis_angle", "exp", "hat", "log", "matrix_to_quaternion", "right_jacobian_inv"]
+__all__ = ["axis_angle", "exp", "log", "matrix_to_quaternion", "right_jacobian_inv"]
 
 _SMALL = 1e-8
-
-
-def hat(w: Array) -> Array:
-    """The cross-product matrix [w]x, so that hat(w) @ v == cross(w, v)."""
-    w = np.asarray(w, dtype=np.float64)
-    z = np.zeros(w.shape[:-1])
-    x, y, zz = w[..., 0], w[..., 1], w[..., 2]
-    return np.stack([np.stack([z, -zz, y], -1), np.stack([zz, z, -x], -1), np.stack([-y, x, z], -1)], -2)
 
 
 def exp(w: Array) -> Array:
@@ -116,7 +108,30 @@ def matrix_to_quaternion(r: Array) -> Array:
 
 
 def log(r: Array) -> Array:
-    """Rotation vector of R with angle in [0, pi] (the shortest rotation; at exactly pi either sign)."""
+    """Rotation vector of R with angle in [0, pi] (the shortest rotation; at exactly pi either sign).
+
+    From the antisymmetric part v = sin(th) n and the trace cos(th) = (tr R - 1)/2, so
+    th = atan2(|v|, cos th) and log R = th v / |v| (th/sin th by its series near 0). Near a half turn
+    v vanishes and its direction is ill-conditioned: there the quaternion route is taken instead.
+    A few whole-array operations, because it runs at every interpolation's ends, often for one R.
+    """
+    r = np.asarray(r, dtype=np.float64)
+    c = np.clip((r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2] - 1.0) * 0.5, -1.0, 1.0)
+    v = np.stack((r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]), -1)
+    v *= 0.5
+    s = np.sqrt(np.sum(v * v, axis=-1))
+    th = np.arctan2(s, c)
+    small = s < 1e-4
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = np.where(small, 1.0 + th * th / 6.0, th / np.where(small, 1.0, s))
+    out = v * k[..., None]
+    near = c < -0.9
+    if np.any(near):
+        out[near] = _log_by_quaternion(r[near])
+    return out
+
+
+def _log_by_quaternion(r: Array) -> Array:
     q = matrix_to_quaternion(r)
     w = q[..., 0]
     v = q[..., 1:]
@@ -129,19 +144,27 @@ def log(r: Array) -> Array:
     return v * scale[..., None]
 
 
-def right_jacobian_inv(phi: Array) -> Array:
-    """J_r(phi)^-1: maps a body angular velocity at exp(phi) back to d(phi)/ds.
+def right_jacobian_inv(phi: Array, w: Array) -> Array:
+    """J_r(phi)^-1 w: maps a body angular velocity w at exp(phi) back to d(phi)/ds (both (..., 3)).
 
     d/ds exp(phi(s)) = exp(phi) [J_r(phi) phi']x, so a prescribed body velocity w at the far end
-    of an interpolation needs phi' = J_r^-1(phi) w. Singular at |phi| = 2 pi; |phi| <= pi here, and
-    the coefficient is capped close to pi where it grows without bound.
+    of an interpolation needs phi' = J_r^-1(phi) w = w + phi x w / 2 + c phi x (phi x w). Singular at
+    |phi| = 2 pi; |phi| <= pi here, and c is capped close to pi where it grows without bound.
     """
     phi = np.asarray(phi, dtype=np.float64)
+    w = np.asarray(w, dtype=np.float64)
     th2 = np.sum(phi * phi, axis=-1)
     th = np.sqrt(th2)
     small = th < 1e-4
     ths = np.where(small, 1.0, np.minimum(th, np.pi - 1e-6))
     c = np.where(small, 1.0 / 12.0 + th2 / 720.0,
                  1.0 / (ths * ths) - (1.0 + np.cos(ths)) / (2.0 * ths * np.sin(ths)))
-    k = hat(phi)
-    return np.eye(3) + 0.5 * k + c[..., None, None] * (k @ k)
+    pw = _cross(phi, w)
+    return w + 0.5 * pw + c[..., None] * _cross(phi, pw)
+
+
+def _cross(a: Array, b: Array) -> Array:
+    """a x b over the last axis (np.cross costs several times more on small batches)."""
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), -1)

@@ -88,9 +88,10 @@ def interpolate(e: PairEnds, t: Array, out: Array | None = None) -> Array:
         phi = s[None, :, None] * r[:, None, :]
     elif e.manner == "C1":
         h = np.stack(hermite(s), axis=1)  # (k, 4): one small product per component family
-        p = np.einsum("kj,gjc->gkc", h, np.stack((e.p0, e.v0 * gap, e.p1, e.v1 * gap), axis=1))
+        p = h @ np.stack((e.p0, e.v0 * gap, e.p1, e.v1 * gap), axis=1)  # (k, 4) @ (G, 4, 3): matmul
+        # beats einsum here by 2x (one time) to 10x (a thousand)
         k1 = so3.right_jacobian_inv(r, e.w1 * gap)
-        phi = np.einsum("kj,gjc->gkc", h[:, 1:], np.stack((e.w0 * gap, r, k1), axis=1))
+        phi = h[:, 1:] @ np.stack((e.w0 * gap, r, k1), axis=1)
     else:
         raise ValueError(f"unknown interpolation manner {e.manner!r}")
     if not (r.any() or (e.manner != "C0" and (e.w0.any() or e.w1.any()))):

@@ -103,6 +103,9 @@ def interpolate(e: PairEnds, t: Array, out: Array | None = None) -> Array:
     return out
 
 
+_I3 = np.eye(3)
+
+
 def _identities(r: Array) -> bool:
     """Whether every rotation of (G, 3, 3) is exactly the identity (then R0 · exp is exp)."""
-    return bool(np.all(r == np.eye(3)))
+    return bool(np.all(r == _I3))

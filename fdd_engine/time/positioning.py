@@ -397,24 +397,28 @@ class _GroupEval:
             after = self.restored[b + 1].one(float(plan.ta[b + 1]))
         if after is not None:
             rel.append(np.swapaxes(r1, -1, -2) @ after[0][:, :3, :3])
-        logs = so3.log(np.concatenate(rel)).reshape(len(rel), g, 3)
+        logs = so3.log(np.concatenate(rel) if len(rel) > 1 else rel[0]).reshape(len(rel), g, 3)
         chord_w = logs[0]
         k = F / gap if gap > 0 else 0.0
         v0, w0 = k * (p1 - p0), k * chord_w  # (2.14), replaced below where (2.12) applies
         if before is not None:  # (2.12): backward difference inside sa
             ms, es = before
             h = t0 - plan.sample_before_end(a)
-            use = es[:, None]
-            v0 = np.where(use, (p0 - ms[:, :3, 3]) / h, v0)
-            w0 = np.where(use, logs[1] / h, w0)
+            if es.all():
+                v0, w0 = (p0 - ms[:, :3, 3]) / h, logs[1] / h
+            else:  # a sample that does not exist: that member keeps (2.14)
+                v0 = np.where(es[:, None], (p0 - ms[:, :3, 3]) / h, v0)
+                w0 = np.where(es[:, None], logs[1] / h, w0)
         v1, w1 = v0, w0  # (2.16): leave as we arrived, unless (2.13) or (2.15) applies
         if sb.tb != sb.ta:
             if after is not None:  # (2.13): forward difference inside sb
                 ms, es = after
                 h = plan.sample_after_start(b) - t1
-                use = es[:, None]
-                v1 = np.where(use, (ms[:, :3, 3] - p1) / h, v0)
-                w1 = np.where(use, logs[-1] / h, w0)
+                if es.all():
+                    v1, w1 = (ms[:, :3, 3] - p1) / h, logs[-1] / h
+                else:  # a sample that does not exist: that member keeps (2.16)
+                    v1 = np.where(es[:, None], (ms[:, :3, 3] - p1) / h, v0)
+                    w1 = np.where(es[:, None], logs[-1] / h, w0)
         elif after is not None:  # (2.15): a fraction of the directed distance to the state after b
             mn, en = after
             gap2 = float(plan.ta[b + 1] - plan.tb[b])

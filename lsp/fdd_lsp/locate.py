@@ -118,7 +118,7 @@ def locate(scene: ir.Scene, file: str, lines: list[str], pos: Pos) -> Hit | None
     i = _at_cursor(toks, pos)
     tok = toks[i] if i is not None else None
     if tok is not None:
-        hit = _word_hit(scene, obj, toks, i, pos, lines)
+        hit = _word_hit(scene, obj, toks, i, pos)
         if hit is not None:
             return hit
     for track, states in (("at", obj.track), ("surface", obj.surface)):
@@ -135,10 +135,10 @@ def _is_shorthand(st: ir.ATState | ir.SurfaceState, lines: list[str]) -> bool:
         and not lines[s.start.line][s.start.character:].startswith("(")
 
 
-def _word_hit(scene: ir.Scene, obj: ir.Object, toks: list[Tok], i: int, pos: Pos, lines: list[str]) -> Hit | None:
+def _word_hit(scene: ir.Scene, obj: ir.Object, toks: list[Tok], i: int, pos: Pos) -> Hit | None:
     t = toks[i]
     kind, text = t.tok.kind, t.tok.text
-    start, end = t.span
+    start = t.span[0]
     file = obj.span.file
     if _on(obj.name_span, file, pos) and obj.name_span.start <= start:
         return ObjectHit(obj, t)

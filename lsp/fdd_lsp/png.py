@@ -20,7 +20,8 @@ __all__ = ["encode_png", "data_uri", "to_rgb8"]
 
 
 def _chunk(kind: bytes, data: bytes) -> bytes:
-    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+    crc = zlib.crc32(kind + data) & 0xFFFFFFFF
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
 
 
 def to_rgb8(image: NDArray[np.floating]) -> NDArray[np.uint8]:

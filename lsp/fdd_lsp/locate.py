@@ -158,7 +158,7 @@ def _word_hit(scene: ir.Scene, obj: ir.Object, toks: list[Tok], i: int, pos: Pos
     if kind is WORD and text not in STATEMENT_WORDS and prev not in ("texture", "d"):
         other = scene.object(text)
         if other is not None and other is not obj:
-            return ObjectHit(other, None)
+            return ObjectHit(other, t)
     if kind is NUMBER or (kind is PUNCT and text in "+-"):
         if obj.generator is not None and obj.auto_named:
             return classic_number(obj, toks, i)

@@ -1,0 +1,99 @@
+"""Hover: timeline previews (docs/lsp.md, "Hover"). The content is computed in a worker thread,
+the pictures come from the image cache (fdd_lsp.hovercache) within a time budget."""
+
+from __future__ import annotations
+
+import asyncio
+from typing import TYPE_CHECKING
+
+from lsprotocol import types
+
+from fdd_engine.time import scene_duration
+from fdd_lang.lexer import normalize
+from fdd_lang.span import Span
+from fdd_lsp.hovercache import ImageCache, Prewarmer
+from fdd_lsp.hovertext import HoverContent, hover_content
+from fdd_lsp.positions import from_client_position, span_to_range
+
+if TYPE_CHECKING:
+    from fdd_lsp.analysis import Analysis
+    from fdd_lsp.server import FddServer
+
+#: How long a hover waits for pictures that are not cached yet (the rest comes with the next hover).
+WAIT_S = 0.25
+
+
+def _content(a: Analysis, lines: list[str], pos) -> HoverContent | None:
+    return hover_content(a.scene, a.path, lines, pos, scene_duration(a.scene))
+
+
+def markdown(content: HoverContent, uris: list[str | None]) -> str:
+    """The hover's Markdown: the text, then the pictures that are ready (a note for the others)."""
+    parts = [content.markdown]
+    pairs = zip(content.pictures, uris, strict=True)
+    shown = [(p.key[0], f"![{p.alt}]({u})") for p, u in pairs if u is not None]
+    scenes = [img for kind, img in shown if kind == "scene"]  # the views at ta and tb side by side
+    if scenes:
+        parts.append(" ".join(scenes))
+    parts.extend(img for kind, img in shown if kind != "scene")
+    missing = sum(u is None for u in uris)
+    if missing:
+        parts.append(f"_{missing} preview{'s' if missing > 1 else ''} still rendering: hover again_")
+    if content.caption and shown:
+        parts.append(f"_{content.caption}_")
+    return "\n\n".join(parts)
+
+
+def register(server: FddServer) -> None:
+    cache = ImageCache()
+    warm = Prewarmer(cache)
+    store = server.documents
+    update, close = store.update, store.close
+
+    def updated(uri: str, text: str, version: int | None):
+        a = update(uri, text, version)
+        warm.changed(uri, version, a)
+        return a
+
+    def closed(uri: str) -> None:
+        close(uri)
+        warm.forget(uri)
+        cache.forget(uri)
+
+    store.update = updated  # type: ignore[method-assign]  # pre-warm after every change
+    store.close = closed  # type: ignore[method-assign]
+    server.hover_images = cache  # type: ignore[attr-defined]  # read by tests and the benchmark
+
+    @server.feature(types.TEXT_DOCUMENT_HOVER)
+    async def hover(ls: FddServer, params: types.HoverParams) -> types.Hover | None:
+        uri = params.text_document.uri
+        a = ls.documents.analysis(uri)
+        if a is None or a.scene is None:
+            return None
+        loop = asyncio.get_running_loop()
+        lines = normalize(a.text).split("\n")
+        codec = ls.workspace.position_codec
+        pos = from_client_position(lines, params.position, codec)
+        content = await loop.run_in_executor(None, _content, a, lines, pos)
+        if content is None:
+            return None
+        futures = [cache.request(uri, a.version, p) for p in content.pictures]
+        pending = [asyncio.wrap_future(f) for f in futures if not f.done()]
+        if pending:
+            await asyncio.wait(pending, timeout=WAIT_S)
+        uris = [f.result() if f.done() and not f.cancelled() and f.exception() is None else None
+                for f in futures]
+        if content.pictures:
+            warm.remember_hover(uri, lambda b, pos=pos: _pictures(b, pos))
+        rng = None
+        if content.span is not None:
+            rng = span_to_range(lines, Span(a.path, *content.span), codec)
+        return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, markdown(content, uris)), rng)
+
+
+def _pictures(a: Analysis, pos) -> tuple:
+    """The pictures of a hover at `pos` in another version of the document (for pre-warming)."""
+    if a.scene is None:
+        return ()
+    c = _content(a, normalize(a.text).split("\n"), pos)
+    return c.pictures if c is not None else ()

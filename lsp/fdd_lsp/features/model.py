@@ -1,0 +1,98 @@
+"""The custom requests `fdd/scene`, `fdd/frames` and `fdd/edit` (docs/lsp.md, "Custom requests");
+the logic is in fdd_lsp.model and fdd_lsp.edits."""
+
+from __future__ import annotations
+
+import os
+from typing import TYPE_CHECKING, Any
+
+from pygls.exceptions import JsonRpcContentModified, JsonRpcInvalidParams
+
+from fdd_lang.lexer import normalize
+from fdd_lang.span import Span
+from fdd_lsp import model
+from fdd_lsp.edits import EditError, compute_edit
+from fdd_lsp.positions import span_to_range
+
+if TYPE_CHECKING:
+    from fdd_lsp.analysis import Analysis
+    from fdd_lsp.server import FddServer
+
+SCENE, FRAMES, EDIT = "fdd/scene", "fdd/frames", "fdd/edit"
+
+
+def plain(x: Any) -> Any:
+    """pygls hands custom requests' params over as nested namedtuples: back to dicts and lists."""
+    if hasattr(x, "_asdict"):
+        return {k: plain(v) for k, v in x._asdict().items()}
+    if isinstance(x, list | tuple):
+        return [plain(v) for v in x]
+    return x
+
+
+def _analysis(ls: FddServer, p: dict) -> Analysis:
+    doc = p.get("textDocument") if isinstance(p, dict) else None
+    uri = doc.get("uri") if isinstance(doc, dict) else None
+    if not isinstance(uri, str):
+        raise JsonRpcInvalidParams("params need textDocument.uri")
+    a = ls.documents.analysis(uri)
+    if a is None:
+        raise JsonRpcInvalidParams(f"{uri} is not open")
+    if a.scene is None:
+        raise JsonRpcInvalidParams(f"{uri} has no scene (fix its syntax errors first)")
+    return a
+
+
+def _ranges(ls: FddServer, a: Analysis):
+    lines = normalize(a.text).split("\n")
+    codec = ls.workspace.position_codec
+
+    def to_range(span: Span) -> dict | None:
+        if span.file != a.path:
+            return None
+        r = span_to_range(lines, span, codec)
+        return {"start": {"line": r.start.line, "character": r.start.character},
+                "end": {"line": r.end.line, "character": r.end.character}}
+
+    return to_range
+
+
+def register(server: FddServer) -> None:
+    @server.feature(SCENE)
+    def scene(ls: FddServer, params: Any) -> dict:
+        a = _analysis(ls, plain(params))
+        return model.scene_model(a.scene, a.result.diagnostics, a.version, _ranges(ls, a))
+
+    @server.feature(FRAMES)
+    @server.thread()
+    def frames(ls: FddServer, params: Any) -> dict:
+        p = plain(params)
+        a = _analysis(ls, p)
+        try:
+            return model.frames(a.scene, a.version, p.get("start", 0.0), p.get("end", 0.0),
+                                p.get("count", 1), p.get("width", 640), p.get("height", 480),
+                                p.get("camera", {"kind": "active"}), p.get("options"),
+                                p.get("encoding", "json"))
+        except model.ModelError as exc:
+            raise JsonRpcInvalidParams(str(exc)) from None
+
+    @server.feature(EDIT)
+    @server.thread()
+    def edit(ls: FddServer, params: Any) -> dict:
+        p = plain(params)
+        a = _analysis(ls, p)
+        if "version" in p and p["version"] != a.version:
+            raise JsonRpcContentModified(f"the document is at version {a.version}, the gesture was made on "
+                                         f"version {p['version']}: nothing written")
+        base = os.path.dirname(a.path) if not a.path.startswith("<") else os.getcwd()
+        try:
+            out = compute_edit(a.text, a.path, base, a.result, p)
+        except EditError as exc:
+            raise JsonRpcInvalidParams(str(exc)) from None
+        lines = normalize(a.text).split("\n")
+        r = span_to_range(lines, Span(a.path, out.edit.start, out.edit.end), ls.workspace.position_codec)
+        uri = p["textDocument"]["uri"]
+        te = {"range": {"start": {"line": r.start.line, "character": r.start.character},
+                        "end": {"line": r.end.line, "character": r.end.character}},
+              "newText": out.edit.new_text}
+        return {"edit": {"changes": {uri: [te]}}, "version": a.version}

@@ -18,7 +18,7 @@ import numpy as np
 from fdd_engine.frame import ObjectState, SurfaceBlend
 from fdd_engine.render import wireframe as wf
 from fdd_engine.render.camera import View
-from fdd_engine.render.clip import NEAR_FACTOR, clip_segments
+from fdd_engine.render.clip import FAR, NEAR_FACTOR, clip_segments
 from fdd_engine.space import at
 from fdd_engine.time import active_camera, ambient, default_camera, evaluate_frames, scene_duration
 from fdd_engine.time.scene import DEFAULT_CAMERA_NAME
@@ -227,8 +227,27 @@ def _project_world(cams: _Cameras, frames: np.ndarray, a: np.ndarray, b: np.ndar
                          np.matmul(b, rot) + inv[:, None, :3, 3])
 
 
+def _inside(ca: np.ndarray, cb: np.ndarray, v: View, margin: float) -> np.ndarray:
+    """Per frame (F,): whether every end of every segment (F, S, 3) lies inside the view frustum
+    (the clipper's near and far planes and window, with its margin), so that the segments can be
+    projected without clipping (a frustum is convex: the segments between inside ends are inside)."""
+    d = v.distance
+    s1, s2 = v.half_extent
+    near = -NEAR_FACTOR * d
+
+    def ok(p: np.ndarray) -> np.ndarray:
+        w = (p[..., 0] + d) / d
+        return ((p[..., 0] > near) & (p[..., 0] < FAR) & (np.abs(p[..., 1]) <= (s1 + margin) * w)
+                & (np.abs(p[..., 2]) <= (s2 + margin) * w))
+
+    return (ok(ca) & ok(cb)).all(axis=1)
+
+
 def _clip_project(cams: _Cameras, frames: np.ndarray, ca: np.ndarray, cb: np.ndarray
                   ) -> list[tuple[int, np.ndarray]]:
+    """Camera-CS segments (F, S, 3) of `frames` to pixel segments. Frames whose segments all lie
+    inside the frustum are projected directly; the others go through the engine's clipper (frames
+    of one camera in one call)."""
     out: list[tuple[int, np.ndarray]] = []
     groups: dict[int, list[int]] = {}
     for i, k in enumerate(frames):
@@ -239,13 +258,22 @@ def _clip_project(cams: _Cameras, frames: np.ndarray, ca: np.ndarray, cb: np.nda
         s1, s2 = v.half_extent
         margin = wf.CLIP_MARGIN_PX / v.scale
         sel = np.asarray(idx)
-        cl = clip_segments(ca[sel].reshape(-1, 3), cb[sel].reshape(-1, 3), v.distance,
-                           s1 + margin, s2 + margin)
-        pts = np.concatenate([v.project(cl.p0), v.project(cl.p1)], axis=1).reshape(len(idx), s, 4)
-        vis = cl.visible.reshape(len(idx), s)
-        for r, i in enumerate(idx):
-            if vis[r].any():
-                out.append((int(frames[i]), pts[r][vis[r]]))
+        inside = _inside(ca[sel], cb[sel], v, margin)
+        whole = sel[inside]
+        if whole.size:
+            pts = np.concatenate([v.project(ca[whole]), v.project(cb[whole])], axis=2)
+            for r, i in enumerate(whole):
+                out.append((int(frames[i]), pts[r]))
+        part = sel[~inside]
+        if part.size:
+            cl = clip_segments(ca[part].reshape(-1, 3), cb[part].reshape(-1, 3), v.distance,
+                               s1 + margin, s2 + margin)
+            pts = np.concatenate([v.project(cl.p0), v.project(cl.p1)], axis=1).reshape(len(part), s, 4)
+            vis = cl.visible.reshape(len(part), s)
+            for r, i in enumerate(part):
+                if vis[r].any():
+                    out.append((int(frames[i]), pts[r][vis[r]]))
+    out.sort(key=lambda x: x[0])
     return out
 
 
@@ -329,19 +357,22 @@ _ENCODERS: dict[str, Callable[[np.ndarray], dict]] = {"json": _json_points, "f32
 
 def _light(lines: list[list[dict]], cams: _Cameras, which: np.ndarray, w: np.ndarray, j: int,
            fmt: Callable[[np.ndarray], dict]) -> None:
-    """A light is a star of fixed size on screen, as the wireframe renderer draws it."""
+    """A light is a star of fixed size on screen, as the wireframe renderer draws it: drawn where its
+    centre is in front of the near limit and the star can touch the image."""
     ang = np.pi * np.arange(wf.LIGHT_RAYS) / wf.LIGHT_RAYS
     d = wf.LIGHT_STAR_PX * np.stack([np.cos(ang), np.sin(ang)], -1)
-    for k in which:
-        v = cams.views[cams.which[k]]
-        p = at.apply_points(cams.inverse[k], w[k, :3, 3][None, :])[0]
-        if p[0] <= -NEAR_FACTOR * v.distance:
-            continue
-        c = v.project(p[None])[0]
-        if not (-10 <= c[0] <= v.width + 10 and -10 <= c[1] <= v.height + 10):
-            continue
-        pts = np.concatenate([c - d, c + d], axis=1)
-        lines[int(k)].append({"object": j, **fmt(pts)})
+    inv = cams.inverse[which]
+    p = np.einsum("fij,fj->fi", inv[:, :3, :3], w[which, :3, 3]) + inv[:, :3, 3]
+    r = wf.LIGHT_STAR_PX + 1.0
+    for vi in np.unique(cams.which[which]):
+        v = cams.views[int(vi)]
+        sel = cams.which[which] == vi
+        front = p[sel, 0] > -NEAR_FACTOR * v.distance
+        c = v.project(np.where(front[:, None], p[sel], 0.0))
+        show = (front & (c[:, 0] >= -r) & (c[:, 0] <= v.width + r)
+                & (c[:, 1] >= -r) & (c[:, 1] <= v.height + r))
+        for k, ck in zip(which[sel][show], c[show], strict=True):
+            lines[int(k)].append({"object": j, **fmt(np.concatenate([ck - d, ck + d], axis=1))})
 
 
 def key_verticals(origins: np.ndarray, parents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -52,7 +52,10 @@ async def test_state_hover_highlights_the_state_and_shows_the_scene(client: Lang
     md = await hover_until_images(client, uri, 1, 54, 3)  # inside "( 5 7 C1 d ... )"
     assert "**state 2 of `sphere_1`** · [5, 7]" in md
     assert "| t | world position | orientation |" in md
-    assert "| 5 | (1, 5, 1) |" in md or "| 5 | (" in md
+    # the state has no position of its own (it moves between its neighbours'); a salto's turns are
+    # whole at both ends
+    assert "| 5 | (2, 2.5, 1) | identity |" in md
+    assert "| 7 | (1.466, 3.836, 1) | identity |" in md
     pics = images(md)
     scenes = [decode_png(b) for alt, b in pics if alt.startswith("scene at t = ")]
     assert [s.shape for s in scenes] == [(180, 240, 3)] * 2  # at ta = 5 and tb = 7

@@ -173,6 +173,11 @@ def texture_picture(name: str, scale: float) -> Picture:
 # --------------------------------------------------------------------------- the hovers
 
 
+def _md(parts: list[str]) -> str:
+    """Paragraphs (a table is one part)."""
+    return "\n\n".join(x for x in parts if x)
+
+
 def _span(s: Span) -> tuple[Pos, Pos]:
     return s.start, s.end
 
@@ -198,7 +203,7 @@ def _object(scene: ir.Scene, hit: ObjectHit, duration: float) -> HoverContent:
     span = hit.word.span if hit.word is not None else None
     caption = ("timeline 0–" + _n(duration) + " s: AT states (top), surface states, cuts (red) · "
                "path: keys numbered, parent's axes x/y/z red/green/blue")
-    return HoverContent("\n".join(lines), object_pictures(scene, o.name, duration), span, caption)
+    return HoverContent(_md(lines), object_pictures(scene, o.name, duration), span, caption)
 
 
 def _world_rows(scene: ir.Scene, o: ir.Object, times: list[float]) -> str:
@@ -234,7 +239,7 @@ def _state(scene: ir.Scene, hit: StateHit, duration: float) -> HoverContent:
     pics = [scene_picture(scene, t, o.name) for t in times]
     pics.append(object_pictures(scene, o.name, duration, (hit.track, hit.index))[0])
     caption = f"`{o.name}` highlighted, from the active camera · timeline: this state highlighted"
-    return HoverContent("\n".join(lines), tuple(pics), span, caption)
+    return HoverContent(_md(lines), tuple(pics), span, caption)
 
 
 def _cut(scene: ir.Scene, hit: CutHit) -> HoverContent:
@@ -246,7 +251,7 @@ def _cut(scene: ir.Scene, hit: CutHit) -> HoverContent:
     if cam is not None and cam.kind == "camera":
         pics = (scene_picture(scene, c.time, None, c.camera.name),)
     caption = f"the view of `{c.camera.name}` at {_n(c.time)} s"
-    return HoverContent("\n".join(lines), pics, _span(c.span), caption)
+    return HoverContent(_md(lines), pics, _span(c.span), caption)
 
 
 def _displacement(hit: DisplacementHit) -> HoverContent:
@@ -257,13 +262,13 @@ def _displacement(hit: DisplacementHit) -> HoverContent:
     if d is not None:
         names = catalog.displacement_params(d.generator or d.kind) or ()
         lines.append("Here: " + ", ".join(f"{n} = {_n(v)}" for n, v in zip(names, d.params, strict=False)))
-    return HoverContent("\n".join(lines), (), hit.word.span)
+    return HoverContent(_md(lines), (), hit.word.span)
 
 
 def _texture(hit: TextureHit) -> HoverContent:
     e = hit.entry
     lines = [f"**{e.name}** · {e.what}", e.doc, "", f"Parameter: `scale` (here {_n(hit.scale)})"]
-    return HoverContent("\n".join(lines), (texture_picture(e.name, hit.scale),), hit.word.span)
+    return HoverContent(_md(lines), (texture_picture(e.name, hit.scale),), hit.word.span)
 
 
 def _number(hit: NumberHit) -> HoverContent:

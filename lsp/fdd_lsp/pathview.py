@@ -74,9 +74,9 @@ def path_view(scene: ir.Scene, name: str, duration: float, highlight: int | None
         x, y = float(pix[i, 0]), float(pix[i, 1])
         keys.append((x, y))
         colour = cv.HIGHLIGHT if highlight == i else KEY
-        r = 4.0 if highlight == i else 3.0
-        cv.lines(img, np.array([[x - r, y - r], [x - r, y + r]]), np.array([[x + r, y + r], [x + r, y - r]]),
-                 colour)
+        r = 3 if highlight == i else 2  # a filled square of side 2r + 1 pixels, centred on the key
+        cx, cy = int(x), int(y)
+        cv.fill(img, cx - r, cy - r, cx + r + 1, cy + r + 1, colour)
         cv.text(img, str(i + 1), x + 5, y - 8, colour)
     cv.text(img, f"0-{cv.number(duration)}s", 4, 4, cv.TEXT)
     return PathView(img, tuple(keys))

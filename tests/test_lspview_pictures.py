@@ -139,6 +139,14 @@ def test_hover_text_of_a_parented_object():
     assert hover_content(r.scene, "<t>", text.split("\n"), Pos(1, 20), 10.0) is None  # on "radius"
 
 
+def test_hover_on_a_displacement_declaration():
+    text = "displacement dance = wheel((0, 0, 1), 0.5) salto((1, 0, 0), 1)\n"
+    r = compile_text(text, "<t>")
+    c = hover_content(r.scene, "<t>", text.split("\n"), Pos(0, text.index("salto") + 2), 10.0)
+    assert c is not None and "**salto** · displacement" in c.markdown and "`turns`" in c.markdown
+    assert hover_content(r.scene, "<t>", text.split("\n"), Pos(0, 15), 10.0) is None  # the name
+
+
 def _picture(key: str, gate: threading.Event | None = None,
              started: threading.Event | None = None) -> Picture:
     def render():

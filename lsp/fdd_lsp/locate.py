@@ -113,7 +113,7 @@ def locate(scene: ir.Scene, file: str, lines: list[str], pos: Pos) -> Hit | None
             return CutHit(c, k)
     obj = next((o for o in scene.objects if _in(o.span, file, pos)), None)
     if obj is None:
-        return None
+        return _outside_objects(lines, pos)
     toks = tokens(lines, obj.span.start.line, pos.line)
     i = _at_cursor(toks, pos)
     tok = toks[i] if i is not None else None
@@ -126,6 +126,22 @@ def locate(scene: ir.Scene, file: str, lines: list[str], pos: Pos) -> Hit | None
             if _in(st.span, file, pos) and not _is_shorthand(st, lines):
                 return StateHit(obj, track, j, st)
     return None
+
+
+def _outside_objects(lines: list[str], pos: Pos) -> Hit | None:
+    """Words of statements that are no object (`displacement dance = wheel(...) salto(...)`): a
+    displacement function under the cursor. Only the cursor's line is read; a line that starts
+    inside a block comment is read as code (the statement's own start line is not known here)."""
+    if not 0 <= pos.line < len(lines):
+        return None
+    toks = tokens(lines, pos.line, pos.line)
+    i = _at_cursor(toks, pos)
+    if i is None or not toks or toks[0].tok.text != "displacement":
+        return None
+    t = toks[i]
+    nxt = toks[i + 1].tok.text if i + 1 < len(toks) else None
+    entry = catalog.displacement(t.tok.text) if t.tok.kind is WORD and nxt == "(" else None
+    return DisplacementHit(entry, t, None) if entry is not None else None
 
 
 def _is_shorthand(st: ir.ATState | ir.SurfaceState, lines: list[str]) -> bool:

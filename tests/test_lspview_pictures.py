@@ -5,13 +5,14 @@ version rules."""
 from __future__ import annotations
 
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
 import OpenImageIO as oiio
 import pytest
 from fdd_lsp import canvas, catalog, pathview, png, snapshot, timeline
-from fdd_lsp.hovercache import ImageCache, Stale
+from fdd_lsp.hovercache import ImageCache, Prewarmer, Stale
 from fdd_lsp.hovertext import Picture, hover_content, texture_swatch
 from fdd_lsp.locate import NumberHit, classic_roles, locate, tokens
 
@@ -174,4 +175,25 @@ def test_image_cache_shares_renders_and_drops_superseded_versions():
     done = cache.request("u", 2, _picture("b"))
     assert done.result(5) == cache.request("u", 2, _picture("b")).result(0)
     assert cache.rendered == 2
+    cache.shutdown()
+
+
+def test_prewarmer_renders_the_last_hovers_for_a_new_version_once_edits_pause():
+    cache = ImageCache(workers=1)
+    warm = Prewarmer(cache, delay=0.05)
+    seen: list[object] = []
+
+    def pictures_for(analysis):
+        seen.append(analysis)
+        return (_picture(f"p{analysis}"),)
+
+    warm.changed("u", 1, "v1")  # nothing hovered yet: nothing to warm
+    warm.remember_hover("u", pictures_for)
+    for v in (2, 3, 4):  # a burst of edits renders once, for the last version
+        warm.changed("u", v, f"v{v}")
+    deadline = time.monotonic() + 5
+    while cache.get("u", 4, _picture("pv4")) is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert cache.get("u", 4, _picture("pv4")) is not None
+    assert seen == ["v4"]
     cache.shutdown()

@@ -197,3 +197,15 @@ def test_prewarmer_renders_the_last_hovers_for_a_new_version_once_edits_pause():
     assert cache.get("u", 4, _picture("pv4")) is not None
     assert seen == ["v4"]
     cache.shutdown()
+
+
+def test_hover_markdown_notes_missing_and_failed_pictures():
+    from fdd_lsp.features.hover import markdown
+    from fdd_lsp.hovertext import HoverContent
+
+    pics = (_picture("a"), _picture("b"), _picture("c"))
+    c = HoverContent("text", pics, None, "caption")
+    md = markdown(c, ["data:image/png;base64,AAAA", None, None], ("camera 'c': distance must be > 0",))
+    assert md.startswith("text\n\n![a](data:image/png;base64,AAAA)")
+    assert "_1 preview still rendering: hover again_" in md
+    assert "_preview unavailable: camera 'c': distance must be > 0_" in md and md.endswith("_caption_")

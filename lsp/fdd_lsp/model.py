@@ -20,7 +20,7 @@ from fdd_engine.render import wireframe as wf
 from fdd_engine.render.camera import View
 from fdd_engine.render.clip import FAR, NEAR_FACTOR, clip_segments
 from fdd_engine.space import at
-from fdd_engine.time import active_camera, ambient, default_camera, evaluate_frames, scene_duration
+from fdd_engine.time import EvalError, active_camera, ambient, default_camera, evaluate_frames, scene_duration
 from fdd_engine.time.scene import DEFAULT_CAMERA_NAME
 from fdd_lang import ir
 from fdd_lang.diagnostics import Diagnostic, Severity
@@ -193,7 +193,10 @@ def _cameras(scene: ir.Scene, spec: dict, times: np.ndarray, arrays, width: int,
             assert default is not None
             world, geom = default.world, default.obj.geometry
         else:
-            world, geom = arrays.world[k, arrays.index(name)], scene.object(name).geometry
+            o = scene.object(name)
+            if o is None or o.kind != "camera" or name not in arrays.names:
+                raise ModelError(f"the cut list names {name!r}, which is not a camera of the scene")
+            world, geom = arrays.world[k, arrays.index(name)], o.geometry
         worlds[k] = world
         if name not in index:
             try:
@@ -296,7 +299,10 @@ def frames(scene: ir.Scene, version: int | None, start: float, end: float, count
         raise ModelError(f"width and height must be whole numbers from 1 to 8192, got {width!r} x {height!r}")
     times = _times(start, end, count)
     objs = unique_objects(scene)
-    arrays = evaluate_frames(scene, times)
+    try:
+        arrays = evaluate_frames(scene, times)
+    except EvalError as exc:
+        raise ModelError(str(exc)) from None
     cams = _cameras(scene, camera, times, arrays, width, height)
     n = len(times)
     all_frames = np.arange(n)

@@ -11,7 +11,7 @@ from lsprotocol import types
 from fdd_engine.time import scene_duration
 from fdd_lang.lexer import normalize
 from fdd_lang.span import Span
-from fdd_lsp.hovercache import ImageCache, Prewarmer
+from fdd_lsp.hovercache import ImageCache, Prewarmer, Stale
 from fdd_lsp.hovertext import HoverContent, hover_content
 from fdd_lsp.positions import from_client_position, span_to_range
 
@@ -27,8 +27,9 @@ def _content(a: Analysis, lines: list[str], pos) -> HoverContent | None:
     return hover_content(a.scene, a.path, lines, pos, scene_duration(a.scene))
 
 
-def markdown(content: HoverContent, uris: list[str | None]) -> str:
-    """The hover's Markdown: the text, then the pictures that are ready (a note for the others)."""
+def markdown(content: HoverContent, uris: list[str | None], errors: tuple[str, ...] = ()) -> str:
+    """The hover's Markdown: the text, then the pictures that are ready, a note for those still
+    rendering (`uris` None) and the reasons of those that failed (`errors`)."""
     parts = [content.markdown]
     pairs = zip(content.pictures, uris, strict=True)
     shown = [(p.key[0], f"![{p.alt}]({u})") for p, u in pairs if u is not None]
@@ -36,9 +37,10 @@ def markdown(content: HoverContent, uris: list[str | None]) -> str:
     if scenes:
         parts.append(" ".join(scenes))
     parts.extend(img for kind, img in shown if kind != "scene")
-    missing = sum(u is None for u in uris)
-    if missing:
+    missing = sum(u is None for u in uris) - len(errors)
+    if missing > 0:
         parts.append(f"_{missing} preview{'s' if missing > 1 else ''} still rendering: hover again_")
+    parts.extend(f"_preview unavailable: {e}_" for e in errors)
     if content.caption and shown:
         parts.append(f"_{content.caption}_")
     return "\n\n".join(parts)
@@ -81,14 +83,17 @@ def register(server: FddServer) -> None:
         pending = [asyncio.wrap_future(f) for f in futures if not f.done()]
         if pending:
             await asyncio.wait(pending, timeout=WAIT_S)
-        uris = [f.result() if f.done() and not f.cancelled() and f.exception() is None else None
-                for f in futures]
+        done = [f for f in futures if f.done() and not f.cancelled()]
+        uris = [f.result() if f in done and f.exception() is None else None for f in futures]
+        errors = tuple(str(f.exception()) for f in done
+                       if f.exception() is not None and not isinstance(f.exception(), Stale))
         if content.pictures:
             warm.remember_hover(uri, lambda b, pos=pos: _pictures(b, pos))
         rng = None
         if content.span is not None:
             rng = span_to_range(lines, Span(a.path, *content.span), codec)
-        return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, markdown(content, uris)), rng)
+        value = markdown(content, uris, errors)
+        return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, value), rng)
 
 
 def _pictures(a: Analysis, pos) -> tuple:

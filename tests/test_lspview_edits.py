@@ -61,11 +61,15 @@ def edit(text: str, **op) -> str:
     return new
 
 
-def origin(text: str, name: str, t: float) -> np.ndarray:
+def world(text: str, name: str, t: float) -> np.ndarray:
     scene = compile_text(text, FILE, base_dir="/tmp").scene
     arr = evaluate_objects(scene, [name], np.array([t]))
     assert arr.exists[0, 0]
-    return arr.world[0, 0, :3, 3]
+    return arr.world[0, 0]
+
+
+def origin(text: str, name: str, t: float) -> np.ndarray:
+    return world(text, name, t)[:3, 3]
 
 
 def states(text: str, name: str) -> list[tuple[float, float]]:
@@ -80,7 +84,7 @@ def states(text: str, name: str) -> list[tuple[float, float]]:
 def test_add_state_holds_the_world_position_in_a_rotated_parent(t):
     new = edit(NESTED, op="addState", object="ball", time=t)
     assert (t, t) in states(new, "ball")
-    assert np.allclose(origin(new, "ball", t), origin(NESTED, "ball", t), atol=1e-5)
+    assert np.allclose(world(new, "ball", t), world(NESTED, "ball", t), atol=1e-5)  # origin and axes
     assert f"at {t:g}: p (" in new
 
 

@@ -8,7 +8,8 @@ checker finds) is refused with the checker's own message and nothing is written.
 back is the one changed stretch of text (common prefix and suffix left out).
 
 AddAT (thesis B.3.4): adding a state at t to an object that has none there inserts a zero-length
-state holding the object's world position at t, expressed in its parent's CS. A drag by a world
+state holding the object's world transform at t, expressed in its parent's CS (the point, and in
+the extended language the orientation as a constant `rotate`). A drag by a world
 vector at t moves the point of the state that holds t, or adds such a state (AddAT with the moved
 position) when none does.
 """
@@ -23,6 +24,7 @@ import numpy as np
 
 from fdd_engine.space import at
 from fdd_engine.time import EvalError, evaluate_objects
+from fdd_engine.time.rotations import log
 from fdd_lang import ir
 from fdd_lang.compiler import CompileResult, compile_text
 from fdd_lang.diagnostics import Diagnostic, Severity
@@ -413,9 +415,9 @@ def _local_point(d: _Doc, o: ir.Object, t: float, world_point: np.ndarray) -> np
     return at.apply_points(at.invert(d.parent_world(o, t)), world_point[None, :])[0]
 
 
-def _origin_at(d: _Doc, o: ir.Object, t: float) -> np.ndarray:
-    """The world origin of `o` at t; before its first state (where it does not exist yet), where
-    it appears."""
+def _world_at(d: _Doc, o: ir.Object, t: float) -> np.ndarray:
+    """The world transform of `o` at t; before its first state (where it does not exist yet), the
+    one it appears with."""
     w, ok = d.world(o.name, t)
     if not ok and o.track:
         first = min(st.ta for st in o.track)
@@ -423,12 +425,27 @@ def _origin_at(d: _Doc, o: ir.Object, t: float) -> np.ndarray:
             w, ok = d.world(o.name, first)
     if not ok:
         raise EditError(f"'{o.name}' does not exist at t = {_t(t)}")
-    return w[:3, 3]
+    return np.array(w, dtype=np.float64)
 
 
-def _add_at(d: _Doc, o: ir.Object, t: float, world_point: np.ndarray) -> None:
-    p = _local_point(d, o, t, world_point)
-    _insert_state(d, o, "at", _new_at_state(t, p, d.classic(o)), (round(t, TIME_DECIMALS),) * 2)
+def _origin_at(d: _Doc, o: ir.Object, t: float) -> np.ndarray:
+    return _world_at(d, o, t)[:3, 3]
+
+
+def _add_at(d: _Doc, o: ir.Object, t: float, world: np.ndarray) -> None:
+    """AddAT: a zero-length state at t holding `world` (the object's CS -> world) in the parent's
+    CS: its origin as the point, and in the extended language its orientation as a constant
+    `rotate` displacement (classic FDDScript has no constant rotation: there the state holds the
+    position only)."""
+    local = at.invert(d.parent_world(o, t)) @ world
+    classic = d.classic(o)
+    text = _new_at_state(t, local[:3, 3], classic)
+    rv = log(local[None, :3, :3])[0]
+    angle = float(np.linalg.norm(rv))
+    if not classic and round(np.degrees(angle), POSITION_DECIMALS) != 0.0:
+        axis = rv / angle
+        text += f" d rotate({_vector(axis, False)}, {_c(np.degrees(angle))})"
+    _insert_state(d, o, "at", text, (round(t, TIME_DECIMALS),) * 2)
 
 
 def _op_add_state(d: _Doc, op: dict) -> None:
@@ -443,7 +460,7 @@ def _op_add_state(d: _Doc, op: dict) -> None:
         i, st = hit
         raise EditError(f"'{o.name}' already has a state at t = {_t(t)} "
                         f"(state {i} [{_t(st.ta)}, {_t(st.tb)}]); drag it instead")
-    _add_at(d, o, t, _origin_at(d, o, t))
+    _add_at(d, o, t, _world_at(d, o, t))
 
 
 def _op_remove_state(d: _Doc, op: dict) -> None:
@@ -461,7 +478,9 @@ def _op_drag(d: _Doc, op: dict) -> None:
     dv = np.array([_number(x, "delta") for x in delta])
     hit = _state_at(d, o, t)
     if hit is None:
-        _add_at(d, o, t, _origin_at(d, o, t) + dv)
+        w = _world_at(d, o, t)
+        w[:3, 3] += dv
+        _add_at(d, o, t, w)
         return
     i, st = hit
     classic = d.classic(o)

@@ -52,13 +52,13 @@ def register(server: FddServer) -> None:
     store = server.documents
     update, close = store.update, store.close
 
-    def updated(uri: str, text: str, version: int | None):
-        a = update(uri, text, version)
+    def updated(uri: str, text: str, version: int | None, *args, **kwargs):
+        a = update(uri, text, version, *args, **kwargs)
         warm.changed(uri, version, a)
         return a
 
-    def closed(uri: str) -> None:
-        close(uri)
+    def closed(uri: str, *args, **kwargs) -> None:
+        close(uri, *args, **kwargs)
         warm.forget(uri)
         cache.forget(uri)
 

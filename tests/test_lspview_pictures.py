@@ -14,7 +14,7 @@ import pytest
 from fdd_lsp import canvas, catalog, pathview, png, snapshot, timeline
 from fdd_lsp.hovercache import ImageCache, Prewarmer, Stale
 from fdd_lsp.hovertext import Picture, hover_content, texture_swatch
-from fdd_lsp.locate import NumberHit, classic_roles, locate, tokens
+from fdd_lsp.locate import NumberHit, ObjectHit, classic_roles, locate, tokens
 
 from fdd_engine.render.camera import View
 from fdd_engine.time import evaluate_objects
@@ -125,6 +125,7 @@ def test_classic_roles_of_every_number():
         ("0", "ax of FDDDis.NewWheel"), ("0", "ay of FDDDis.NewWheel"), ("1", "az of FDDDis.NewWheel"),
         ("-", "frequency of FDDDis.NewWheel"), ("0.5", "frequency of FDDDis.NewWheel")]
     r = compile_text(text, "<t>")
+    assert isinstance(locate(r.scene, "<t>", [text], Pos(0, 1)), ObjectHit)  # on NEW
     hit = locate(r.scene, "<t>", [text], Pos(0, text.index("-0.5") + 2))
     assert isinstance(hit, NumberHit) and hit.role == "frequency of FDDDis.NewWheel"
     assert hit.where == "state 2 of parabola_1"

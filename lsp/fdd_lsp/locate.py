@@ -158,7 +158,7 @@ def _word_hit(scene: ir.Scene, obj: ir.Object, toks: list[Tok], i: int, pos: Pos
     file = obj.span.file
     if _on(obj.name_span, file, pos) and obj.name_span.start <= start:
         return ObjectHit(obj, t)
-    if kind is WORD and i == 0 and text in OBJECT_WORDS:
+    if kind is WORD and i == 0 and (text in OBJECT_WORDS or text == "NEW"):
         return ObjectHit(obj, t)
     prev = toks[i - 1].tok.text if i > 0 else None
     if kind is WORD and prev == "texture":

@@ -149,6 +149,15 @@ def test_hover_on_a_displacement_declaration():
     assert hover_content(r.scene, "<t>", text.split("\n"), Pos(0, 15), 10.0) is None  # the name
 
 
+def test_hover_on_a_named_displacement_in_a_state():
+    text = ("displacement dance = wheel((0, 0, 1), 0.5) salto((1, 0, 0), 1)\n"
+            "sphere s {\n  track {\n    at 0 .. 2: p (0, 0, 1) d dance\n  }\n}\n")
+    r = compile_text(text, "<t>")
+    c = hover_content(r.scene, "<t>", text.split("\n"), Pos(3, text.split("\n")[3].index("dance") + 1), 10.0)
+    assert "**dance** · named displacement" in c.markdown
+    assert "wheel(0, 0, 1, 0.5), salto(1, 0, 0, 1)" in c.markdown
+
+
 def _picture(key: str, gate: threading.Event | None = None,
              started: threading.Event | None = None) -> Picture:
     def render():

@@ -25,6 +25,7 @@ from fdd_lsp.locate import (
     Hit,
     NumberHit,
     ObjectHit,
+    StackHit,
     StateHit,
     TextureHit,
     locate,
@@ -265,6 +266,13 @@ def _displacement(hit: DisplacementHit) -> HoverContent:
     return HoverContent(_md(lines), (), hit.word.span)
 
 
+def _stack(hit: StackHit) -> HoverContent:
+    terms = ", ".join(f"{d.kind}{_vec(d.params)}" for d in hit.displacements)
+    lines = [f"**{hit.name}** · named displacement", f"Inlined here: {terms}",
+             "The last-written displacement acts first on a point."]
+    return HoverContent(_md(lines), (), hit.word.span)
+
+
 def _texture(hit: TextureHit) -> HoverContent:
     e = hit.entry
     lines = [f"**{e.name}** · {e.what}", e.doc, "", f"Parameter: `scale` (here {_n(hit.scale)})"]
@@ -288,6 +296,8 @@ def hover_content(scene: ir.Scene, file: str, lines: list[str], pos: Pos, durati
         return _cut(scene, hit)
     if isinstance(hit, DisplacementHit):
         return _displacement(hit)
+    if isinstance(hit, StackHit):
+        return _stack(hit)
     if isinstance(hit, TextureHit):
         return _texture(hit)
     if isinstance(hit, NumberHit):

@@ -51,6 +51,15 @@ class DisplacementHit:
 
 
 @dataclass(frozen=True)
+class StackHit:
+    """`d NAME`: a named displacement stack (`displacement NAME = …`), inlined in the state."""
+
+    name: str
+    word: Tok
+    displacements: tuple[ir.Displacement, ...]
+
+
+@dataclass(frozen=True)
 class TextureHit:
     entry: catalog.Entry
     word: Tok
@@ -70,7 +79,7 @@ class CutHit:
     index: int
 
 
-Hit = ObjectHit | StateHit | DisplacementHit | TextureHit | NumberHit | CutHit
+Hit = ObjectHit | StateHit | DisplacementHit | StackHit | TextureHit | NumberHit | CutHit
 
 
 def _in(span: Span, file: str, pos: Pos) -> bool:
@@ -171,6 +180,10 @@ def _word_hit(scene: ir.Scene, obj: ir.Object, toks: list[Tok], i: int, pos: Pos
             entry = catalog.displacement(text)
         if entry is not None and entry.what != "classic generator":
             return DisplacementHit(entry, t, _displacement_at(obj, file, pos))
+        if entry is None and kind is WORD and prev == "d":
+            stack = tuple(d for st in obj.track for d in st.displacements if _on(d.span, file, pos))
+            if stack:
+                return StackHit(text, t, stack)
     if kind is WORD and text not in STATEMENT_WORDS and prev not in ("texture", "d"):
         other = scene.object(text)
         if other is not None and other is not obj:

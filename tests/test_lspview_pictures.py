@@ -219,3 +219,36 @@ def test_hover_markdown_notes_missing_and_failed_pictures():
     assert md.startswith("text\n\n![a](data:image/png;base64,AAAA)")
     assert "_1 preview still rendering: hover again_" in md
     assert "_preview unavailable: camera 'c': distance must be > 0_" in md and md.endswith("_caption_")
+
+
+def test_frames_match_the_engine_wireframe_segment_for_segment():
+    """fdd/frames' batched projection (keys' verticals included) gives the segments the engine's
+    own per-frame path gives: object_segments, then clip_segments and View.project."""
+    from fdd_lsp import model
+
+    from fdd_engine.frame import FrameState
+    from fdd_engine.render import wireframe as wf
+    from fdd_engine.render.clip import clip_segments
+    from fdd_engine.time import evaluate_frame_states
+
+    text = "key base at (0, 0, 2) rotate (1, 0, 0) 30\nkey k in base at (1, 1, 1)\n" \
+           "sphere s radius 0.5 in k {\n  track {\n    at 0: p (0, 0, 0)\n    at 2: p (1, 0, 1)\n  }\n}\n" \
+           "camera cam at (4, -8, 3) {\n  track {\n    at 0: l k target\n  }\n}\n"
+    scene = compile_text(text, "<t>").scene
+    got = model.frames(scene, 1, 0.0, 2.0, 3, 200, 150, {"kind": "active"}, {"grid": False})
+    ids = {o["name"]: o["id"] for o in got["objects"]}
+    for k, fs in enumerate(evaluate_frame_states(scene, np.array([0.0, 1.0, 2.0]))):
+        view = View.from_state(fs.camera, 200, 150)
+        s1, s2 = view.half_extent
+        m = wf.CLIP_MARGIN_PX / view.scale
+        for st in fs.objects:
+            if st.obj.kind == "camera":
+                continue
+            a, b = wf.object_segments(st, FrameState(fs.time, fs.objects, fs.camera, fs.ambient, fs.settings),
+                                      view.aspect)
+            cl = clip_segments(view.to_camera(a), view.to_camera(b), view.distance, s1 + m, s2 + m)
+            want = np.concatenate([view.project(cl.p0[cl.visible]), view.project(cl.p1[cl.visible])], axis=1)
+            mine = [ln for ln in got["frames"][k]["lines"] if ln["object"] == ids[st.obj.name]]
+            pts = np.array(mine[0]["points"]).reshape(-1, 4) if mine else np.zeros((0, 4))
+            assert pts.shape == want.shape, (k, st.obj.name)
+            assert np.allclose(pts, want, atol=0.051), (k, st.obj.name)

@@ -21,6 +21,13 @@ if TYPE_CHECKING:
 SCENE, FRAMES, EDIT = "fdd/scene", "fdd/frames", "fdd/edit"
 
 
+class JsonResult(dict):
+    """A result that is JSON already (dicts, lists, str, numbers, None). pygls unstructures every
+    response through cattrs, which walks a plain dict value by value (measured: ~1.9 s for a
+    million numbers); this type is registered to pass through as it is, so `json.dumps` is all the
+    serialisation it costs."""
+
+
 def plain(x: Any) -> Any:
     """pygls hands custom requests' params over as nested namedtuples: back to dicts and lists."""
     if hasattr(x, "_asdict"):
@@ -58,10 +65,12 @@ def _ranges(ls: FddServer, a: Analysis):
 
 
 def register(server: FddServer) -> None:
+    server.protocol.fm.converter.register_unstructure_hook(JsonResult, lambda x: x)
+
     @server.feature(SCENE)
     def scene(ls: FddServer, params: Any) -> dict:
         a = _analysis(ls, plain(params))
-        return model.scene_model(a.scene, a.result.diagnostics, a.version, _ranges(ls, a))
+        return JsonResult(model.scene_model(a.scene, a.result.diagnostics, a.version, _ranges(ls, a)))
 
     @server.feature(FRAMES)
     @server.thread()
@@ -69,10 +78,10 @@ def register(server: FddServer) -> None:
         p = plain(params)
         a = _analysis(ls, p)
         try:
-            return model.frames(a.scene, a.version, p.get("start", 0.0), p.get("end", 0.0),
-                                p.get("count", 1), p.get("width", 640), p.get("height", 480),
-                                p.get("camera", {"kind": "active"}), p.get("options"),
-                                p.get("encoding", "json"))
+            return JsonResult(model.frames(a.scene, a.version, p.get("start", 0.0), p.get("end", 0.0),
+                                           p.get("count", 1), p.get("width", 640), p.get("height", 480),
+                                           p.get("camera", {"kind": "active"}), p.get("options"),
+                                           p.get("encoding", "json")))
         except model.ModelError as exc:
             raise JsonRpcInvalidParams(str(exc)) from None
 
@@ -95,4 +104,4 @@ def register(server: FddServer) -> None:
         te = {"range": {"start": {"line": r.start.line, "character": r.start.character},
                         "end": {"line": r.end.line, "character": r.end.character}},
               "newText": out.edit.new_text}
-        return {"edit": {"changes": {uri: [te]}}, "version": a.version}
+        return JsonResult({"edit": {"changes": {uri: [te]}}, "version": a.version})

@@ -14,7 +14,7 @@ import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from fdd_lang import graph, ir
+from fdd_lang import graph, ir, kinds
 from fdd_lang.diagnostics import Diagnostic, error, warning
 from fdd_lang.span import NO_SPAN, Span
 
@@ -173,7 +173,7 @@ class _Checker:
             if target is None:
                 continue
             self.used.add(target.name)
-            if target.kind != "camera":
+            if not kinds.by_name(target.kind).camera:
                 self.err("E212", f"a cut needs a camera but '{target.name}' is a {target.kind}",
                          (cut.camera.span, cut.span))
 
@@ -220,74 +220,17 @@ class _Checker:
 
     # ----------------------------------------------------------------- geometry and values
 
-    def positive(self, obj: ir.Object, value: float, what: str, allow_zero: bool = False) -> None:
-        if value > 0 or (allow_zero and value == 0):
-            if value != math.inf:
-                return
-        at = (obj.name_span, obj.span)
-        if not _isfinite(value):
-            self.err("E405", f"{what} of '{obj.name}' is not finite ({value})", at)
-        else:
-            bound = "must not be negative" if allow_zero else "must be positive"
-            self.err("E404", f"{what} of '{obj.name}' {bound}, got {_num(value)}", at)
-
     def check_geometry(self, obj: ir.Object) -> None:
+        """Each parameter's validator from the kind table, then the kind's checks across parameters."""
         g = obj.geometry
-        kind = g.kind
-        if kind == "sphere":
-            self.positive(obj, g.radius, "sphere radius")  # type: ignore[union-attr]
-        elif kind == "key":
-            pass
-        elif kind == "cylinder":
-            self.positive(obj, g.radius, "cylinder radius")  # type: ignore[union-attr]
-            self.positive(obj, g.height, "cylinder height")  # type: ignore[union-attr]
-        elif kind == "plane":
-            self.positive(obj, g.width, "plane width")  # type: ignore[union-attr]
-            self.positive(obj, g.depth, "plane depth")  # type: ignore[union-attr]
-        elif kind == "camera":
-            self.positive(obj, g.distance, "camera distance")  # type: ignore[union-attr]
-            self.positive(obj, g.magnification, "camera magnification")  # type: ignore[union-attr]
-        elif kind == "light":
-            self.positive(obj, g.intensity, "light intensity", allow_zero=True)  # type: ignore[union-attr]
-            self.check_colour(g.color, "light colour", (obj.name_span, obj.span), obj.name)  # type: ignore[union-attr]
-        else:
-            self.check_curve(obj, g)
-
-    def check_curve(self, obj: ir.Object, g: ir.Geometry) -> None:
-        at = (obj.name_span, obj.span)
-        name = obj.name
-        match g:
-            case ir.HermiteCurve():
-                self.check_points(obj, g.points, at)
-                if not _finite_vecs(g.tangents):
-                    self.err("E405", f"a tangent of '{name}' is not finite", at)
-                if len(g.tangents) != len(g.points):
-                    self.err("E404", f"hermite curve '{name}' needs one tangent per point: "
-                             f"{len(g.points)} points, {len(g.tangents)} tangents", at)
-            case ir.BSplineCurve():
-                self.check_points(obj, g.points, at)
-                if g.degree < 1:
-                    self.err("E404", f"bspline degree of '{name}' must be at least 1, got {g.degree}", at)
-            case ir.ParabolaChain():
-                self.check_points(obj, g.points, at)
-                arcs = max(len(g.points) - 1, 0)
-                if len(g.times) != arcs:
-                    self.err("E404", f"parabola '{name}' needs one throw time per arc: {len(g.points)} "
-                             f"points make {arcs} arcs, got {len(g.times)} times", at)
-                if not _finite(g.times):
-                    self.err("E405", f"a throw time of '{name}' is not finite", at)
-                else:
-                    bad = [t for t in g.times if t <= 0]
-                    if bad:
-                        self.err("E404", f"throw times of '{name}' must be positive, got {_num(bad[0])}", at)
-            case _:
-                pass
-
-    def check_points(self, obj: ir.Object, points: Sequence[ir.Vec3], at: Where) -> None:
-        if not _finite_vecs(points):
-            self.err("E405", f"a point of '{obj.name}' is not finite", at)
-        if len(points) < 2:
-            self.err("E404", f"{obj.kind} curve '{obj.name}' needs at least 2 points, got {len(points)}", at)
+        kind = kinds.by_name(g.kind)
+        for name, validate, what in kind.validators:
+            bad = validate(getattr(g, name))
+            if bad is not None:
+                self.err(bad[0], f"{what} of '{obj.name}' {bad[1]}", (obj.name_span, obj.span))
+        if kind.check is not None:
+            for code, message in kind.check(g, obj.name):
+                self.err(code, message, (obj.name_span, obj.span))
 
     def check_colour(self, colour: Sequence[float], what: str, at: Where, owner: str = "") -> None:
         if len(colour) == 3 and colour[0] >= 0 and colour[1] >= 0 and colour[2] >= 0 and (
@@ -376,7 +319,7 @@ class _Checker:
                     self.resolve(la.target, (la.span, st.span, obj.span))
                     continue
                 deps.append(target.name)
-                if la.manner == "derivative" and target.geometry.kind == "key":
+                if la.manner == "derivative" and kinds.by_name(target.geometry.kind).key:
                     self.check_key_derivative(obj, st, la, target)
                     if target.name != name:
                         used.add(target.name)
@@ -551,8 +494,8 @@ class _Checker:
             self.check_colour(s.ambient, "ambient colour", at)
         if s.shading == "phong":
             objs = self.scene.objects
-            kinds = {o.geometry.kind for o in objs}
-            if "light" not in kinds and kinds & {"sphere", "cylinder", "plane"}:
+            roles = [kinds.by_name(k) for k in {o.geometry.kind for o in objs}]
+            if not any(k.light for k in roles) and any(k.drawable for k in roles):
                 self.warn("W501", "no light in the scene: a Phong render shows only ambient light and "
                           "emission (add a light, or use 'shading wireframe')",
                           (s.span, objs[0].span))
@@ -560,7 +503,7 @@ class _Checker:
     def check_unused_keys(self) -> None:
         used = self.used
         for name, obj in self.first.items():
-            if name not in used and obj.geometry.kind == "key":
+            if name not in used and kinds.by_name(obj.geometry.kind).key:
                 self.warn("W504", f"key '{name}' is never used (no p, l, parent or cut refers to it)",
                           (obj.name_span, obj.span))
 

@@ -73,7 +73,7 @@ class DocumentParser:
             for k, st in enumerate(stmts):
                 if st.fast:
                     fl = scans[st.line].fast
-                    units.append(Unit(fl, st.line, None, (fl[6], lines[st.line])))
+                    units.append(Unit(fl, st.line, None, (fl.span[1], lines[st.line])))
                     continue
                 if st.junk:
                     tok = scans[st.line].tokens[st.index]
@@ -95,7 +95,7 @@ class DocumentParser:
                 key = statement_text(lines, scans, st)
                 ps = new.get(key) or old.get(key)
                 if ps is None:
-                    ps = parse_statement(statement_tokens(scans, st), fast=self.fast)
+                    ps = parse_statement(statement_tokens(scans, st))
                     reparsed += 1
                 new[key] = ps
                 base = st.line
@@ -137,7 +137,7 @@ class DocumentParser:
         if k + 1 < len(stmts):
             nxt = stmts[k + 1]
             if nxt.fast:  # a classic line kept without tokens: it starts with NEW
-                col = scans[nxt.line].fast[6]
+                col = scans[nxt.line].fast.span[1]
                 text, c0, c1 = "NEW", col, col + 3
             else:
                 tok = scans[nxt.line].tokens[nxt.index]

@@ -9,17 +9,19 @@ Classic statements keep the thesis's own style: one line, single spaces, `t(`.
 
 from __future__ import annotations
 
+from fdd_lang import kinds
 from fdd_lang.compiler import DocumentParser
 from fdd_lang.diagnostics import Diagnostic, Severity
-from fdd_lang.keywords import EXTENDED_KEYWORDS
+from fdd_lang.keywords import EXTENDED_KEYWORDS, OBJECT_WORDS
 from fdd_lang.lexer import COMMENT, DOTDOT, PUNCT, STRING, WORD, LineScan, LineTok, normalize, scan_line
 from fdd_lang.statements import split
 
-_OBJECT_WORDS = frozenset({"sphere", "cylinder", "plane", "light", "camera", "key"})
 _SETTING_WORDS = frozenset(
     {"duration", "fps", "frames", "spp", "ambient", "cyclic", "shading", "size", "title"}
 )
-_OPENERS = {"scene": "scene", "track": "states", "surface": "states", "curve": "points", "chain": "points"}
+_OPENERS = {"scene": "scene", "track": "states", "surface": "states"} | {
+    w: "points" for w in kinds.curve_keywords()
+}
 _OPERATORS = frozenset("+-*/^")
 _INDENT = "  "
 
@@ -285,7 +287,7 @@ class _Formatter:
             if kind is WORD:
                 if t in _OPENERS:
                     opener = _OPENERS[t]
-                elif t in _OBJECT_WORDS:
+                elif t in OBJECT_WORDS:
                     opener = "body"
             if kind is PUNCT and t == "(":
                 paren += 1

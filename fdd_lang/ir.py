@@ -15,7 +15,7 @@ import json
 from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Literal
 
-from fdd_lang.span import NO_SPAN, Span
+from fdd_lang.span import NO_SPAN, Span, fast_init
 
 IR_VERSION = 1
 
@@ -30,6 +30,7 @@ def _span() -> Any:
 # --------------------------------------------------------------------------- references
 
 
+@fast_init
 @dataclass(frozen=True)
 class Ref:
     """A use of an object's name; resolved through `Scene.object`."""
@@ -42,6 +43,7 @@ class Ref:
 # Each primitive is expressed in its own coordinate system (the object's CS).
 
 
+@fast_init
 @dataclass(frozen=True)
 class Sphere:
     """Centred on the CS origin."""
@@ -50,6 +52,7 @@ class Sphere:
     kind: Literal["sphere"] = "sphere"
 
 
+@fast_init
 @dataclass(frozen=True)
 class Cylinder:
     """Axis +z, base disc at z = 0, top disc at z = height; capped."""
@@ -59,6 +62,7 @@ class Cylinder:
     kind: Literal["cylinder"] = "cylinder"
 
 
+@fast_init
 @dataclass(frozen=True)
 class Plane:
     """A bounded rectangle in the CS's xy-plane, centred on the origin, normal +z."""
@@ -68,6 +72,7 @@ class Plane:
     kind: Literal["plane"] = "plane"
 
 
+@fast_init
 @dataclass(frozen=True)
 class Light:
     """A point light at the CS origin."""
@@ -77,6 +82,7 @@ class Light:
     kind: Literal["light"] = "light"
 
 
+@fast_init
 @dataclass(frozen=True)
 class Camera:
     """Eye at (-distance, 0, 0) in the camera's CS, looking along +x, +z up (thesis §3.1)."""
@@ -86,6 +92,7 @@ class Camera:
     kind: Literal["camera"] = "camera"
 
 
+@fast_init
 @dataclass(frozen=True)
 class Key:
     """A named coordinate system with no geometry: a position (and orientation) to refer to."""
@@ -93,6 +100,7 @@ class Key:
     kind: Literal["key"] = "key"
 
 
+@fast_init
 @dataclass(frozen=True)
 class HermiteCurve:
     """A C1 space curve through `points` with the given tangents, one cubic segment per pair."""
@@ -102,6 +110,7 @@ class HermiteCurve:
     kind: Literal["hermite"] = "hermite"
 
 
+@fast_init
 @dataclass(frozen=True)
 class BSplineCurve:
     """A B-spline of `degree` over `points` with a uniform endpoint-interpolating knot vector."""
@@ -111,6 +120,7 @@ class BSplineCurve:
     kind: Literal["bspline"] = "bspline"
 
 
+@fast_init
 @dataclass(frozen=True)
 class ParabolaChain:
     """Ballistic arcs under gravity (0, 0, -9.81) from points[i] to points[i+1] in times[i] seconds."""
@@ -121,12 +131,15 @@ class ParabolaChain:
 
 
 Geometry = Sphere | Cylinder | Plane | Light | Camera | Key | HermiteCurve | BSplineCurve | ParabolaChain
-PATH_KINDS = frozenset({"hermite", "bspline", "parabola"})
+#: Geometry kinds that are paths (curves `p NAME` follows): filled from the kind table
+#: (fdd_lang.kinds), which also registers every geometry class for JSON decoding.
+PATH_KINDS: set[str] = set()
 
 
 # --------------------------------------------------------------------------- tracks
 
 
+@fast_init
 @dataclass(frozen=True)
 class PointPosition:
     """`p x y z`: an implicit key at a point of the parent CS."""
@@ -135,6 +148,7 @@ class PointPosition:
     span: Span = _span()
 
 
+@fast_init
 @dataclass(frozen=True)
 class RefPosition:
     """`p NAME`: a key's transform, a curve followed over the state, or another object's origin."""
@@ -146,6 +160,7 @@ class RefPosition:
 Position = PointPosition | RefPosition
 
 
+@fast_init
 @dataclass(frozen=True)
 class LookAt:
     """`l NAME target|derivative`: orientation toward NAME, or along NAME's path derivative."""
@@ -155,6 +170,7 @@ class LookAt:
     span: Span = _span()
 
 
+@fast_init
 @dataclass(frozen=True)
 class Displacement:
     """One entry of a displacement stack.
@@ -172,6 +188,7 @@ class Displacement:
     span: Span = _span()
 
 
+@fast_init
 @dataclass(frozen=True)
 class ATState:
     """A state [ta, tb] of an object's track (thesis §2.2, B.2.3.2)."""
@@ -187,6 +204,7 @@ class ATState:
     span: Span = _span()
 
 
+@fast_init
 @dataclass(frozen=True)
 class SurfaceState:
     """A state of a time-variate surface (thesis §2.3, B.2.3.5)."""
@@ -211,6 +229,7 @@ DEFAULT_SURFACE = SurfaceState(0.0, 0.0)
 # --------------------------------------------------------------------------- objects and scene
 
 
+@fast_init
 @dataclass(frozen=True)
 class Object:
     name: str
@@ -232,6 +251,7 @@ class Object:
         return self.geometry.kind in PATH_KINDS
 
 
+@fast_init
 @dataclass(frozen=True)
 class Cut:
     """From `time` on, `camera` is the active camera (the cut list, thesis fig. 2.1)."""
@@ -241,6 +261,7 @@ class Cut:
     span: Span = _span()
 
 
+@fast_init
 @dataclass(frozen=True)
 class Settings:
     duration: float | None = None
@@ -255,6 +276,7 @@ class Settings:
     span: Span = _span()
 
 
+@fast_init
 @dataclass(frozen=True)
 class Scene:
     objects: tuple[Object, ...] = ()
@@ -300,8 +322,21 @@ class Scene:
 # --------------------------------------------------------------------------- (de)serialisation
 
 _CLASSES: dict[str, type] = {c.__name__: c for c in (
-    Ref, Sphere, Cylinder, Plane, Light, Camera, Key, HermiteCurve, BSplineCurve, ParabolaChain,
-    PointPosition, RefPosition, LookAt, Displacement, ATState, SurfaceState, Object, Cut, Settings, Scene)}
+    Ref, PointPosition, RefPosition, LookAt, Displacement, ATState, SurfaceState, Object, Cut, Settings,
+    Scene)}
+
+
+def register_geometry(cls: type, *, path: bool) -> None:
+    """A geometry class the JSON form may name (called by fdd_lang.kinds for each kind)."""
+    _CLASSES[cls.__name__] = cls
+    kind = cls.__dataclass_fields__["kind"].default  # type: ignore[attr-defined]
+    if path:
+        PATH_KINDS.add(kind)
+
+
+def unregister_geometry(cls: type) -> None:
+    del _CLASSES[cls.__name__]
+    PATH_KINDS.discard(cls.__dataclass_fields__["kind"].default)  # type: ignore[attr-defined]
 
 
 def _encode(v: Any) -> Any:
@@ -333,3 +368,9 @@ def _decode(v: Any) -> Any:
         return tuple(_decode(x) for x in v)
     return v
 
+
+
+# The kind table registers the geometry classes above (and is what says which kinds are paths);
+# importing it here makes every user of the IR see a complete table. It imports this module,
+# which is complete at this point.
+from fdd_lang import kinds as _kinds  # noqa: E402, F401

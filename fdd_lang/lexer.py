@@ -9,7 +9,10 @@ extended language reserve different words.
 from __future__ import annotations
 
 import re
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
+
+if TYPE_CHECKING:
+    from fdd_lang.syntax import ClassicNew
 
 # Token kinds produced here (raw kinds; the parser maps them to grammar terminals).
 WORD = "WORD"
@@ -63,7 +66,7 @@ class LineScan(NamedTuple):
     tokens: tuple[LineTok, ...]
     in_comment_after: bool  # the line ends inside an unterminated (* block comment
     open_comment_col: int  # column of the `(*` that is still open at the line's end, or -1
-    fast: tuple | None = None  # fdd_lang.fastpath's form of a standalone classic statement (no tokens kept)
+    fast: ClassicNew | None = None  # a whole classic statement read by fdd_lang.fastpath (no tokens kept)
 
 
 def normalize(text: str) -> str:
@@ -109,8 +112,9 @@ def scan_line(line: str, in_comment: bool) -> LineScan:
 class LineCache:
     """Scans of lines keyed by (text, starts-in-comment); kept across edits, pruned to the lines in use.
 
-    With `fast`, a line that is a well-formed standalone classic statement is kept in the compact
-    form of fdd_lang.fastpath instead of as tokens (see `unfast` for when that assumption fails).
+    With `fast`, a line that is a well-formed standalone classic statement is kept as the syntax
+    node fdd_lang.fastpath reads from it instead of as tokens (see `unfast` for when that
+    assumption fails).
     """
 
     def __init__(self, fast: bool = False) -> None:
@@ -121,7 +125,7 @@ class LineCache:
         self.fresh_fast = 0  # fast lines scanned by the last call
 
     def scan(self, lines: list[str]) -> list[LineScan]:
-        from fdd_lang.fastpath import scan_fast
+        from fdd_lang.fastpath import classic_line
 
         old = self._cache
         new: dict[tuple[str, bool], LineScan] = {}
@@ -129,6 +133,7 @@ class LineCache:
         in_comment = False
         fast = self.fast
         fresh_fast = 0
+        states_seen: dict = {}  # shared state nodes of this scan (fdd_lang.fastpath.classic_line)
         for line in lines:
             key = (line, in_comment)
             s = new.get(key)
@@ -136,7 +141,7 @@ class LineCache:
                 s = old.get(key)
                 if s is None:
                     fl = (
-                        scan_fast(line)
+                        classic_line(line, states_seen)
                         if fast and not in_comment and line.lstrip().startswith("NEW")
                         else None
                     )

@@ -14,12 +14,10 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any, NamedTuple
 
-from fdd_lang import ir
-from fdd_lang import registry as R
+from fdd_lang import ir, kinds
 from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
-from fdd_lang.fastpath import build_object
 from fdd_lang.span import Pos, Span
 from fdd_lang.syntax import RSpan
 
@@ -93,6 +91,8 @@ class Lowering:
         return _Skip()
 
     def number(self, e: S.Expr) -> float:
+        if type(e) is S.Num:
+            return e.value  # type: ignore[union-attr]
         try:
             return self.ev.number(e)
         except EvalError as x:
@@ -101,6 +101,10 @@ class Lowering:
             raise _Skip() from None
 
     def vector(self, e: S.Expr) -> tuple[float, float, float]:
+        if type(e) is S.Vector:
+            a, b, c = e.items  # type: ignore[union-attr]
+            if type(a) is S.Num and type(b) is S.Num and type(c) is S.Num:
+                return (a.value, b.value, c.value)
         try:
             return self.ev.vector(e)
         except EvalError as x:
@@ -130,9 +134,6 @@ class Lowering:
             self.damage = unit.damage
             node = unit.node
             t = type(node)
-            if t is tuple:
-                self.fast_object(node, unit)
-                continue
             if unit.key is not None and (t is S.ClassicNew or t is S.ObjectDecl or t is S.CurveDecl):
                 self.cached_object(node, unit)
                 continue
@@ -160,25 +161,11 @@ class Lowering:
                 node.span,
             )
 
-    def fast_object(self, fl: tuple, unit: Unit) -> None:
-        """A classic line in fdd_lang.fastpath's form: its object, built directly (or reused)."""
-        kind = fl[3]
-        n = self.auto_count.get(kind, 0) + 1
-        self.auto_count[kind] = n
-        key = (self.file, unit.key, unit.line, None, kind, n)
-        obj = self.new_cache.get(key) or self.old_cache.get(key)
-        if obj is None:
-            obj = build_object(fl, self.file, unit.line, f"{kind}_{n}")
-            self.lowered += 1
-        self.new_cache[key] = obj
-        self.auto.append(len(self.objects))
-        self.objects.append(obj)
-
     def cached_object(self, node: S.Statement, unit: Unit) -> None:
         """Lower an object statement, or reuse its objects and diagnostics from the last update."""
         if type(node) is S.ClassicNew:
-            gen = R.PRIMITIVES.get(node.generator)  # type: ignore[union-attr]
-            kind = gen.kind if gen is not None else ""
+            gen = kinds.by_generator(node.generator)  # type: ignore[union-attr]
+            kind = gen.name if gen is not None else ""
             n = self.auto_count.get(kind, 0) + 1
             key = (self.file, unit.key, unit.line, None, kind, n)
         else:
@@ -215,7 +202,8 @@ class Lowering:
     def _rename_auto(self, objects: list[ir.Object]) -> list[ir.Object]:
         """Auto names skip names the user gave explicitly, so `sphere_1` is never taken twice."""
         explicit = {o.name for o in objects if not o.auto_named}
-        if not any(_AUTO_RE.match(n) for n in explicit):
+        auto_re = _auto_re()
+        if not any(auto_re.match(n) for n in explicit):
             return objects
         out = list(objects)
         counts: dict[str, int] = {}
@@ -224,7 +212,7 @@ class Lowering:
             n = counts.get(o.kind, 0)
             while True:
                 n += 1
-                name = f"{o.kind}_{n}"
+                name = f"{kinds.by_name(o.kind).prefix}_{n}"
                 if name not in explicit:
                     break
             counts[o.kind] = n
@@ -330,23 +318,23 @@ class Lowering:
     # ----------------------------------------------------------------- classic objects
 
     def classic(self, node: S.ClassicNew) -> None:
-        gen = R.PRIMITIVES.get(node.generator)
-        if gen is None:
+        kind = kinds.by_generator(node.generator)
+        if kind is None:
+            known = kinds.generators()
             raise self.fail(
                 "E201",
-                f"unknown generator '{node.generator}'{hint(node.generator, R.PRIMITIVES)} "
-                f"(known: {', '.join(sorted(R.PRIMITIVES))})",
+                f"unknown generator '{node.generator}'{hint(node.generator, known)} "
+                f"(known: {', '.join(sorted(known))})",
                 node.gen_span,
             )
-        geometry = self.classic_geometry(node, gen)
+        geometry = kind.build(self.classic_values(node, kind))
         track = self.states(node.states, at=True)
-        kind = geometry.kind
-        n = self.auto_count.get(kind, 0) + 1
-        self.auto_count[kind] = n
+        n = self.auto_count.get(kind.name, 0) + 1
+        self.auto_count[kind.name] = n
         self.auto.append(len(self.objects))
         self.objects.append(
             ir.Object(
-                f"{kind}_{n}",
+                f"{kind.prefix}_{n}",
                 geometry,
                 None,
                 track,
@@ -358,42 +346,34 @@ class Lowering:
             )
         )
 
-    def classic_geometry(self, node: S.ClassicNew, gen: R.PrimitiveGen) -> ir.Geometry:
+    def classic_values(self, node: S.ClassicNew, kind: kinds.Kind) -> dict[str, Any]:
+        """The parameter values a classic generator's numbers give, by the kind's classic form."""
+        form = kind.classic
+        if isinstance(form, kinds.CountedPoints):
+            return {form.param: self.counted_points(node, form)}
+        assert isinstance(form, kinds.Positional)
         params = node.params
-        if gen.kind == "parabola":
-            return self.classic_parabola(node)
         for p in params:
             if p.group:
                 raise self.fail(
                     "E205", f"{node.generator} takes plain numbers, not a '( ... )' group", p.span
                 )
-        want = len(gen.params)
+        names = form.names
+        want = len(names)
         if len(params) != want:
             where = params[want].span if len(params) > want else node.gen_span
             if len(params) > want:
                 where = S.join(params[want].span, params[-1].span)
-            names = " ".join(gen.params) or "none"
             raise self.fail(
                 "E204",
                 f"{node.generator} takes {want} parameter{'s' if want != 1 else ''} "
-                f"({names}), got {len(params)}",
+                f"({' '.join(names) or 'none'}), got {len(params)}",
                 where,
             )
-        v = [p.values[0].value for p in params]
-        kind = gen.kind
-        if kind == "sphere":
-            return ir.Sphere(v[0])
-        if kind == "cylinder":
-            return ir.Cylinder(v[0], v[1])
-        if kind == "camera":
-            return ir.Camera(v[0], v[1])
-        if kind == "light":
-            return ir.Light()
-        if kind == "plane":
-            return ir.Plane()
-        return ir.Key()
+        return {name: p.values[0].value for name, p in zip(names, params, strict=True)}
 
-    def classic_parabola(self, node: S.ClassicNew) -> ir.ParabolaChain:
+    def counted_points(self, node: S.ClassicNew, form: kinds.CountedPoints) -> tuple[ir.Vec3, ...]:
+        """`N ( x y z ) ... ( x y z )`: a count, then that many points."""
         params = node.params
         g = node.generator
         if not params:
@@ -404,9 +384,11 @@ class Lowering:
         if first.group:
             raise self.fail("E205", f"{g}: the first parameter is the number of tips", first.span)
         tips = first.values[0].value
-        if tips != int(tips) or tips < 2:
+        if tips != int(tips) or tips < form.minimum:
             raise self.fail(
-                "E205", f"{g}: the number of tips must be a whole number >= 2, got {tips:g}", first.span
+                "E205",
+                f"{g}: the number of tips must be a whole number >= {form.minimum}, got {tips:g}",
+                first.span,
             )
         points = params[1:]
         if len(points) != int(tips):
@@ -419,13 +401,15 @@ class Lowering:
             if len(p.values) != 3:
                 raise self.fail("E204", f"{g}: a point has 3 coordinates, got {len(p.values)}", p.span)
             pts.append((p.values[0].value, p.values[1].value, p.values[2].value))
-        return ir.ParabolaChain(tuple(pts), (1.0,) * (len(pts) - 1))
+        return tuple(pts)
 
     # ----------------------------------------------------------------- extended objects
 
     def object_decl(self, node: S.ObjectDecl) -> None:
-        allowed = R.OBJECT_PARAMS[node.kind]
+        (kind,) = kinds.by_keyword(node.kind)  # the grammar admits only object keywords here
+        words = kind.words()
         values: dict[str, Any] = {}
+        given: set[str] = set()
         shorthand: list[S.Param] = []
         for p in node.params:
             try:
@@ -434,42 +418,38 @@ class Lowering:
                         raise self.fail("E204", f"'{p.key}' given twice", p.key_span)
                     shorthand.append(p)
                     continue
-                if p.key not in allowed:
-                    takes = ", ".join(allowed + ("at", "rotate"))
+                targets = words.get(p.key)
+                if targets is None:
+                    takes = ", ".join((*words, "at", "rotate"))
                     raise self.fail(
                         "E205", f"a {node.kind} has no parameter '{p.key}' (it takes {takes})", p.key_span
                     )
-                if p.key in values:
+                if p.key in given:
                     raise self.fail("E204", f"'{p.key}' given twice", p.key_span)
-                if p.key == "size":
-                    values["size"] = (self.number(p.values[0]), self.number(p.values[1]))
-                elif p.key in R.VECTOR_PARAMS:
-                    values[p.key] = self.vector(p.values[0])
-                else:
-                    values[p.key] = self.number(p.values[0])
+                given.add(p.key)
+                # the grammar gives each word as many values as it has parameters
+                for param, e in zip(targets, p.values, strict=True):
+                    values[param.name] = self.typed(param, e)
             except _Skip:
                 pass
-        kind = node.kind
-        geometry: ir.Geometry
-        if kind == "sphere":
-            geometry = ir.Sphere(values.get("radius", 1.0))
-        elif kind == "cylinder":
-            geometry = ir.Cylinder(values.get("radius", 1.0), values.get("height", 1.0))
-        elif kind == "plane":
-            w, d = values.get("size", (2.0, 2.0))
-            geometry = ir.Plane(w, d)
-        elif kind == "light":
-            geometry = ir.Light(values.get("color", (1.0, 1.0, 1.0)), values.get("intensity", 1.0))
-        elif kind == "camera":
-            geometry = ir.Camera(values.get("distance", 1.0), values.get("magnification", 1.0))
-        else:
-            geometry = ir.Key()
+        geometry = kind.build(values)
         track, surface = self.blocks(node.blocks)
         if shorthand:
             st = self.shorthand_state(shorthand)
             if st is not None:
                 track = _merge_shorthand(st, track)
         self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span)
+
+    def typed(self, param: kinds.Param, e: S.Expr) -> Any:
+        """An expression's value as the parameter's type takes it."""
+        t = param.type
+        if t == "number":
+            return self.number(e)
+        if t == "vector" or t == "color":
+            return self.vector(e)
+        if t == "integer":
+            return self.integer(e, param.name)
+        raise AssertionError(f"a {t} parameter has no expression form")  # pragma: no cover - kinds._validate
 
     def add_named(
         self,
@@ -508,8 +488,9 @@ class Lowering:
         return ir.ATState(0.0, 0.0, "C1", ir.PointPosition(point, pspan or whole), None, dis, 1.0, 1.0, whole)
 
     def curve_decl(self, node: S.CurveDecl) -> None:
-        shapes = R.CURVE_SHAPES[node.keyword]
-        if node.shape not in shapes:
+        kind = kinds.by_shape(node.keyword, node.shape)
+        if kind is None:
+            shapes = kinds.curve_keywords()[node.keyword]
             raise self.fail(
                 "E201",
                 f"unknown {node.keyword} kind '{node.shape}'{hint(node.shape, shapes)} "
@@ -517,24 +498,29 @@ class Lowering:
                 node.shape_span,
             )
         shape = node.shape
+        names = {p.name for p in kind.params}
+        with_tangents = "tangents" in names
         points: list[ir.Vec3] = []
         tangents: list[ir.Vec3] = []
         for cp in node.points:
             points.append(self.vector(cp.point))
-            if shape == "hermite":
+            if with_tangents:
                 if cp.tangent is None:
                     raise self.fail(
-                        "E204", "a hermite point needs a tangent: '(x, y, z) tangent (dx, dy, dz)'", cp.span
+                        "E204", f"a {shape} point needs a tangent: '(x, y, z) tangent (dx, dy, dz)'", cp.span
                     )
                 tangents.append(self.vector(cp.tangent))
             elif cp.tangent is not None:
                 raise self.fail("E205", f"a {shape} point takes no tangent", cp.span)
+        values: dict[str, Any] = {"points": tuple(points)}
+        if with_tangents:
+            values["tangents"] = tuple(tangents)
         need = 2
-        geometry: ir.Geometry
-        if shape == "bspline":
-            degree = 3
+        if "degree" in names:
+            degree = kind.param("degree").default
             if node.degree is not None:
                 degree = self.integer(node.degree, "degree")
+            values["degree"] = degree
             need = degree + 1
         elif node.degree is not None:
             raise self.fail("E205", f"a {shape} has no degree", node.degree.span)
@@ -542,22 +528,16 @@ class Lowering:
             raise self.fail(
                 "E204", f"a {shape} needs at least {need} points, got {len(points)}", node.name_span
             )
-        if shape == "hermite":
-            geometry = ir.HermiteCurve(tuple(points), tuple(tangents))
-        elif shape == "bspline":
-            geometry = ir.BSplineCurve(tuple(points), degree)
-        else:
-            times: tuple[float, ...] = (1.0,) * (len(points) - 1)
-            if node.times is not None:
-                if len(node.times) != len(points) - 1:
-                    raise self.fail(
-                        "E204",
-                        f"a chain of {len(points)} points has {len(points) - 1} arcs, "
-                        f"got {len(node.times)} times",
-                        node.times_span or node.name_span,
-                    )
-                times = tuple(self.number(t) for t in node.times)
-            geometry = ir.ParabolaChain(tuple(points), times)
+        if node.times is not None:  # the grammar gives `times` to chains only
+            if len(node.times) != len(points) - 1:
+                raise self.fail(
+                    "E204",
+                    f"a chain of {len(points)} points has {len(points) - 1} arcs, "
+                    f"got {len(node.times)} times",
+                    node.times_span or node.name_span,
+                )
+            values["times"] = tuple(self.number(t) for t in node.times)
+        geometry = kind.build(values)
         track, surface = self.blocks(node.blocks)
         self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span)
 
@@ -600,10 +580,14 @@ class Lowering:
                         raise self.fail(
                             "E304", f"unknown interpolation '{item.text}' (only C0 and C1)", item.span
                         )
-                    self._once("interpolation", seen, item.span)
+                    if "interpolation" in seen:
+                        self._once("interpolation", seen, item.span)
+                    seen.add("interpolation")
                     interp = item.text
                 elif t is S.PosItem:
-                    self._once("position", seen, item.span)
+                    if "position" in seen:
+                        self._once("position", seen, item.span)
+                    seen.add("position")
                     value = item.value
                     if type(value) is S.Var and value.name not in self.constants:
                         position = ir.RefPosition(
@@ -644,7 +628,8 @@ class Lowering:
                 raise self.fail(
                     "E202",
                     f"unknown displacement '{item.generator}'"
-                    f"{hint(item.generator, [*self.displacements, *R.DISPLACEMENTS])} (not a displacement "
+                    f"{hint(item.generator, [*self.displacements, *kinds.DISPLACEMENTS])} (not a displacement"
+                    " "
                     "defined above, nor wheel, salto, translation or rotate with arguments)",
                     item.gen_span,
                 )
@@ -652,7 +637,7 @@ class Lowering:
             if defined is None:
                 raise _Skip()
             return tuple(replace(d, span=where) for d in defined)
-        table = R.CLASSIC_DISPLACEMENTS if item.classic else R.DISPLACEMENTS
+        table = kinds.displacement_generators() if item.classic else kinds.DISPLACEMENTS
         gen = table.get(item.generator)
         if gen is None:
             known = ", ".join(sorted(table))
@@ -663,20 +648,18 @@ class Lowering:
                 item.gen_span,
             )
         params = self.dis_params(item, gen)
-        return (ir.Displacement(gen.kind, params, item.generator if item.classic else "", where),)
+        return (ir.Displacement(gen.name, params, item.generator if item.classic else "", where),)
 
-    def dis_params(self, item: S.DisItem, gen: R.DisplacementGen) -> tuple[float, ...]:
+    def dis_params(self, item: S.DisItem, gen: kinds.DisplacementKind) -> tuple[float, ...]:
         args = item.args or ()
         flat = gen.flat_count
-        sig = ", ".join(
-            f"{n}{' (x, y, z)' if s == 'v' else ''}" for s, n in zip(gen.signature, gen.names, strict=True)
-        )
         if item.classic:
             if len(args) != flat:
                 raise self.fail(
-                    "E204", f"{item.generator} takes {flat} numbers ({sig}), got {len(args)}", item.span
+                    "E204", f"{item.generator} takes {flat} numbers ({_sig(gen)}), got {len(args)}", item.span
                 )
-            return tuple(a.value for a in args)  # type: ignore[union-attr]
+            return tuple([a.value for a in args])  # type: ignore[union-attr]
+        sig = _sig(gen)
         if len(args) == flat and flat != len(gen.signature):
             return tuple(self.number(a) for a in args)  # the flat classic form: wheel(0, 0, 1, 2)
         if len(args) != len(gen.signature):
@@ -724,11 +707,11 @@ class Lowering:
                     kind_item = item
                     kind = key
                     if key == "texture":
-                        if item.value not in R.TEXTURES:
+                        if item.value not in kinds.TEXTURES:
                             raise self.fail(
                                 "E203",
-                                f"unknown texture '{item.value}'{hint(str(item.value), R.TEXTURES)} "
-                                f"(known: {', '.join(R.TEXTURES)})",
+                                f"unknown texture '{item.value}'{hint(str(item.value), kinds.TEXTURES)} "
+                                f"(known: {', '.join(kinds.TEXTURES)})",
                                 item.value_span,
                             )
                         f["texture"] = item.value
@@ -744,6 +727,10 @@ class Lowering:
         return ir.SurfaceState(ta, tb, interp, kind, span=self.span(st.span), **f)  # type: ignore[arg-type]
 
 
+def _sig(gen: kinds.DisplacementKind) -> str:
+    return ", ".join(f"{p.name}{' (x, y, z)' if p.type == 'vector' else ''}" for p in gen.params)
+
+
 def _merge_shorthand(st: ir.ATState, track: tuple[ir.ATState, ...]) -> tuple[ir.ATState, ...]:
     """`at`/`rotate` in an object's header: the state at time 0, merged into a first track state at 0
     that has no position of its own (so `camera c at P { track { at 0: l x target } }` is one state)."""
@@ -755,7 +742,15 @@ def _merge_shorthand(st: ir.ATState, track: tuple[ir.ATState, ...]) -> tuple[ir.
 
 
 _INTERP_RE = re.compile(r"C[0-9]+\Z")
-_AUTO_RE = re.compile(r"(sphere|cylinder|plane|light|camera|key|parabola)_[0-9]+\Z")
+_AUTO: list = [-1, None]  # (kind table generation, pattern)
+
+
+def _auto_re() -> re.Pattern:
+    """Names of the form PREFIX_N for the prefixes of the kinds with a classic generator."""
+    if _AUTO[0] != kinds.generation:
+        prefixes = sorted({k.prefix for k in kinds.KINDS.values() if k.generator is not None})
+        _AUTO[:] = [kinds.generation, re.compile("(" + "|".join(map(re.escape, prefixes)) + r")_[0-9]+\Z")]
+    return _AUTO[1]
 
 
 #: Statement type -> the lowering method for it (a header only sets the title).

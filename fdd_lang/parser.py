@@ -1,8 +1,9 @@
-"""Parsing one statement (Lark LALR with error recovery, or the classic fast path), and whole files.
+"""Parsing one statement with Lark LALR and error recovery.
 
-The pipeline per file: lexer.scan_line per line (cached by line text) -> statements.split ->
-per statement: cache lookup by (start column, text) -> on a miss, the fast path for well-formed
-classic `NEW` statements, else Lark -> lowering (fdd_lang.lower) -> semantic checks.
+The pipeline per file: lexer.scan_line per line (cached by line text; a line that is a whole
+well-formed classic statement is read by fdd_lang.fastpath instead) -> statements.split -> per
+statement: cache lookup by (start column, text) -> on a miss, Lark -> lowering (fdd_lang.lower)
+-> semantic checks.
 
 Recovery inside a statement: when exactly one terminal could follow, a synthetic one is inserted
 (if the real token is then accepted); otherwise the parser skips to a synchronising token (a
@@ -21,17 +22,18 @@ from typing import Any, NamedTuple
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedInput
 
+from fdd_lang import kinds
 from fdd_lang import syntax as S
 from fdd_lang.expr import hint
 from fdd_lang.keywords import CLASSIC_KEYWORDS, EXTENDED_KEYWORDS, STATEMENT_WORDS
-from fdd_lang.lexer import BAD, COMMENT, DOTDOT, DOTTED, NUMBER, PUNCT, STRING, USTRING, WORD, LineTok
+from fdd_lang.lexer import BAD, COMMENT, DOTDOT, DOTTED, NUMBER, STRING, USTRING, WORD, LineTok
 from fdd_lang.statements import HEADER_PREFIX
 from fdd_lang.syntax import RSpan
 
 # --------------------------------------------------------------------------- token classification
 
-_CLASSIC_TYPES = {w: w.upper() for w in CLASSIC_KEYWORDS | STATEMENT_WORDS}
-_EXTENDED_TYPES = {w: w.upper() for w in EXTENDED_KEYWORDS | STATEMENT_WORDS}
+_CLASSIC_TYPES: dict[str, str] = {}
+_EXTENDED_TYPES: dict[str, str] = {}
 _PUNCT_TYPES = {
     "(": "LPAR",
     ")": "RPAR",
@@ -52,7 +54,22 @@ _INTERP_RE = re.compile(r"C[0-9]+\Z")
 _VALUE_TYPES = frozenset({"NAME", "NUMBER", "STRING", "DOTTED", "HEADER"})
 _CLOSERS = ("RBRACE", "RPAR")
 _CLASSIC_SYNC = frozenset({"RPAR", "LPAR", "T", "P", "L", "D", "VA", "VB"})
-_EXTENDED_SYNC = frozenset(t for t in _EXTENDED_TYPES.values()) | {"LBRACE", "RBRACE"}
+_EXTENDED_SYNC: set[str] = set()
+
+
+def _refresh_types() -> None:
+    """Word -> terminal maps from the reserved words (which follow the kind table)."""
+    _CLASSIC_TYPES.clear()
+    _CLASSIC_TYPES.update({w: w.upper() for w in CLASSIC_KEYWORDS | STATEMENT_WORDS})
+    _EXTENDED_TYPES.clear()
+    _EXTENDED_TYPES.update({w: w.upper() for w in EXTENDED_KEYWORDS | STATEMENT_WORDS})
+    _EXTENDED_SYNC.clear()
+    _EXTENDED_SYNC.update(_EXTENDED_TYPES.values())
+    _EXTENDED_SYNC.update(("LBRACE", "RBRACE"))
+
+
+_refresh_types()
+kinds.on_change(_refresh_types)
 
 _DISPLAY = {
     "NAME": "a name",
@@ -456,18 +473,53 @@ class _Build(Transformer):
 
 _GRAMMAR = os.path.join(os.path.dirname(__file__), "grammars", "fdd.lark")
 _LARK: Lark | None = None
+_LARK_GENERATION = -1
+_OBJECT_KIND_RULE = re.compile(r"^object_kind:.*$", re.M)
+_OPARAM_RULE = re.compile(r"^(oparam: \()[A-Z_ |]+(\) expr\s+-> oparam_expr)$", re.M)
+_DECLARE = re.compile(r"^%declare (.*)$", re.M)
+
+
+def fill_grammar(text: str) -> str:
+    """The grammar with its object rules as the kind table says (fdd_lang.kinds).
+
+    `object_kind` lists the object keywords and `oparam`'s first alternative the one-value
+    parameter words; terminals they need and the file does not declare are declared. For the
+    built-in kinds this gives the file unchanged (tests/test_kinds.py checks it).
+    """
+    table = kinds.KINDS.values()
+    words = [w for w in kinds.param_words() if all(len(k.words().get(w, ())) <= 1 for k in table)]
+    objects = kinds.object_keywords()
+
+    def alternatives(rule: str, names: list[str]) -> str:  # the rule's own order while the set is right
+        old = rule.split(":", 1)[1].strip().split(" | ")
+        return rule if set(old) == set(names) else rule.split(":", 1)[0] + ": " + " | ".join(names)
+
+    def params(m: re.Match) -> str:
+        old = m.group(0)[len(m.group(1)) : -len(m.group(2))].split(" | ")
+        names = [*(w.upper() for w in words), "AT"]
+        return m.group(0) if set(old) == set(names) else m.group(1) + " | ".join(names) + m.group(2)
+
+    upper = [w.upper() for w in objects]
+    text = _OBJECT_KIND_RULE.sub(lambda m: alternatives(m.group(0), upper), text, count=1)
+    text = _OPARAM_RULE.sub(params, text, count=1)
+    declared = {t for line in _DECLARE.findall(text) for t in line.split()}
+    missing = [w.upper() for w in (*objects, *words) if w.upper() not in declared]
+    if missing:
+        text += "\n%declare " + " ".join(missing) + "\n"
+    return text
 
 
 def lark_parser() -> Lark:
-    """The compiled LALR parser, built once per process (and cached on disk by Lark)."""
-    global _LARK
-    if _LARK is None:
+    """The compiled LALR parser, built once per process and kind table (and cached on disk by Lark)."""
+    global _LARK, _LARK_GENERATION
+    if _LARK is None or _LARK_GENERATION != kinds.generation:
         with open(_GRAMMAR, encoding="utf-8") as f:
-            grammar = f.read()
+            grammar = fill_grammar(f.read())
         try:
             _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=True)
         except OSError:  # an unwritable cache directory is no reason to fail
             _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build())
+        _LARK_GENERATION = kinds.generation
     return _LARK
 
 
@@ -640,192 +692,13 @@ def _finish(ip: Any, last: Token | None) -> tuple[Any, str | None, tuple[int, in
     return None, message, damage
 
 
-# --------------------------------------------------------------------------- classic fast path
-
-
-class _NotFast(Exception):
-    pass
-
-
-def fast_classic(rel_tokens: list[tuple[int, LineTok]]) -> S.ClassicNew | None:
-    """A hand-written parser for well-formed classic NEW statements; None means 'ask Lark'.
-
-    It builds exactly the nodes the Lark path builds (tests/test_parser_fastpath.py compares both).
-    """
-    toks = [(ln, t) for ln, t in rel_tokens if t.kind is not COMMENT]
-    try:
-        return _FastClassic(toks).statement()
-    except (_NotFast, IndexError, ValueError):
-        return None
-
-
-class _FastClassic:
-    __slots__ = ("toks", "i", "n")
-
-    def __init__(self, toks: list[tuple[int, LineTok]]) -> None:
-        self.toks = toks
-        self.i = 0
-        self.n = len(toks)
-
-    def number(self) -> S.Num:
-        toks = self.toks
-        ln, t = toks[self.i]
-        if t.kind is NUMBER:
-            self.i += 1
-            return S.Num(float(t.text), (ln, t.col, ln, t.end))
-        if t.kind is PUNCT and (t.text == "-" or t.text == "+"):
-            ln2, t2 = toks[self.i + 1]
-            if t2.kind is NUMBER and ln2 == ln and t2.col == t.end:
-                self.i += 2
-                text = "-" + t2.text if t.text == "-" else t2.text
-                return S.Num(float(text), (ln, t.col, ln, t2.end))
-        raise _NotFast
-
-    def at_number(self) -> bool:
-        if self.i >= self.n:
-            return False
-        ln, t = self.toks[self.i]
-        if t.kind is NUMBER:
-            return True
-        if t.kind is PUNCT and (t.text == "-" or t.text == "+") and self.i + 1 < self.n:
-            ln2, t2 = self.toks[self.i + 1]
-            return t2.kind is NUMBER and ln2 == ln and t2.col == t.end
-        return False
-
-    def punct(self, ch: str) -> tuple[int, LineTok] | None:
-        if self.i < self.n:
-            lt = self.toks[self.i]
-            if lt[1].kind is PUNCT and lt[1].text == ch:
-                self.i += 1
-                return lt
-        return None
-
-    def word(self) -> tuple[int, LineTok] | None:
-        if self.i < self.n:
-            lt = self.toks[self.i]
-            if lt[1].kind is WORD:
-                return lt
-        return None
-
-    def name(self) -> tuple[str, RSpan]:
-        ln, t = self.toks[self.i]
-        if t.kind is not WORD or t.text in _CLASSIC_TYPES or _INTERP_RE.match(t.text):
-            raise _NotFast
-        self.i += 1
-        return t.text, (ln, t.col, ln, t.end)
-
-    def generator(self) -> tuple[str, RSpan]:
-        ln, t = self.toks[self.i]
-        if t.kind is STRING:
-            self.i += 1
-            return t.text[1:-1], (ln, t.col, ln, t.end)
-        if t.kind is DOTTED and not t.text.startswith(HEADER_PREFIX):
-            self.i += 1
-            return t.text, (ln, t.col, ln, t.end)
-        raise _NotFast
-
-    def statement(self) -> S.ClassicNew:
-        ln0, t0 = self.toks[0]
-        if t0.kind is not WORD or t0.text != "NEW":
-            raise _NotFast
-        self.i = 1
-        gen, gen_span = self.generator()
-        params: list[S.ClassicParam] = []
-        while True:
-            if self.at_number():
-                n = self.number()
-                params.append(S.ClassicParam((n,), False, n.span))
-                continue
-            lp = self.punct("(")
-            if lp is not None:
-                nums = []
-                while self.at_number():
-                    nums.append(self.number())
-                rp = self.punct(")")
-                if rp is None:
-                    raise _NotFast
-                params.append(S.ClassicParam(tuple(nums), True, (lp[0], lp[1].col, rp[0], rp[1].end)))
-                continue
-            break
-        w = self.word()
-        if w is None or w[1].text != "t":
-            raise _NotFast
-        self.i += 1
-        end = (w[0], w[1].end)
-        states = []
-        while self.i < self.n:
-            lp = self.punct("(")
-            if lp is None:
-                raise _NotFast
-            st = self.state(lp)
-            states.append(st)
-            end = (st.span[2], st.span[3])
-        return S.ClassicNew(gen, gen_span, tuple(params), tuple(states), (ln0, t0.col, end[0], end[1]))
-
-    def state(self, lp: tuple[int, LineTok]) -> S.State:
-        ta = self.number()
-        tb = self.number()
-        ln, t = self.toks[self.i]
-        if t.kind is not WORD or not _INTERP_RE.match(t.text):
-            raise _NotFast
-        self.i += 1
-        items: list = [S.InterpItem(t.text, (ln, t.col, ln, t.end))]
-        while True:
-            rp = self.punct(")")
-            if rp is not None:
-                return S.State(ta, tb, tuple(items), (lp[0], lp[1].col, rp[0], rp[1].end))
-            w = self.word()
-            if w is None:
-                raise _NotFast
-            self.i += 1
-            wl, wt = w
-            kw = wt.text
-            kspan = (wl, wt.col)
-            if kw == "p":
-                if self.at_number():
-                    a = self.number()
-                    b = self.number()
-                    c = self.number()
-                    sp = (a.span[0], a.span[1], c.span[2], c.span[3])
-                    items.append(S.PosItem(S.Vector((a, b, c), sp), (wl, wt.col, sp[2], sp[3])))
-                else:
-                    name, nsp = self.name()
-                    items.append(S.RefPosItem(name, nsp, (wl, wt.col, nsp[2], nsp[3])))
-            elif kw == "l":
-                name, nsp = self.name()
-                manner = "target"
-                end = nsp
-                m = self.word()
-                if m is not None and m[1].text in ("target", "derivative"):
-                    self.i += 1
-                    manner = m[1].text
-                    end = (m[0], m[1].col, m[0], m[1].end)
-                items.append(S.LookItem(name, nsp, manner, (kspan[0], kspan[1], end[2], end[3])))
-            elif kw == "d":
-                gen, gsp = self.generator()
-                args = []
-                while self.at_number():
-                    args.append(self.number())
-                last = args[-1].span if args else gsp
-                items.append(S.DisItem(gen, gsp, tuple(args), (kspan[0], kspan[1], last[2], last[3]), True))
-            elif kw == "va" or kw == "vb":
-                v = self.number()
-                items.append(S.VelocityItem(kw, v, (kspan[0], kspan[1], v.span[2], v.span[3])))
-            else:
-                raise _NotFast
-
-
 # --------------------------------------------------------------------------- one statement
 
 
-def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True) -> ParsedStatement:
+def parse_statement(rel_tokens: list[tuple[int, LineTok]]) -> ParsedStatement:
     """Parse a statement given its (relative line, token) pairs; never raises."""
     first = next((t for _, t in rel_tokens if t.kind is not COMMENT), None)
     classic = first is not None and first.kind is WORD and first.text == "NEW"
-    if classic and fast:
-        node = fast_classic(rel_tokens)
-        if node is not None:
-            return ParsedStatement(node, (), None, None)
     tokens, lex_diags, tainted = convert(rel_tokens, classic)
     if not tokens:
         return ParsedStatement(None, tuple(lex_diags), None, None)

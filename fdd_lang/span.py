@@ -6,15 +6,51 @@ language server converts columns to UTF-16 itself.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass, fields
+from typing import TypeVar
+
+T = TypeVar("T", bound=type)
 
 
+def fast_init(cls: T) -> T:
+    """Give a frozen dataclass an `__init__` that stores all fields at once.
+
+    The generated one calls `object.__setattr__` once per field, which makes building the IR of
+    a large scene (millions of spans and states) several times slower than storing into the
+    instance's dict (or its slots) directly. Same signature, same defaults; nothing else changes.
+    """
+    flds = [f for f in fields(cls) if f.init]
+    env: dict = {}
+    args = []
+    for f in flds:
+        if f.default_factory is not MISSING:  # pragma: no cover - none in the IR
+            raise TypeError(f"{cls.__name__}.{f.name}: default factories are not supported")
+        if f.default is MISSING:
+            args.append(f.name)
+        else:
+            env[f"_d_{f.name}"] = f.default
+            args.append(f"{f.name}=_d_{f.name}")
+    if "__slots__" in cls.__dict__:
+        for f in flds:
+            env[f"_s_{f.name}"] = cls.__dict__[f.name].__set__
+        body = "".join(f"    _s_{f.name}(self, {f.name})\n" for f in flds)
+    else:
+        body = "    d = self.__dict__\n" + "".join(f"    d['{f.name}'] = {f.name}\n" for f in flds)
+    exec(f"def __init__(self, {', '.join(args)}):\n{body or '    pass'}\n", env)  # noqa: S102
+    init = env["__init__"]
+    init.__qualname__ = f"{cls.__qualname__}.__init__"
+    cls.__init__ = init  # type: ignore[misc]
+    return cls
+
+
+@fast_init
 @dataclass(frozen=True, slots=True, order=True)
 class Pos:
     line: int
     character: int
 
 
+@fast_init
 @dataclass(frozen=True, slots=True)
 class Span:
     """A half-open range [start, end) in one file."""

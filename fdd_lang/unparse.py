@@ -8,7 +8,7 @@ line end cannot be written; names must be identifiers that are not reserved word
 
 from __future__ import annotations
 
-from fdd_lang import ir
+from fdd_lang import ir, kinds
 from fdd_lang.keywords import EXTENDED_KEYWORDS
 
 _DEFAULT_SETTINGS = ir.Settings()
@@ -28,6 +28,15 @@ def num(x: float) -> str:
 
 def vec(v: ir.Vec3) -> str:
     return f"({num(v[0])}, {num(v[1])}, {num(v[2])})"
+
+
+def _value(p: kinds.Param, v: object) -> str:
+    """A parameter value as the extended language writes it."""
+    if p.type == "number" or p.type == "integer":
+        return num(v)  # type: ignore[arg-type]
+    if p.type == "vector" or p.type == "color":
+        return vec(v)  # type: ignore[arg-type]
+    raise UnparseError(f"a {p.type} parameter has no word form")
 
 
 def _name(n: str) -> str:
@@ -80,31 +89,26 @@ def _object(o: ir.Object) -> list[str]:
             raise UnparseError(f"auto-named object {o.name} cannot be written as a classic NEW statement")
         return [line]
     g = o.geometry
-    head = ""
+    kind = kinds.by_name(g.kind)
     points: list[str] = []
     tail = ""
-    if isinstance(g, ir.Sphere):
-        head = f"sphere {_name(o.name)} radius {num(g.radius)}"
-    elif isinstance(g, ir.Cylinder):
-        head = f"cylinder {_name(o.name)} radius {num(g.radius)} height {num(g.height)}"
-    elif isinstance(g, ir.Plane):
-        head = f"plane {_name(o.name)} size {num(g.width)} {num(g.depth)}"
-    elif isinstance(g, ir.Light):
-        head = f"light {_name(o.name)} color {vec(g.color)} intensity {num(g.intensity)}"
-    elif isinstance(g, ir.Camera):
-        head = f"camera {_name(o.name)} distance {num(g.distance)} magnification {num(g.magnification)}"
-    elif isinstance(g, ir.Key):
-        head = f"key {_name(o.name)}"
-    elif isinstance(g, ir.HermiteCurve):
-        head = f"curve {_name(o.name)} hermite"
-        points = [f"{vec(p)} tangent {vec(t)}" for p, t in zip(g.points, g.tangents, strict=True)]
-    elif isinstance(g, ir.BSplineCurve):
-        head = f"curve {_name(o.name)} bspline degree {num(g.degree)}"
-        points = [vec(p) for p in g.points]
-    elif isinstance(g, ir.ParabolaChain):
-        head = f"chain {_name(o.name)} parabola"
-        points = [vec(p) for p in g.points]
-        tail = " times (" + ", ".join(num(t) for t in g.times) + ")"
+    if kind.curve:
+        head = f"{kind.keyword} {_name(o.name)} {kind.shape}"
+        names = {p.name for p in kind.params}
+        if "degree" in names:
+            head += f" degree {num(g.degree)}"
+        if "tangents" in names:
+            points = [f"{vec(p)} tangent {vec(t)}" for p, t in zip(g.points, g.tangents, strict=True)]
+        else:
+            points = [vec(p) for p in g.points]
+        if "times" in names:
+            tail = " times (" + ", ".join(num(t) for t in g.times) + ")"
+    else:
+        parts = [kind.keyword, _name(o.name)]
+        for word, params in kind.words().items():
+            parts.append(word)
+            parts.extend(_value(p, getattr(g, p.name)) for p in params)
+        head = " ".join(parts)
     if o.parent is not None:
         head += f" in {_name(o.parent.name)}"
     body: list[str] = ["  " + p for p in points]
@@ -177,24 +181,21 @@ def _classic(o: ir.Object) -> str | None:
     gen = o.generator
     if gen is None or o.parent is not None or o.surface:
         return None
-    params: list[str]
-    if isinstance(g, ir.Sphere) and gen == "FDDObj.ReadSphere":
-        params = [num(g.radius)]
-    elif isinstance(g, ir.Cylinder) and gen == "FDDObj.ReadCylinder":
-        params = [num(g.radius), num(g.height)]
-    elif isinstance(g, ir.Camera) and gen == "FDDObj.ReadCamera":
-        params = [num(g.distance), num(g.magnification)]
-    elif g == ir.Light() and gen == "FDDObj.ReadLight" or g == ir.Plane() and gen == "FDDObj.ReadPlane":
-        params = []
-    elif g == ir.Key() and gen == "FDDObj.ReadKey":
-        params = []
-    elif (
-        isinstance(g, ir.ParabolaChain)
-        and gen == "FDDObj.ReadParabolaChain"
-        and all(t == 1.0 for t in g.times)
-    ):
-        params = [str(len(g.points))] + ["( " + " ".join(num(c) for c in p) + " )" for p in g.points]
-    else:
+    kind = kinds.by_name(g.kind)
+    if kind.generator != gen:
+        return None
+    form = kind.classic
+    given: set[str] = set()
+    params: list[str] = []
+    if isinstance(form, kinds.Positional):
+        given = set(form.names)
+        params = [num(getattr(g, n)) for n in form.names]
+    elif isinstance(form, kinds.CountedPoints):
+        pts = getattr(g, form.param)
+        given = {form.param}
+        params = [str(len(pts))] + ["( " + " ".join(num(c) for c in p) + " )" for p in pts]
+    # the classic form says nothing of the other parameters: they must be their defaults
+    if kind.build({n: getattr(g, n) for n in given}) != g:
         return None
     states: list[str] = []
     for st in o.track:

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from fdd_lang import compile_text, ir
 from fdd_lang.fmt import format_text
 from fdd_lang.keywords import EXTENDED_KEYWORDS
-from fdd_lang.registry import TEXTURES
+from fdd_lang.kinds import TEXTURES
 from fdd_lang.unparse import scene_to_text
 
 _f = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
@@ -78,7 +78,7 @@ def _surface_state(draw) -> ir.SurfaceState:
         draw(_v),
         draw(_v),
         draw(_pos),
-        draw(st.sampled_from(TEXTURES)) if kind == "texture" else None,
+        draw(st.sampled_from(sorted(TEXTURES))) if kind == "texture" else None,
         "/pictures/" + draw(st.text(string.ascii_letters, min_size=1, max_size=5)) + ".png"
         if kind == "picture"
         else None,

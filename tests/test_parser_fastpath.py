@@ -1,98 +1,99 @@
-"""The classic fast path and the Lark path must build the same trees, diagnostics and IR."""
+"""The classic fast path and the Lark path must build the same trees, diagnostics and IR.
+
+The statements compared are generated from the kind table: every classic generator with right
+and wrong parameters, every classic displacement with right and wrong counts, quoted and bare,
+and every optional clause of a state, so a kind or displacement added to the table is covered
+without touching this file.
+"""
 
 from __future__ import annotations
 
 import glob
+import itertools
 import os
 import random
 
 import pytest
 
+from fdd_lang import kinds
 from fdd_lang.compiler import DocumentParser, IncrementalParser
+from fdd_lang.fastpath import classic_line
 from fdd_lang.lexer import normalize, scan_line
-from fdd_lang.parser import fast_classic, parse_statement
+from fdd_lang.parser import parse_statement
 from fdd_lang.statements import split, statement_tokens
 
 EXAMPLES = sorted(glob.glob(os.path.join(os.path.dirname(__file__), "..", "examples", "*.fdd")))
+NUMBERS = ["0", "1", "-1", "2.5", "-0.125", "10", "1e-3", "+3", "7", "1.5E+2"]
 
 
-def _statements(text: str):
-    lines = normalize(text).split("\n")
-    scans = []
-    in_comment = False
-    for line in lines:
-        s = scan_line(line, in_comment)
-        scans.append(s)
-        in_comment = s.in_comment_after
-    return [statement_tokens(scans, st) for st in split(scans).statements if not st.junk]
+def _tokens(line: str):
+    scan = scan_line(line, False)
+    (st,) = [s for s in split([scan]).statements if not s.junk]
+    return statement_tokens([scan], st)
 
 
-def _classic_scene(rnd: random.Random, n: int) -> str:
-    gens = [
-        '"FDDObj.ReadSphere" {r}',
-        "FDDObj.ReadCylinder {r} {r}",
-        '"FDDObj.ReadLight"',
-        '"FDDObj.ReadPlane"',
-        '"FDDObj.ReadCamera" {r} {r}',
-        '"FDDObj.ReadParabolaChain" 2 ( {v} ) ( {v} )',
-        '"FDDObj.ReadKey"',
-    ]
-    items = [
-        "p {v}",
-        "p k{i}",
-        "l k{i} target",
-        "l k{i} derivative",
-        "l k{i}",
-        'd "FDDDis.NewWheel" {v} {r}',
-        "d FDDDis.NewSalto {v} {r}",
-        'd "FDDDis.NewTranslation" {v}',
-        "va {r}",
-        "vb {r}",
-    ]
-
-    def num() -> str:
-        return rnd.choice(["0", "1", "-1", "2.5", "-0.125", "10", "1e-3", "+3", "7"])
-
-    out = ["FDDScript.Gen"]
-    for i in range(n):
-        g = rnd.choice(gens)
-        g = g.replace("{r}", "\x01").replace("{v}", "\x01 \x01 \x01")
-        g = "".join(num() if ch == "\x01" else ch for ch in g)
-        states = []
-        for k in range(rnd.randint(0, 4)):
-            its = " ".join(rnd.choice(items).replace("{i}", str(i)) for _ in range(rnd.randint(0, 3)))
-            its = its.replace("{v}", "\x01 \x01 \x01").replace("{r}", "\x01")
-            its = "".join(num() if ch == "\x01" else ch for ch in its)
-            states.append(f"( {k} {k + rnd.random():.3f} {rnd.choice(['C0', 'C1'])} {its} )")
-        sep = rnd.choice([" ", "  ", "\n  "])
-        out.append(f"NEW {g} t" + sep.join(states))
-    return "\n".join(out) + "\n~\n"
+def _quoted(gen: str, rnd: random.Random) -> str:
+    return gen if rnd.random() < 0.3 else f'"{gen}"'
 
 
-def _both(text: str) -> None:
-    for toks in _statements(text):
-        fast = fast_classic(toks)
-        if fast is None:
-            continue
-        slow = parse_statement(toks, fast=False)
-        assert slow.diags == () and slow.end_error is None
-        assert slow.node == fast
+def classic_params(kind: kinds.Kind, rnd: random.Random) -> list[str]:
+    """Right parameters for the kind's classic form, and wrong ones (lowering reports those)."""
+    num = lambda: rnd.choice(NUMBERS)  # noqa: E731
+    form = kind.classic
+    if isinstance(form, kinds.CountedPoints):
+        n = form.minimum + rnd.randint(0, 2)
+        pts = " ".join(f"( {num()} {num()} {num()} )" for _ in range(n))
+        return [f"{n} {pts}", f"{n + 1} {pts}", pts, "1.5 ( 1 2 3 ) ( 4 5 6 )", f"{n} " + "( 1 2 ) " * n,
+                "( )"]
+    assert isinstance(form, kinds.Positional)
+    right = " ".join(num() for _ in form.names)
+    fewer = " ".join(num() for _ in form.names[1:])
+    return [right, right + " 1", fewer, f"( {right} )".replace("(  )", "( )")]
 
 
-@pytest.mark.parametrize("path", EXAMPLES)
-def test_fast_and_lark_paths_agree_on_examples(path):
-    with open(path, encoding="utf-8") as f:
-        text = f.read()
-    _both(text)
-    a = IncrementalParser(path, fast=True).update(text)
-    b = IncrementalParser(path, fast=False).update(text)
-    assert a.scene == b.scene and a.diagnostics == b.diagnostics
+def state_items(rnd: random.Random, i: int) -> list[str]:
+    """Every item a classic state can hold, for every classic displacement, right and wrong."""
+    num = lambda: rnd.choice(NUMBERS)  # noqa: E731
+    items = [f"p {num()} {num()} {num()}", f"p k{i}", f"l k{i}", f"l k{i} target", f"l k{i} derivative",
+             f"va {num()}", f"vb {num()}", 'd "FDDDis.NewTeapot" 1 2 3']
+    for gen, d in kinds.displacement_generators().items():
+        items.append(f"d {_quoted(gen, rnd)} " + " ".join(num() for _ in range(d.flat_count)))
+        items.append(f"d {_quoted(gen, rnd)} " + " ".join(num() for _ in range(d.flat_count - 1)))
+    return items
 
 
-@pytest.mark.parametrize("seed", range(8))
-def test_fast_and_lark_paths_agree_on_generated_scenes(seed):
-    text = _classic_scene(random.Random(seed), 60)
-    _both(text)
+def generated_lines(seed: int) -> list[str]:
+    """One statement per line, from the table: each generator x each parameter form x state forms."""
+    rnd = random.Random(seed)
+    lines = ["FDDScript.Gen"]
+    gens = [*kinds.generators().items(), ("FDDObj.ReadTeapot", kinds.by_name("sphere"))]
+    for i, ((gen, kind), interp) in enumerate(itertools.product(gens, ["C0", "C1", "C2"])):
+        for params in classic_params(kind, rnd):
+            states = []
+            items = state_items(rnd, i)
+            rnd.shuffle(items)
+            for k in range(rnd.randint(0, 3)):
+                chosen = " ".join(items[k * 3 : k * 3 + rnd.randint(0, 3)])
+                states.append(f"( {k} {k + rnd.random():.3f} {interp} {chosen} )")
+            sep = rnd.choice([" ", "  "])
+            lines.append(f"NEW {_quoted(gen, rnd)} {params} t" + rnd.choice(["", " "]) + sep.join(states))
+        # every item alone, so none is left to chance
+        for item in state_items(rnd, i):
+            lines.append(f'NEW "{gen}" {classic_params(kind, rnd)[0]} t( 0 1 {interp} {item} )')
+    return lines
+
+
+def _same_node(line: str) -> bool:
+    fast = classic_line(line)
+    if fast is None:
+        return False
+    slow = parse_statement(_tokens(line))
+    assert slow.diags == () and slow.end_error is None, line
+    assert slow.node == fast, line
+    return True
+
+
+def _same_result(text: str) -> None:
     a = IncrementalParser(fast=True).update(text)
     b = IncrementalParser(fast=False).update(text)
     assert a.scene == b.scene
@@ -104,27 +105,75 @@ def test_fast_and_lark_paths_agree_on_generated_scenes(seed):
         assert [s.position.span for s in oa.track if s.position] == [
             s.position.span for s in ob.track if s.position
         ]
+        assert [[d.span for d in s.displacements] for s in oa.track] == [
+            [d.span for d in s.displacements] for s in ob.track
+        ]
+        assert [s.look_at.span for s in oa.track if s.look_at] == [
+            s.look_at.span for s in ob.track if s.look_at
+        ]
 
 
-def test_the_fast_path_really_is_used_for_classic_statements():
-    text = _classic_scene(random.Random(99), 20)
-    toks = _statements(text)
-    assert sum(fast_classic(t) is not None for t in toks) >= 20
+@pytest.mark.parametrize("seed", range(3))
+def test_every_generated_statement_takes_the_fast_path_and_builds_the_lark_node(seed):
+    lines = generated_lines(seed)[1:]
+    declined = [line for line in lines if not _same_node(line)]
+    assert declined == []
 
 
-def test_the_fast_path_declines_malformed_statements_and_lark_reports_them():
-    text = 'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 p 1 x 1 )\n'
-    (toks,) = _statements(text)
-    assert fast_classic(toks) is None
-    src = DocumentParser().parse(text, ".")
+@pytest.mark.parametrize("seed", range(3))
+def test_generated_scenes_give_the_same_ir_spans_and_diagnostics(seed):
+    lines = generated_lines(seed)
+    keys = [f"NEW FDDObj.ReadKey t( 0 0 C1 p {i} 0 0 )" for i in range(len(lines))]
+    text = "\n".join([lines[0], *keys, *lines[1:]]) + "\n~\n"
+    _same_result(text)
+    codes = {d.code for d in IncrementalParser().update(text).diagnostics}
+    assert {"E201", "E202", "E204", "E205", "E304"} <= codes  # the wrong forms were really generated
+
+
+def test_every_generator_and_displacement_was_generated():
+    text = "\n".join(generated_lines(0))
+    for gen in [*kinds.generators(), *kinds.displacement_generators()]:
+        assert gen in text
+
+
+@pytest.mark.parametrize("path", EXAMPLES)
+def test_fast_and_lark_paths_agree_on_examples(path):
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    for line in normalize(text).split("\n"):
+        _same_node(line)
+    a = IncrementalParser(path, fast=True).update(text)
+    b = IncrementalParser(path, fast=False).update(text)
+    assert a.scene == b.scene and a.diagnostics == b.diagnostics
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 p 1 x 1 )',  # a syntax error
+        'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 p t )',  # a reserved word as a name
+        'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 l C1 )',
+        'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 ) # a comment',
+        'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 ) ~',
+        'NEW FDDScript.Sphere 1 t',  # a header, not a generator
+        'NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 p k.x )',
+        'NEW "FDDObj.ReadSphère" 1 t',  # not ASCII
+    ],
+)
+def test_the_fast_path_declines_what_it_does_not_read_and_both_paths_agree(line):
+    assert classic_line(line) is None
+    _same_result(line + "\n")
+
+
+def test_a_malformed_statement_is_reported_by_lark():
+    src = DocumentParser().parse('NEW "FDDObj.ReadSphere" 1 t( 0 0 C1 p 1 x 1 )\n', ".")
     assert [d.code for d in src.diagnostics] == ["E101"]
 
 
 def test_line_fast_path_falls_back_when_the_statement_continues_on_the_next_line():
     one = 'NEW "FDDObj.ReadLight" t( 0 0 C1 )\n# comment\n( 1 1 C1 )\nNEW "FDDObj.ReadLight" t( 0 0 C1 )\n'
+    _same_result(one)
     a = IncrementalParser(fast=True).update(one)
-    b = IncrementalParser(fast=False).update(one)
-    assert a.scene == b.scene and a.diagnostics == b.diagnostics
     assert [len(o.track) for o in a.scene.objects] == [2, 1]
 
 

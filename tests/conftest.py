@@ -9,7 +9,8 @@ import pytest
 
 @pytest.fixture(scope="module")
 def mi() -> Any:
-    """Mitsuba 3 on its scalar_rgb variant (always built); the test is skipped where it is missing."""
-    mitsuba = pytest.importorskip("mitsuba")
+    """Mitsuba 3 (a hard dependency) on its scalar_rgb variant, which every build has."""
+    import mitsuba
+
     mitsuba.set_variant("scalar_rgb")
     return mitsuba

@@ -13,18 +13,15 @@ from typing import Any
 import numpy as np
 import pytest
 
-pytest.importorskip("mitsuba")
-pytest.importorskip("flip_evaluator")
-
-from fdd_engine.cli import main  # noqa: E402
-from fdd_engine.export import crosscheck as cc  # noqa: E402
-from fdd_engine.export import mitsuba_sensor  # noqa: E402
-from fdd_engine.export.mitsuba import MitsubaExport, build_scene  # noqa: E402
-from fdd_engine.export.mitsuba_nodes import matrix  # noqa: E402
-from fdd_engine.frame import FrameState, SurfaceBlend  # noqa: E402
-from fdd_engine.render import handmade  # noqa: E402
-from fdd_engine.space import at  # noqa: E402
-from fdd_lang import ir  # noqa: E402
+from fdd_engine.cli import main
+from fdd_engine.export import crosscheck as cc
+from fdd_engine.export import mitsuba_sensor
+from fdd_engine.export.mitsuba import MitsubaExport, build_scene
+from fdd_engine.export.mitsuba_nodes import matrix
+from fdd_engine.frame import FrameState, SurfaceBlend
+from fdd_engine.render import handmade
+from fdd_engine.space import at
+from fdd_lang import ir
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 SIZE = (48, 36)

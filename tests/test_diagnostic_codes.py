@@ -1,4 +1,5 @@
-"""The registry, the documentation and the tests agree: every code is documented and tested."""
+"""The registry, the documentation and the tests agree: every code is documented, tested, and its example
+in docs/diagnostics.md really gives it."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from fdd_lang import compile_file
 from fdd_lang.diagnostics import CODES
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -58,5 +60,33 @@ def test_every_check_code_is_exercised_by_a_test():
 
 def test_every_parser_and_lowering_code_is_exercised_by_a_test():
     missing = sorted(set(CODES) - CHECK_CODES - _codes_in_tests())
-    if missing:
-        pytest.xfail(f"parser/lowering codes not yet covered by tests: {', '.join(missing)}")
+    assert not missing, f"parser/lowering codes no test mentions: {missing}"
+
+
+def _example_files(block: str) -> dict[str, str]:
+    """A section's example as files: `# NAME.fdd` lines start a file (multi-file examples)."""
+    files: dict[str, list[str]] = {}
+    current = "scene.fdd"
+    for line in block.splitlines():
+        m = re.fullmatch(r"# (\S+\.fdd)", line.strip())
+        if m:
+            current = m.group(1)
+            files[current] = []
+        else:
+            files.setdefault(current, []).append(line)
+    return {name: "\n".join(lines) + "\n" for name, lines in files.items()}
+
+
+@pytest.mark.parametrize("code", list(CODES))
+def test_every_documented_example_gives_its_code(code, tmp_path):
+    """The example of each section, compiled as a file, reports that section's code."""
+    body = _documented()[code]
+    block = re.search(r"```[a-z]*\n(.*?)```", body, re.S)
+    assert block is not None, f"{code}: no example"
+    files = _example_files(block.group(1))
+    for name, text in files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    result = compile_file(tmp_path / next(iter(files)))
+    assert code in {d.code for d in result.diagnostics}, (
+        f"{code}: the example in docs/diagnostics.md gives {[d.code for d in result.diagnostics]}"
+    )

@@ -15,8 +15,6 @@ from fdd_engine.render.phong import JIT_MIN_SAMPLES, PhongOptions, render_phong
 from fdd_engine.time import evaluate_frame, frame_times
 from fdd_lang import compile_text
 
-pytest.importorskip("numba")
-
 SCENE = """scene { duration 2 size 320 240 }
 light sun at (-4, 2, 6)
 sphere ball radius 1 { track { at 0: p (0, -1, 1)  at 2: p (0, 1, 1) } }

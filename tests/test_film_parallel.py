@@ -6,12 +6,11 @@ import functools
 from collections.abc import Iterator
 from pathlib import Path
 
+import distributed
 import pytest
 
 from fdd_engine.film import FilmError, render_film
 from fdd_engine.film.synthetic import fails_at, moving_square
-
-distributed = pytest.importorskip("distributed")
 
 TIMES = [0.0, 0.7, 1.4, 2.1, 2.8, 3.5, 4.2, 4.9]
 RENDER = functools.partial(moving_square, width=40, height=30, side=7)

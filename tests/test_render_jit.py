@@ -17,8 +17,6 @@ from fdd_engine.space import at
 from fdd_lang import ir
 from fdd_lang.span import Span
 
-pytest.importorskip("numba")
-
 W, H = 48, 36
 #: Largest difference a pixel may show and still count as agreeing.
 TOL = 1e-4

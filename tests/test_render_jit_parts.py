@@ -9,17 +9,14 @@ import pytest
 
 from fdd_engine.frame import SurfaceBlend
 from fdd_engine.render import handmade as hm
+from fdd_engine.render import jit_kernels as kern
+from fdd_engine.render import jit_textures as jt
 from fdd_engine.render.camera import _uniform, sample_offsets
+from fdd_engine.render.jit import _salt
+from fdd_engine.render.jit_scene import texture_ids
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import TEXTURES, sample_bilinear
 from fdd_lang import ir
-
-pytest.importorskip("numba")
-
-from fdd_engine.render import jit_kernels as kern  # noqa: E402
-from fdd_engine.render import jit_textures as jt  # noqa: E402
-from fdd_engine.render.jit import _salt  # noqa: E402
-from fdd_engine.render.jit_scene import texture_ids  # noqa: E402
 
 
 def test_sampling_hash_is_camera_uniform_bit_for_bit() -> None:

@@ -4,12 +4,16 @@
 the cursor, not the word being typed) to the LALR parser and asks which terminals it accepts.
 Keywords come back as the words to type, punctuation as itself, and the value kinds as
 placeholders (`<name>`, `<number>`, `<string>`, `<interpolation>`); the server adds object names,
-constants, textures and generators for the placeholders it knows how to fill.
+constants, textures and generators for the placeholders it knows how to fill. In an object
+statement only the parameter words of that kind are offered (the grammar accepts every kind's
+words there; the kind table says which belong to this one). `kind_snippets()`, `generators()`,
+`displacements()` and `textures()` give the rest of what completion offers, from the kind table.
 """
 
 from __future__ import annotations
 
-from fdd_lang.keywords import STATEMENT_WORDS
+from fdd_lang import kinds
+from fdd_lang.keywords import OBJECT_WORDS, STATEMENT_WORDS
 from fdd_lang.lexer import COMMENT, NUMBER, WORD, normalize, scan_line
 from fdd_lang.parser import _PUNCT_TYPES, convert, lark_parser
 from fdd_lang.statements import split, statement_tokens
@@ -79,4 +83,34 @@ def expected_at(text: str, line: int, character: int) -> list[str]:
     out = {w for w in (_spell(t) for t in accepts) if w is not None}
     if "$END" in accepts:
         out |= STATEMENT_WORDS
+    if first is not None and first.kind is WORD and first.text in OBJECT_WORDS:
+        (kind,) = kinds.by_keyword(first.text)
+        out -= set(kinds.param_words()) - set(kind.words())
     return sorted(out)
+
+
+def kind_snippets() -> dict[str, str]:
+    """Kind name -> an LSP snippet declaring an object of it (`sphere ${1:name} radius ${2:1}`)."""
+    return {k.name: kinds.snippet(k) for k in kinds.KINDS.values()}
+
+
+def generators() -> dict[str, str]:
+    """Classic `NEW` generator -> a one-line description with its parameters, for `<generator>`."""
+    return {g: f"{k.doc} ({' '.join(k.classic_names()) or 'no parameters'})"
+            for g, k in kinds.generators().items()}
+
+
+def displacements() -> dict[str, str]:
+    """Displacement function or classic generator -> a signature line (`wheel(axis, frequency)`)."""
+    out = {}
+    for d in kinds.DISPLACEMENTS.values():
+        sig = f"{d.name}({', '.join(p.name for p in d.params)})"
+        out[d.name] = f"{sig}: {d.doc}"
+        if d.generator:
+            out[d.generator] = f"{' '.join(p.name for p in d.params)}: {d.doc}"
+    return out
+
+
+def textures() -> dict[str, str]:
+    """Texture name -> its one-line doc."""
+    return {t.name: t.doc for t in kinds.TEXTURES.values()}

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from fdd_lang import ir
 from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, LineCache, normalize
 from fdd_lang.lower import Lowering, SourceFile, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
@@ -38,10 +39,6 @@ class ParseStats:
     lowered: int = 0  # object statements lowered (not reused) in the last update
 
 
-_STATEMENT_LIST = (
-    "a statement (NEW, let, include, scene, sphere, cylinder, plane, light, camera, key, "
-    "curve, chain, displacement, cut)"
-)
 
 
 class DocumentParser:
@@ -87,7 +84,7 @@ class DocumentParser:
                             Diagnostic(
                                 Severity.ERROR,
                                 "E101",
-                                f"unexpected '{tok.text}': expected {_STATEMENT_LIST}",
+                                f"unexpected '{tok.text}': expected {statement_list()}",
                                 where,
                             )
                         )

@@ -37,6 +37,13 @@ OBJECT_WORDS: set[str] = set()
 CLASSIC_RESERVED: set[str] = set()
 
 
+def statement_list() -> str:
+    """'a statement (NEW, let, ...)': what may start a statement, for messages."""
+    words = ["NEW", "let", "include", "scene", *kinds.object_keywords(), *kinds.curve_keywords()]
+    words += ["displacement", "cut"]
+    return f"a statement ({', '.join(words)})"
+
+
 def _refresh() -> None:
     objects = kinds.object_keywords()
     curves = tuple(kinds.curve_keywords())

@@ -337,3 +337,8 @@ def test_lookups_and_editor_data():
     assert kinds.snippet(kinds.by_name("plane")) == "plane ${1:name} size ${2:2} ${3:2}"
     with pytest.raises(kinds.UnknownKind):
         kinds.by_name("teapot")
+
+
+def test_the_statement_list_of_messages_names_a_registered_kind(torus):
+    (d,) = _compile("oops\n", True).diagnostics
+    assert d.code == "E101" and ", torus, curve" in d.message

@@ -323,6 +323,7 @@ _S = np.linspace(0.0, 1.0, 401)
 
 
 @given(st.floats(0, 3), st.floats(0, 3))
+@pytest.mark.slow
 def test_the_velocity_range_keeps_the_warp_monotonic(m0: float, m1: float):
     lo, hi = checks.VELOCITY_RANGE
     assert lo <= m0 <= hi and lo <= m1 <= hi

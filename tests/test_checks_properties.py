@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 import math
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -96,6 +97,7 @@ def _spans(v: object, out: set[Span]) -> None:
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scenes())
+@pytest.mark.slow
 def test_checker_never_raises_and_points_into_the_input(scene: ir.Scene):
     out = checks.check_scene(scene)
     spans: set[Span] = set()
@@ -111,6 +113,7 @@ def test_checker_never_raises_and_points_into_the_input(scene: ir.Scene):
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scenes())
+@pytest.mark.slow
 def test_checker_and_graph_agree_about_cycles(scene: ir.Scene):
     codes = {d.code for d in checks.check_scene(scene)}
     try:

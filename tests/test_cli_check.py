@@ -64,6 +64,7 @@ def test_warnings_alone_exit_0(tmp_path, capsys):
     assert [d["severity"] for d in json.loads(capsys.readouterr().out)["diagnostics"]] == ["warning"]
 
 
+@pytest.mark.slow
 def test_missing_file_exits_2(tmp_path):
     r = run("check", str(tmp_path / "nope.fdd"), DEMO)
     assert r.returncode == 2
@@ -95,6 +96,7 @@ def test_garbage_binary_or_empty_input_never_tracebacks(tmp_path, capsys, conten
         assert "Traceback" not in err and "internal error" not in err
 
 
+@pytest.mark.slow
 def test_binary_file_through_the_real_executable(tmp_path):
     f = tmp_path / "b.fdd"
     f.write_bytes(bytes(range(256)) * 4)
@@ -102,6 +104,7 @@ def test_binary_file_through_the_real_executable(tmp_path):
     assert r.returncode == 2 and "not UTF-8" in r.stderr and "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_compile_writes_the_ir_atomically(tmp_path):
     out = tmp_path / "deep" / "demo.json"
     r = run("compile", DEMO, "-o", str(out))

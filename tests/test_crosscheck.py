@@ -107,6 +107,7 @@ def test_psnr_of_a_known_error_and_of_identical_images() -> None:
     assert cc.psnr(a, a) == cc.PSNR_CAP_DB
 
 
+@pytest.mark.slow
 def test_one_exposure_for_both_images_keeps_a_brightness_error_visible() -> None:
     rng = np.random.default_rng(1)
     img = rng.uniform(0.0, 0.01, (24, 32, 3)).astype(np.float32)
@@ -125,6 +126,7 @@ def good() -> cc.CrosscheckResult:
     return run_check(asymmetric_frame())
 
 
+@pytest.mark.slow
 def test_matched_scene_passes(good: cc.CrosscheckResult) -> None:
     assert good.passed, good
     assert good.psnr >= cc.DEFAULT_THRESHOLD_DB and good.mean_abs_error < 0.01 and good.flip < 0.05
@@ -157,6 +159,7 @@ def _wider_fov(sensor: dict[str, Any]) -> None:
 
 
 @pytest.mark.parametrize("transform", [_flip_y, _wider_fov], ids=["flipped-y", "fov+10%"])
+@pytest.mark.slow
 def test_a_wrong_exporter_fails_the_check(transform: SensorEdit, good: cc.CrosscheckResult) -> None:
     bad = run_check(asymmetric_frame(), exporter=_wrong_camera(transform))
     assert not bad.passed
@@ -164,6 +167,7 @@ def test_a_wrong_exporter_fails_the_check(transform: SensorEdit, good: cc.Crossc
     assert bad.flip > 3 * good.flip
 
 
+@pytest.mark.slow
 def test_emission_is_compared_as_seen_directly() -> None:
     """An emitting ball beside a floor: Mitsuba's area light would light the floor, the engine's
     emission does not; the two-pass Mitsuba render compares what both mean by emission."""
@@ -188,6 +192,7 @@ def test_emission_is_compared_as_seen_directly() -> None:
     assert cc.compare(result.engine_linear, one_pass, result.exposure).psnr < result.psnr - 5.0
 
 
+@pytest.mark.slow
 def test_blended_surface_states_match() -> None:
     a, b = surf((0.9, 0.1, 0.1), 0.4), surf((0.1, 0.1, 0.9))
     frame = asymmetric_frame()
@@ -197,6 +202,7 @@ def test_blended_surface_states_match() -> None:
     assert result.passed, result
 
 
+@pytest.mark.slow
 def test_black_frames_do_not_pass() -> None:
     frame = asymmetric_frame()
     dark = dataclasses.replace(frame, objects=tuple(s for s in frame.objects if s.obj.kind != "light"))
@@ -223,6 +229,7 @@ def test_write_outputs(good: cc.CrosscheckResult, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("time", ["2", "7"], ids=["moving-camera", "after-the-cut"])
+@pytest.mark.slow
 def test_example_scene_passes(time: str, capsys: pytest.CaptureFixture[str]) -> None:
     rc = main(["crosscheck", str(EXAMPLES / "flight_camera.fdd"), "--time", time, "--size", "48x36",
                "--spp", str(SPP), "--engine", "numpy", "--variant", VARIANT, "--json"])
@@ -232,6 +239,7 @@ def test_example_scene_passes(time: str, capsys: pytest.CaptureFixture[str]) -> 
     assert {"psnr", "mean_abs_error", "flip", "paths"} <= set(out)
 
 
+@pytest.mark.slow
 def test_cli_fails_with_a_wrong_field_of_view(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
                                               capsys: pytest.CaptureFixture[str]) -> None:
     real = mitsuba_sensor.vertical_fov_degrees
@@ -244,6 +252,7 @@ def test_cli_fails_with_a_wrong_field_of_view(monkeypatch: pytest.MonkeyPatch, t
     assert (tmp_path / "ballet_diff.png").is_file() and (tmp_path / "ballet_flip.png").is_file()
 
 
+@pytest.mark.slow
 def test_cli_default_variant_is_reported(capsys: pytest.CaptureFixture[str]) -> None:
     from fdd_engine.export.mitsuba_runtime import choose_variant
 
@@ -260,6 +269,7 @@ def test_cli_default_variant_is_reported(capsys: pytest.CaptureFixture[str]) -> 
     (["--variant", "no_such_variant"], "--variant"),
     (["--exposure", "-1"], "--exposure"),
 ])
+@pytest.mark.slow
 def test_cli_usage_errors_exit_2(argv: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["crosscheck", str(EXAMPLES / "ballet.fdd"), *argv]) == 2
     assert message in capsys.readouterr().err

@@ -131,6 +131,7 @@ def _band(mi, axis: str, fraction: float, m: float = 1.0, d: float = 3.0) -> flo
 
 
 @pytest.mark.parametrize("m,d", [(1.0, 3.0), (2.5, 1.5)])
+@pytest.mark.slow
 def test_fov_matches_window(mi, m: float, d: float) -> None:
     """A band from half the window's extent to past its edge covers a quarter of the image, and one
     starting 2 pixels inside the window's top edge covers the top 2 rows, each within half a pixel
@@ -142,6 +143,7 @@ def test_fov_matches_window(mi, m: float, d: float) -> None:
     assert abs(_band(mi, "y", 1.0 - 4.0 / w, m, d) - 2.0) <= 0.5  # ... and at its left edge
 
 
+@pytest.mark.slow
 def test_capped_cylinder(mi, tmp_path: Path) -> None:
     """Both caps exist and face outward: an emissive cylinder seen along its axis, from above and from
     below, shows its cap (Mitsuba's area emitters are one-sided, the open tube would look black)."""
@@ -194,6 +196,7 @@ def _sphere_hit_uv(cam_d: float, m: float, px: float, py: float, w: int, h: int,
     return np.array([[phi / (2 * math.pi), (theta + math.pi / 2) / math.pi]]), p[None, :]
 
 
+@pytest.mark.slow
 def test_textured_sphere(mi, tmp_path: Path) -> None:
     """A texture is baked in Mitsuba's sphere (u, v) from the in-engine texture: under a white
     constant environment (ambient) each pixel shows kd, equal to our texture at the hit point."""
@@ -218,6 +221,7 @@ def test_textured_sphere(mi, tmp_path: Path) -> None:
     assert checked >= 20
 
 
+@pytest.mark.slow
 def test_blend_is_exact_weighting(mi, tmp_path: Path) -> None:
     """SurfaceBlend(a, b, w) -> blendbsdf: colour (1-w)·a + w·b (w weights b), emission blended too."""
     red = ir.SurfaceState(0, 0, diffuse=(1.0, 0.0, 0.0))
@@ -230,6 +234,7 @@ def test_blend_is_exact_weighting(mi, tmp_path: Path) -> None:
     np.testing.assert_allclose(centre, [0.75, 0.25 * 0.4, 0.25], atol=0.04)
 
 
+@pytest.mark.slow
 def test_specular_export_loads(mi, tmp_path: Path) -> None:
     """A Phong specular surface exports as diffuse + Fresnel-free Beckmann lobe and renders brighter
     than the same surface without specular."""
@@ -244,6 +249,7 @@ def test_specular_export_loads(mi, tmp_path: Path) -> None:
     assert lum(imgs[0])[H // 2, W // 2] > 1.5 * lum(imgs[1])[H // 2, W // 2]
 
 
+@pytest.mark.slow
 def test_non_similar_sphere_becomes_mesh(mi, tmp_path: Path) -> None:
     """A sphere under a non-uniform scale is exported as a PLY mesh: its silhouette is the ellipsoid."""
     emissive = ir.SurfaceState(0, 0, diffuse=(0, 0, 0), emission=(1, 1, 1))
@@ -273,6 +279,7 @@ def test_invisible_objects_and_keys_are_skipped(mi) -> None:
 # --------------------------------------------------------------------------- XML file
 
 
+@pytest.mark.slow
 def test_xml_is_deterministic_and_relative(tmp_path: Path) -> None:
     tex = ir.SurfaceState(0, 0, kind="texture", texture="rubik")
     fr = frame(state("cube", ir.Plane(1, 1), at(), tex), state("lamp", ir.Light(), at(-1, 0, 1)))
@@ -339,6 +346,7 @@ _POLE_AWAY = np.column_stack([[0, 0, 1.0], [1.0, 0, 0], [0, 1.0, 0]])  # the sph
     ("rubik", "can", ir.Cylinder(0.6, 0.8), at(0, 0, -0.4, np.array([[1, 0.3, 0], [0, 0.8, 0], [0, 0, 1.0]])),
      _ABOVE),
 ])
+@pytest.mark.slow
 def test_baked_textures_match_in_engine(mi, tmp_path: Path, texture: str, name: str, geom: object,
                                         world: np.ndarray, cam_world: np.ndarray) -> None:
     """Every primitive part's bake follows the in-engine (u, v): with ambient 1 and no light, the
@@ -350,6 +358,7 @@ def test_baked_textures_match_in_engine(mi, tmp_path: Path, texture: str, name: 
     _assert_matches_engine(mi, fr, tmp_path)
 
 
+@pytest.mark.slow
 def test_picture_surface_is_baked(mi, tmp_path: Path) -> None:
     """A picture state reads its file relative to base_dir (the scene's folder) and is baked like a
     texture; an asymmetric picture catches any flip."""
@@ -408,6 +417,7 @@ def test_white_diffuse_leaves_no_room_for_specular() -> None:
 
 
 
+@pytest.mark.slow
 def test_path_tube_has_the_engine_radius(mi) -> None:
     """The tube's apparent width is 2·TUBE_RADIUS, as in-engine: a black tube across a white sky."""
     from fdd_engine.export.mitsuba_shapes import TUBE_RADIUS

@@ -38,6 +38,7 @@ def test_unknown_variants_fall_back_to_scalar(mi, fresh: Path) -> None:
     assert rt.choose_variant(("no_such_variant",)) == "scalar_rgb"
 
 
+@pytest.mark.slow
 def test_crashing_probe_does_not_crash_us(fresh: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A variant whose first render aborts the process (as llvm does with LLVM 15/16) is just 'no'."""
     monkeypatch.setattr(rt, "_PROBE", "import os\nos.abort()\n")
@@ -87,6 +88,7 @@ def _scene_json(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_cli_writes_loadable_xml(mi, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     src = _scene_json(tmp_path)
     out = tmp_path / "out" / "frame.xml"
@@ -147,6 +149,7 @@ def test_cli_bad_ir_is_an_input_error(tmp_path: Path, capsys: pytest.CaptureFixt
     assert "not a valid compiled scene" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_unknown_texture_is_an_input_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     scene = ir.Scene(objects=(
         ir.Object("board", ir.Plane(), surface=(ir.SurfaceState(0, 10, kind="texture", texture="plaid"),)),

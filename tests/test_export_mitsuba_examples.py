@@ -31,6 +31,7 @@ def test_there_are_examples() -> None:
 
 @pytest.mark.parametrize("when", ["start", "mid"])
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.stem)
+@pytest.mark.slow
 def test_example_renders_in_mitsuba(mi, tmp_path: Path, path: Path, when: str) -> None:
     scene = _scene(path)
     t = 0.0 if when == "start" else 0.5 * scene_duration(scene)

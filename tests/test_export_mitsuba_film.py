@@ -42,6 +42,7 @@ def _unit(v: tuple[float, float, float]) -> np.ndarray:
     return a / np.linalg.norm(a)
 
 
+@pytest.mark.slow
 def test_film_across_the_cut(mi, tmp_path: Path, writes: dict[str, int]) -> None:
     """flight_camera.fdd cuts from the flyer (d 1, m 1) to the watcher (d 2, m 1.5) at t = 5: frames
     at 0 and 4 get the flyer's sensor, the frame at 8 the watcher's, each loads and renders."""
@@ -97,6 +98,7 @@ def test_film_across_the_cut(mi, tmp_path: Path, writes: dict[str, int]) -> None
     assert writes == {} and sorted(res.iterdir()) == files
 
 
+@pytest.mark.slow
 def test_film_frames_are_the_single_frame_exports(tmp_path: Path) -> None:
     """Frame i is exactly the export at frame_times(A, B, N, cyclic)[i]; salto_metamorphose is cyclic,
     so 0:8:4 samples 0, 2, 4, 6 (8 would repeat frame 0). Its surfaces change over time, and the
@@ -118,6 +120,7 @@ def test_film_frames_are_the_single_frame_exports(tmp_path: Path) -> None:
     assert named == {f.name for f in res.iterdir()} and len(named) >= 2
 
 
+@pytest.mark.slow
 def test_write_film_removes_stale_resources_once_at_the_end(tmp_path: Path) -> None:
     """A resource only frame 0 names survives frames 1.. (removal waits for the last frame); one from
     an earlier export that no frame names is removed."""

@@ -29,6 +29,7 @@ def test_parse_frames() -> None:
             parse_frames(bad)
 
 
+@pytest.mark.slow
 def test_run_film_writes_frames_preview_and_sheet(tmp_path: Path) -> None:
     args = _parser().parse_args(["--frames", "0:6:4", "--cyclic", "-o", str(tmp_path / "f" / "%02d.png"),
                                  "--workers", "1", "--preview", str(tmp_path / "p.gif"),

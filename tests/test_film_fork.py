@@ -50,6 +50,7 @@ def _film(scene, out: Path, workers: int) -> list[bytes]:
 
 
 @pytest.mark.parametrize("ext", [".png", ".exr"])
+@pytest.mark.slow
 def test_workers_after_the_parent_used_openmp_and_openexr(scene, tmp_path: Path, ext: str) -> None:
     """PNG films fork their workers, EXR films start them from a forkserver (render_film._start_method)."""
     expected = "forkserver" if ext == ".exr" else render_film_module.START_METHOD
@@ -66,6 +67,7 @@ def test_workers_after_the_parent_used_openmp_and_openexr(scene, tmp_path: Path,
 
 
 @pytest.mark.parametrize("method", ["forkserver", "spawn"])
+@pytest.mark.slow
 def test_other_start_methods_give_the_same_bytes(scene, tmp_path: Path, method: str,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     serial = _film(scene, tmp_path / "serial%02d.png", workers=1)
@@ -73,6 +75,7 @@ def test_other_start_methods_give_the_same_bytes(scene, tmp_path: Path, method: 
     assert _film(scene, tmp_path / "pool%02d.png", workers=2) == serial
 
 
+@pytest.mark.slow
 def test_the_parent_thread_keeps_its_numba_threads(scene, tmp_path: Path) -> None:
     import numba
 

@@ -64,6 +64,7 @@ def _serial(tmp: Path) -> list[bytes]:
     return [p.read_bytes() for p in render_film(None, range(6), tmp / "ref", moving_square, workers=1)]
 
 
+@pytest.mark.slow
 def test_crash_mid_write_leaves_no_partial_frame_and_resume_finishes(tmp_path: Path) -> None:
     out = tmp_path / "film"
     proc = subprocess.run([sys.executable, "-c", _CRASH, str(out), "3"], capture_output=True, text=True,

@@ -39,12 +39,14 @@ def test_process_pool_same_bytes(tmp_path: Path, serial: list[bytes]) -> None:
     assert [p.read_bytes() for p in paths] == serial
 
 
+@pytest.mark.slow
 def test_dask_same_bytes(tmp_path: Path, serial: list[bytes], cluster: str) -> None:
     assert cluster.startswith("tcp://127.0.0.1:")
     paths = render_film(None, TIMES, tmp_path, RENDER, scheduler=cluster, progress=False)
     assert [p.read_bytes() for p in paths] == serial
 
 
+@pytest.mark.slow
 def test_dask_resume_renders_only_missing(tmp_path: Path, serial: list[bytes], cluster: str) -> None:
     paths = render_film(None, TIMES, tmp_path, RENDER, workers=1, progress=False)
     paths[3].unlink()
@@ -55,6 +57,7 @@ def test_dask_resume_renders_only_missing(tmp_path: Path, serial: list[bytes], c
     assert paths[0].stat().st_mtime_ns == kept
 
 
+@pytest.mark.slow
 def test_worker_error_propagates(tmp_path: Path, cluster: str) -> None:
     bad = functools.partial(fails_at, bad_time=2.0)
     with pytest.raises(ValueError, match="t=2.0"):
@@ -69,6 +72,7 @@ def test_frames_of_different_sizes_are_refused(tmp_path: Path) -> None:
         render_film(None, [0.0], tmp_path, RENDER, workers=1, progress=False, size=(32, 24))
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_a_clear_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import importlib
 

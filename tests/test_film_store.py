@@ -70,6 +70,7 @@ def test_other_channel_counts(tmp_path: Path, channels: int) -> None:
 
 @settings(max_examples=60, deadline=None)
 @given(st.integers(1, 9), st.integers(1, 9), st.integers(0, 2**32 - 1), st.integers(1, 4))
+@pytest.mark.slow
 def test_codecs_invert_on_random_frames(w: int, h: int, seed: int, colours: int) -> None:
     rng = np.random.default_rng(seed)
     a = (rng.integers(0, colours, (h, w, 3)) * 60).astype(np.uint8)
@@ -123,6 +124,7 @@ def _small_film(tmp_path: Path) -> bytes:
     return (tmp_path / "s.fddfilm").read_bytes()
 
 
+@pytest.mark.slow
 def test_every_truncation_is_a_clear_error(tmp_path: Path) -> None:
     data = _small_film(tmp_path)
     bad = tmp_path / "t.fddfilm"
@@ -132,6 +134,7 @@ def test_every_truncation_is_a_clear_error(tmp_path: Path) -> None:
             _decoded(bad)
 
 
+@pytest.mark.slow
 def test_every_flipped_byte_is_detected(tmp_path: Path) -> None:
     data = _small_film(tmp_path)
     bad = tmp_path / "c.fddfilm"

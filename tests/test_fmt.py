@@ -177,6 +177,7 @@ def _scene_text(draw) -> str:
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_scene_text())
+@pytest.mark.slow
 def test_generated_scenes_survive_formatting(text):
     before = compile_text(text)
     assert not [d for d in before.diagnostics if d.code.startswith("E1")], before.diagnostics

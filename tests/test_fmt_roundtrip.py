@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import string
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -163,6 +164,7 @@ def _scene(draw) -> ir.Scene:
     suppress_health_check=[HealthCheck.too_slow],
 )
 @given(_scene())
+@pytest.mark.slow
 def test_scene_text_scene_and_formatted_text_scene_are_equal(scene):
     text = scene_to_text(scene)
     r = compile_text(text, "gen.fdd", base_dir="/")

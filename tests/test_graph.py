@@ -116,6 +116,7 @@ _graphs = st.integers(1, 12).flatmap(lambda n: st.lists(
 
 @settings(max_examples=200, deadline=None)
 @given(_graphs)
+@pytest.mark.slow
 def test_find_cycles_agrees_with_a_reference_and_returns_real_cycles(adj: list[list[int]]):
     g = {f"n{i}": [f"n{j}" for j in ts] for i, ts in enumerate(adj)}
     cycles = graph.find_cycles(g)
@@ -131,6 +132,7 @@ def test_find_cycles_agrees_with_a_reference_and_returns_real_cycles(adj: list[l
 
 @settings(max_examples=100, deadline=None)
 @given(_graphs)
+@pytest.mark.slow
 def test_evaluation_order_respects_every_edge_of_a_dag(adj: list[list[int]]):
     # Keep only edges to lower indices: a DAG by construction.
     objs = []

@@ -114,6 +114,7 @@ def _same_result(text: str) -> None:
 
 
 @pytest.mark.parametrize("seed", range(3))
+@pytest.mark.slow
 def test_every_generated_statement_takes_the_fast_path_and_builds_the_lark_node(seed):
     lines = generated_lines(seed)[1:]
     declined = [line for line in lines if not _same_node(line)]
@@ -121,6 +122,7 @@ def test_every_generated_statement_takes_the_fast_path_and_builds_the_lark_node(
 
 
 @pytest.mark.parametrize("seed", range(3))
+@pytest.mark.slow
 def test_generated_scenes_give_the_same_ir_spans_and_diagnostics(seed):
     lines = generated_lines(seed)
     keys = [f"NEW FDDObj.ReadKey t( 0 0 C1 p {i} 0 0 )" for i in range(len(lines))]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -95,6 +96,7 @@ def test_any_text_compiles_without_raising(text):
 
 @settings(max_examples=_N, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(_text, min_size=2, max_size=4))
+@pytest.mark.slow
 def test_incremental_updates_equal_cold_compiles(versions):
     ip = IncrementalParser()
     for text in versions:
@@ -106,6 +108,7 @@ def test_incremental_updates_equal_cold_compiles(versions):
 
 @settings(max_examples=_N, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_text)
+@pytest.mark.slow
 def test_fast_paths_change_nothing_on_any_text(text):
     a = IncrementalParser(fast=True).update(text)
     b = IncrementalParser(fast=False).update(text)
@@ -140,6 +143,7 @@ def _mutant(draw) -> str:
 
 @settings(max_examples=_N * 2, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_mutant())
+@pytest.mark.slow
 def test_fast_paths_agree_with_lark_on_mutated_classic_text(text):
     a = IncrementalParser(fast=True).update(text)
     b = IncrementalParser(fast=False).update(text)

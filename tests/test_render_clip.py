@@ -92,6 +92,7 @@ point = st.tuples(coord, coord, coord)
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.tuples(point, point), min_size=1, max_size=20))
+@pytest.mark.slow
 def test_random_segments_never_leave_the_window(segs) -> None:
     p0 = np.array([s[0] for s in segs], float)
     p1 = np.array([s[1] for s in segs], float)

@@ -44,6 +44,7 @@ def test_numpy_modulo_port() -> None:
 
 
 @pytest.mark.parametrize("name", sorted(TEXTURES))
+@pytest.mark.slow
 def test_each_texture_kernel_matches_its_numpy_twin(name: str) -> None:
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     n = 2000
@@ -62,6 +63,7 @@ def test_each_texture_kernel_matches_its_numpy_twin(name: str) -> None:
         assert np.ptp(ref) > 0.1  # the sample points see the pattern, not one flat colour
 
 
+@pytest.mark.slow
 def test_picture_kernel_matches_sample_bilinear() -> None:
     rng = np.random.default_rng(5)
     img = rng.random((5, 7, 3))

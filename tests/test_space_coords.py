@@ -96,6 +96,7 @@ def test_transform_extent_rotated_box_grows() -> None:
 
 @settings(max_examples=40, deadline=None)
 @given(st.lists(vec, min_size=1, max_size=10), vec, vec.filter(lambda v: np.linalg.norm(v) > 0.1), small)
+@pytest.mark.slow
 def test_transported_box_contains_transported_points(
     pts: list[tuple[float, ...]], t: tuple[float, ...], axis: tuple[float, ...], ang: float
 ) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections import Counter
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -98,6 +99,7 @@ def once(nodes: object) -> dict[str, int]:
 
 @settings(max_examples=60, deadline=None)
 @given(st.data())
+@pytest.mark.slow
 def test_random_trees_and_edits(data: st.DataObject) -> None:
     size = data.draw(st.integers(min_value=1, max_value=7), label="size")
     tree = CSTree()

@@ -140,6 +140,7 @@ def test_bspline_cubic_bezier_case() -> None:
 
 @settings(max_examples=40, deadline=None)
 @given(st.lists(point, min_size=2, max_size=9), st.integers(min_value=1, max_value=4))
+@pytest.mark.slow
 def test_bspline_endpoints_and_derivative(pts: list[tuple[float, float, float]], degree: int) -> None:
     path = BSplinePath(pts, degree)
     assert path.degree == min(degree, len(pts) - 1)

@@ -4,6 +4,7 @@ the numbers each of them gets when evaluated alone, through the per-object path.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -67,6 +68,7 @@ times = st.lists(st.floats(-1.0, 15.0), min_size=1, max_size=6)
 
 @FAST
 @given(shared_structure(), times)
+@pytest.mark.slow
 def test_group_evaluation_equals_each_object_alone(scene: ir.Scene, ts: list[float]):
     ctx = EvalContext(scene)
     members = [o.name for o in scene.objects if o.name.startswith("m")]
@@ -82,6 +84,7 @@ def test_group_evaluation_equals_each_object_alone(scene: ir.Scene, ts: list[flo
 
 @FAST
 @given(shared_structure(), times)
+@pytest.mark.slow
 def test_group_evaluation_does_not_depend_on_the_other_times(scene: ir.Scene, ts: list[float]):
     arrays = evaluate_frames(scene, np.array(ts))
     for k, t in enumerate(ts):

@@ -147,6 +147,7 @@ def test_restore_without_position_between_absolute_bounds_interpolates_them():
         np.testing.assert_allclose(world(scene, "a", t)[:3, 3], expected, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_thesis_demo_key_times():
     sphere = obj("sphere_1", S(0, 0, position=P(3, 0, 1)), S(5, 7, displacements=(D("salto", 1, 0, 0, 1),)),
                  S(10, 10, position=P(1, 5, 1)))
@@ -389,6 +390,7 @@ def test_vertical_fallback_continues_a_tilt_along_x():
 # --------------------------------------------------------------------------- chains
 
 
+@pytest.mark.slow
 def test_a_deep_positioning_chain_is_exact_and_fast_enough_to_run():
     objs = [obj("o0", S(0, 0, position=P(0, 0, 0)), S(4, 4, position=P(2, 0, 0)))]
     for k in range(1, 40):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -80,6 +81,7 @@ times = st.lists(st.floats(-1.0, 20.0), min_size=1, max_size=6)
 
 @FAST
 @given(scenes(), times)
+@pytest.mark.slow
 def test_every_basis_is_orthonormal_with_determinant_one(scene: ir.Scene, ts: list[float]):
     arrays = evaluate_frames(scene, np.array(ts))
     assert np.all(at.is_rigid(arrays.world, tol=1e-8))
@@ -87,6 +89,7 @@ def test_every_basis_is_orthonormal_with_determinant_one(scene: ir.Scene, ts: li
 
 @FAST
 @given(scenes(), times)
+@pytest.mark.slow
 def test_vectorised_evaluation_equals_frame_by_frame(scene: ir.Scene, ts: list[float]):
     arrays = evaluate_frames(scene, np.array(ts))
     for k, t in enumerate(ts):
@@ -98,6 +101,7 @@ def test_vectorised_evaluation_equals_frame_by_frame(scene: ir.Scene, ts: list[f
 
 @FAST
 @given(scenes(), times, st.data())
+@pytest.mark.slow
 def test_selective_evaluation_equals_whole_scene(scene: ir.Scene, ts: list[float], data: st.DataObject):
     name = data.draw(st.sampled_from([o.name for o in scene.objects]))
     whole = evaluate_frames(scene, np.array(ts))
@@ -109,6 +113,7 @@ def test_selective_evaluation_equals_whole_scene(scene: ir.Scene, ts: list[float
 
 @FAST
 @given(scenes(far_targets=True), st.floats(-0.5, 18.0))
+@pytest.mark.slow
 def test_trajectories_are_continuous(scene: ir.Scene, t: float):
     delta = 1e-8
     arrays = evaluate_frames(scene, np.array([t, t + delta]))
@@ -131,6 +136,7 @@ def c1_tracks(draw: st.DrawFn) -> ir.Scene:
 
 @FAST
 @given(c1_tracks())
+@pytest.mark.slow
 def test_c1_interpolation_is_c1_in_time_at_every_border(scene: ir.Scene):
     h = 1e-6
     track = scene.objects[0].track
@@ -153,6 +159,7 @@ def test_c1_interpolation_is_c1_in_time_at_every_border(scene: ir.Scene):
 @FAST
 @given(st.lists(st.tuples(st.floats(0, 10), st.floats(0, 3)), min_size=0, max_size=5),
        st.lists(st.floats(-1, 15), min_size=0, max_size=12))
+@pytest.mark.slow
 def test_binary_search_slices_classify_like_the_track_rule(spans: list[tuple[float, float]], ts: list[float]):
     """`positioning.slices` (three binary searches) and `track.locate` (per time) agree, overlaps included."""
     from fdd_engine.time.positioning import slices

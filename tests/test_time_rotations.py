@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -21,11 +22,13 @@ def _random_rotation(w: np.ndarray) -> np.ndarray:
 
 
 @given(vec)
+@pytest.mark.slow
 def test_exp_matches_the_axis_angle_rotation(w):
     np.testing.assert_allclose(so3.exp(w[None])[0], _random_rotation(w), atol=1e-12)
 
 
 @given(vec)
+@pytest.mark.slow
 def test_log_inverts_exp_up_to_the_shortest_angle(w):
     r = _random_rotation(w)
     back = so3.exp(so3.log(r[None]))[0]
@@ -43,6 +46,7 @@ def test_log_near_zero_and_at_pi():
 
 @given(vec, vec)
 @settings(max_examples=50)
+@pytest.mark.slow
 def test_right_jacobian_inverse_gives_the_body_velocity(phi, dphi):
     if np.linalg.norm(phi) > 3.0:
         phi = phi * (3.0 / np.linalg.norm(phi))
@@ -63,6 +67,7 @@ def test_identity_time_warp_and_eased_warp():
 
 @given(vec, vec, vec, vec, st.sampled_from(["C0", "C1"]))
 @settings(max_examples=60)
+@pytest.mark.slow
 def test_interpolated_bases_stay_orthonormal_and_hit_both_ends(w0, w1, om0, om1, manner):
     r0, r1 = _random_rotation(w0), _random_rotation(w1)
     ends = PairEnds(1.0, 3.0, np.zeros(3), r0, np.ones(3), r1, np.zeros(3), om0, np.zeros(3), om1, manner)

@@ -128,6 +128,7 @@ def _demo_like() -> ir.Scene:
     return ir.Scene(objects=(key, ball, cam))
 
 
+@pytest.mark.slow
 def test_vectorised_frames_equal_frame_by_frame():
     scene = _demo_like()
     times = np.linspace(-1.0, 12.0, 53)

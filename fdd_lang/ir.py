@@ -27,11 +27,15 @@ def _span() -> Any:
     return field(default=NO_SPAN, compare=False, repr=False)
 
 
+# The classes a large scene has many of (states, positions, references, objects) are slotted and
+# built by `span.fast_init`: a 10,000-line classic scene has about 100,000 of them.
+
+
 # --------------------------------------------------------------------------- references
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Ref:
     """A use of an object's name; resolved through `Scene.object`."""
 
@@ -43,7 +47,6 @@ class Ref:
 # Each primitive is expressed in its own coordinate system (the object's CS).
 
 
-@fast_init
 @dataclass(frozen=True)
 class Sphere:
     """Centred on the CS origin."""
@@ -52,7 +55,6 @@ class Sphere:
     kind: Literal["sphere"] = "sphere"
 
 
-@fast_init
 @dataclass(frozen=True)
 class Cylinder:
     """Axis +z, base disc at z = 0, top disc at z = height; capped."""
@@ -62,7 +64,6 @@ class Cylinder:
     kind: Literal["cylinder"] = "cylinder"
 
 
-@fast_init
 @dataclass(frozen=True)
 class Plane:
     """A bounded rectangle in the CS's xy-plane, centred on the origin, normal +z."""
@@ -72,7 +73,6 @@ class Plane:
     kind: Literal["plane"] = "plane"
 
 
-@fast_init
 @dataclass(frozen=True)
 class Light:
     """A point light at the CS origin."""
@@ -82,7 +82,6 @@ class Light:
     kind: Literal["light"] = "light"
 
 
-@fast_init
 @dataclass(frozen=True)
 class Camera:
     """Eye at (-distance, 0, 0) in the camera's CS, looking along +x, +z up (thesis §3.1)."""
@@ -92,7 +91,6 @@ class Camera:
     kind: Literal["camera"] = "camera"
 
 
-@fast_init
 @dataclass(frozen=True)
 class Key:
     """A named coordinate system with no geometry: a position (and orientation) to refer to."""
@@ -100,7 +98,6 @@ class Key:
     kind: Literal["key"] = "key"
 
 
-@fast_init
 @dataclass(frozen=True)
 class HermiteCurve:
     """A C1 space curve through `points` with the given tangents, one cubic segment per pair."""
@@ -110,7 +107,6 @@ class HermiteCurve:
     kind: Literal["hermite"] = "hermite"
 
 
-@fast_init
 @dataclass(frozen=True)
 class BSplineCurve:
     """A B-spline of `degree` over `points` with a uniform endpoint-interpolating knot vector."""
@@ -120,7 +116,6 @@ class BSplineCurve:
     kind: Literal["bspline"] = "bspline"
 
 
-@fast_init
 @dataclass(frozen=True)
 class ParabolaChain:
     """Ballistic arcs under gravity (0, 0, -9.81) from points[i] to points[i+1] in times[i] seconds."""
@@ -140,7 +135,7 @@ PATH_KINDS: set[str] = set()
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PointPosition:
     """`p x y z`: an implicit key at a point of the parent CS."""
 
@@ -149,7 +144,7 @@ class PointPosition:
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class RefPosition:
     """`p NAME`: a key's transform, a curve followed over the state, or another object's origin."""
 
@@ -161,7 +156,7 @@ Position = PointPosition | RefPosition
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class LookAt:
     """`l NAME target|derivative`: orientation toward NAME, or along NAME's path derivative."""
 
@@ -171,7 +166,7 @@ class LookAt:
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Displacement:
     """One entry of a displacement stack.
 
@@ -189,7 +184,7 @@ class Displacement:
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ATState:
     """A state [ta, tb] of an object's track (thesis §2.2, B.2.3.2)."""
 
@@ -205,7 +200,7 @@ class ATState:
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class SurfaceState:
     """A state of a time-variate surface (thesis §2.3, B.2.3.5)."""
 
@@ -230,7 +225,7 @@ DEFAULT_SURFACE = SurfaceState(0.0, 0.0)
 
 
 @fast_init
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Object:
     name: str
     geometry: Geometry
@@ -251,7 +246,6 @@ class Object:
         return self.geometry.kind in PATH_KINDS
 
 
-@fast_init
 @dataclass(frozen=True)
 class Cut:
     """From `time` on, `camera` is the active camera (the cut list, thesis fig. 2.1)."""
@@ -261,7 +255,6 @@ class Cut:
     span: Span = _span()
 
 
-@fast_init
 @dataclass(frozen=True)
 class Settings:
     duration: float | None = None
@@ -276,7 +269,6 @@ class Settings:
     span: Span = _span()
 
 
-@fast_init
 @dataclass(frozen=True)
 class Scene:
     objects: tuple[Object, ...] = ()

@@ -207,17 +207,20 @@ class Kind:
 
     def build(self, values: Mapping[str, Any]) -> Any:
         """The IR geometry from parameter values; omitted parameters take their defaults."""
-        done = dict(values)
-        for p in self.params:
-            if p.name not in done:
-                d = p.default
-                if d is REQUIRED:
-                    raise ValueError(f"{self.name}: parameter '{p.name}' is required")
-                done[p.name] = d(done) if callable(d) else d
-        extra = set(done) - {p.name for p in self.params}
-        if extra:
-            raise ValueError(f"{self.name}: no parameter {', '.join(sorted(extra))}")
-        return self.ir_class(**done)
+        if len(values) != len(self.params):
+            done = dict(values)
+            for p in self.params:
+                if p.name not in done:
+                    d = p.default
+                    if d is REQUIRED:
+                        raise ValueError(f"{self.name}: parameter '{p.name}' is required")
+                    done[p.name] = d(done) if callable(d) else d
+            values = done
+        try:
+            return self.ir_class(**values)
+        except TypeError:
+            extra = set(values) - {p.name for p in self.params}
+            raise ValueError(f"{self.name}: no parameter {', '.join(sorted(extra))}") from None
 
     def defaults(self) -> Any:
         """The geometry every parameter of which is its default (what a bare `NEW` gives)."""

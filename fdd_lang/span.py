@@ -13,11 +13,12 @@ T = TypeVar("T", bound=type)
 
 
 def fast_init(cls: T) -> T:
-    """Give a frozen dataclass an `__init__` that stores all fields at once.
+    """Give a frozen slotted dataclass an `__init__` that stores its fields through the slots.
 
-    The generated one calls `object.__setattr__` once per field, which makes building the IR of
-    a large scene (millions of spans and states) several times slower than storing into the
-    instance's dict (or its slots) directly. Same signature, same defaults; nothing else changes.
+    The generated one calls `object.__setattr__` once per field, which makes the spans of a large
+    scene (eight or more per classic line) the largest cost of lowering it; storing through each
+    slot's descriptor takes about half the time. Same signature, same defaults. (Only for slotted
+    classes: writing into an instance's `__dict__` would make every later attribute read slower.)
     """
     flds = [f for f in fields(cls) if f.init]
     env: dict = {}
@@ -30,12 +31,11 @@ def fast_init(cls: T) -> T:
         else:
             env[f"_d_{f.name}"] = f.default
             args.append(f"{f.name}=_d_{f.name}")
-    if "__slots__" in cls.__dict__:
-        for f in flds:
-            env[f"_s_{f.name}"] = cls.__dict__[f.name].__set__
-        body = "".join(f"    _s_{f.name}(self, {f.name})\n" for f in flds)
-    else:
-        body = "    d = self.__dict__\n" + "".join(f"    d['{f.name}'] = {f.name}\n" for f in flds)
+    if "__slots__" not in cls.__dict__:
+        raise TypeError(f"{cls.__name__}: fast_init is for slotted dataclasses")
+    for f in flds:
+        env[f"_s_{f.name}"] = cls.__dict__[f.name].__set__
+    body = "".join(f"    _s_{f.name}(self, {f.name})\n" for f in flds)
     exec(f"def __init__(self, {', '.join(args)}):\n{body or '    pass'}\n", env)  # noqa: S102
     init = env["__init__"]
     init.__qualname__ = f"{cls.__qualname__}.__init__"

@@ -17,7 +17,7 @@ from typing import Literal
 
 import pytest
 
-from fdd_lang import ir, keywords, kinds, parser
+from fdd_lang import ir, keywords, kinds, parser, registry
 from fdd_lang.compiler import IncrementalParser
 from fdd_lang.fastpath import classic_line
 from fdd_lang.fmt import format_text
@@ -127,6 +127,10 @@ def missing_pieces(kind: kinds.Kind) -> list[str]:
         out.append(f"{name}: the IR's JSON decoder does not know {kind.ir_class.__name__}")
     if kind.path != (name in ir.PATH_KINDS):
         out.append(f"{name}: ir.PATH_KINDS disagrees with the table (path={kind.path})")
+    if kind.generator is not None and registry.PRIMITIVES.get(kind.generator) != (name, kind.classic_names()):
+        out.append(f"{name}: the registry view (fdd_lang.registry.PRIMITIVES) lacks {kind.generator}")
+    if not kind.curve and registry.OBJECT_PARAMS.get(kind.keyword) != tuple(kind.words()):
+        out.append(f"{name}: the registry view (fdd_lang.registry.OBJECT_PARAMS) lacks '{kind.keyword}'")
     if kind.keyword not in STATEMENT_WORDS:
         out.append(f"{name}: keyword '{kind.keyword}' is not a statement word (fdd_lang.keywords)")
     grammar = parser.fill_grammar((ROOT / "fdd_lang" / "grammars" / "fdd.lark").read_text(encoding="utf-8"))

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from fdd_lang import ir
 from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, LineCache, normalize
 from fdd_lang.lower import Lowering, SourceFile, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
@@ -38,10 +39,6 @@ class ParseStats:
     lowered: int = 0  # object statements lowered (not reused) in the last update
 
 
-_STATEMENT_LIST = (
-    "a statement (NEW, let, include, scene, sphere, cylinder, plane, light, camera, key, "
-    "curve, chain, displacement, cut)"
-)
 
 
 class DocumentParser:
@@ -73,7 +70,7 @@ class DocumentParser:
             for k, st in enumerate(stmts):
                 if st.fast:
                     fl = scans[st.line].fast
-                    units.append(Unit(fl, st.line, None, (fl[6], lines[st.line])))
+                    units.append(Unit(fl, st.line, None, (fl.span[1], lines[st.line])))
                     continue
                 if st.junk:
                     tok = scans[st.line].tokens[st.index]
@@ -87,7 +84,7 @@ class DocumentParser:
                             Diagnostic(
                                 Severity.ERROR,
                                 "E101",
-                                f"unexpected '{tok.text}': expected {_STATEMENT_LIST}",
+                                f"unexpected '{tok.text}': expected {statement_list()}",
                                 where,
                             )
                         )
@@ -95,7 +92,7 @@ class DocumentParser:
                 key = statement_text(lines, scans, st)
                 ps = new.get(key) or old.get(key)
                 if ps is None:
-                    ps = parse_statement(statement_tokens(scans, st), fast=self.fast)
+                    ps = parse_statement(statement_tokens(scans, st))
                     reparsed += 1
                 new[key] = ps
                 base = st.line
@@ -137,7 +134,7 @@ class DocumentParser:
         if k + 1 < len(stmts):
             nxt = stmts[k + 1]
             if nxt.fast:  # a classic line kept without tokens: it starts with NEW
-                col = scans[nxt.line].fast[6]
+                col = scans[nxt.line].fast.span[1]
                 text, c0, c1 = "NEW", col, col + 3
             else:
                 tok = scans[nxt.line].tokens[nxt.index]

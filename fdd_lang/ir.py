@@ -15,7 +15,7 @@ import json
 from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Literal
 
-from fdd_lang.span import NO_SPAN, Span
+from fdd_lang.span import NO_SPAN, Span, fast_init
 
 IR_VERSION = 1
 
@@ -27,10 +27,15 @@ def _span() -> Any:
     return field(default=NO_SPAN, compare=False, repr=False)
 
 
+# The classes a large scene has many of (states, positions, references, objects) are slotted and
+# built by `span.fast_init`: a 10,000-line classic scene has about 100,000 of them.
+
+
 # --------------------------------------------------------------------------- references
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class Ref:
     """A use of an object's name; resolved through `Scene.object`."""
 
@@ -121,13 +126,16 @@ class ParabolaChain:
 
 
 Geometry = Sphere | Cylinder | Plane | Light | Camera | Key | HermiteCurve | BSplineCurve | ParabolaChain
-PATH_KINDS = frozenset({"hermite", "bspline", "parabola"})
+#: Geometry kinds that are paths (curves `p NAME` follows): filled from the kind table
+#: (fdd_lang.kinds), which also registers every geometry class for JSON decoding.
+PATH_KINDS: set[str] = set()
 
 
 # --------------------------------------------------------------------------- tracks
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class PointPosition:
     """`p x y z`: an implicit key at a point of the parent CS."""
 
@@ -135,7 +143,8 @@ class PointPosition:
     span: Span = _span()
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class RefPosition:
     """`p NAME`: a key's transform, a curve followed over the state, or another object's origin."""
 
@@ -146,7 +155,8 @@ class RefPosition:
 Position = PointPosition | RefPosition
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class LookAt:
     """`l NAME target|derivative`: orientation toward NAME, or along NAME's path derivative."""
 
@@ -155,7 +165,8 @@ class LookAt:
     span: Span = _span()
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class Displacement:
     """One entry of a displacement stack.
 
@@ -172,7 +183,8 @@ class Displacement:
     span: Span = _span()
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class ATState:
     """A state [ta, tb] of an object's track (thesis §2.2, B.2.3.2)."""
 
@@ -187,7 +199,8 @@ class ATState:
     span: Span = _span()
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class SurfaceState:
     """A state of a time-variate surface (thesis §2.3, B.2.3.5)."""
 
@@ -211,7 +224,8 @@ DEFAULT_SURFACE = SurfaceState(0.0, 0.0)
 # --------------------------------------------------------------------------- objects and scene
 
 
-@dataclass(frozen=True)
+@fast_init
+@dataclass(frozen=True, slots=True)
 class Object:
     name: str
     geometry: Geometry
@@ -300,8 +314,21 @@ class Scene:
 # --------------------------------------------------------------------------- (de)serialisation
 
 _CLASSES: dict[str, type] = {c.__name__: c for c in (
-    Ref, Sphere, Cylinder, Plane, Light, Camera, Key, HermiteCurve, BSplineCurve, ParabolaChain,
-    PointPosition, RefPosition, LookAt, Displacement, ATState, SurfaceState, Object, Cut, Settings, Scene)}
+    Ref, PointPosition, RefPosition, LookAt, Displacement, ATState, SurfaceState, Object, Cut, Settings,
+    Scene)}
+
+
+def register_geometry(cls: type, *, path: bool) -> None:
+    """A geometry class the JSON form may name (called by fdd_lang.kinds for each kind)."""
+    _CLASSES[cls.__name__] = cls
+    kind = cls.__dataclass_fields__["kind"].default  # type: ignore[attr-defined]
+    if path:
+        PATH_KINDS.add(kind)
+
+
+def unregister_geometry(cls: type) -> None:
+    del _CLASSES[cls.__name__]
+    PATH_KINDS.discard(cls.__dataclass_fields__["kind"].default)  # type: ignore[attr-defined]
 
 
 def _encode(v: Any) -> Any:
@@ -333,3 +360,9 @@ def _decode(v: Any) -> Any:
         return tuple(_decode(x) for x in v)
     return v
 
+
+
+# The kind table registers the geometry classes above (and is what says which kinds are paths);
+# importing it here makes every user of the IR see a complete table. It imports this module,
+# which is complete at this point.
+from fdd_lang import kinds as _kinds  # noqa: E402, F401

@@ -1,29 +1,21 @@
-"""The generator registry: classic generator strings and extended names are keys here, never imports.
+"""The generator registry's names, as a view derived from the kind table (fdd_lang.kinds).
 
-A scene file can name only what this table holds; nothing in a scene selects code to run.
+Kept for the modules written against it before the kind table existed (the language server's
+vocabulary, the editor grammar generator): every value here is computed from `fdd_lang.kinds`
+and refreshed when a kind is registered, so it is never a second source. New code reads
+`fdd_lang.kinds`, which also has each parameter's type, default, unit and doc.
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
+from fdd_lang import kinds
+
 
 class PrimitiveGen(NamedTuple):
     kind: str  # IR geometry kind
-    params: tuple[str, ...]  # parameter names in order (ParabolaChain: special)
-
-
-#: Classic `NEW "FDDObj.Read..."` generators (thesis Table B.3); ReadKey is an addition (keys are
-#: primitives in the thesis's editor).
-PRIMITIVES: dict[str, PrimitiveGen] = {
-    "FDDObj.ReadSphere": PrimitiveGen("sphere", ("radius",)),
-    "FDDObj.ReadCylinder": PrimitiveGen("cylinder", ("radius", "height")),
-    "FDDObj.ReadLight": PrimitiveGen("light", ()),
-    "FDDObj.ReadCamera": PrimitiveGen("camera", ("distance", "magnification")),
-    "FDDObj.ReadParabolaChain": PrimitiveGen("parabola", ("tips",)),
-    "FDDObj.ReadPlane": PrimitiveGen("plane", ()),
-    "FDDObj.ReadKey": PrimitiveGen("key", ()),
-}
+    params: tuple[str, ...]  # classic parameter names in order (ParabolaChain: the tip count)
 
 
 class DisplacementGen(NamedTuple):
@@ -36,38 +28,45 @@ class DisplacementGen(NamedTuple):
         return sum(3 if s == "v" else 1 for s in self.signature)
 
 
-_WHEEL = DisplacementGen("wheel", ("v", "n"), ("axis", "frequency"))
-_SALTO = DisplacementGen("salto", ("v", "n"), ("axis", "turns"))
-_TRANSLATION = DisplacementGen("translation", ("v",), ("offset",))
-_ROTATE = DisplacementGen("rotate", ("v", "n"), ("axis", "degrees"))
-
-#: Classic `d "FDDDis.New..."` generators (thesis B.2.2, D.1.5: axis first, then the rate).
-CLASSIC_DISPLACEMENTS: dict[str, DisplacementGen] = {
-    "FDDDis.NewWheel": _WHEEL,
-    "FDDDis.NewSalto": _SALTO,
-    "FDDDis.NewTranslation": _TRANSLATION,
-}
-
+#: Classic `NEW "FDDObj.Read..."` generator -> its kind and parameters.
+PRIMITIVES: dict[str, PrimitiveGen] = {}
+#: Classic `d "FDDDis.New..."` generators.
+CLASSIC_DISPLACEMENTS: dict[str, DisplacementGen] = {}
 #: Extended `d wheel((0, 0, 1), 2)` displacement functions.
-DISPLACEMENTS: dict[str, DisplacementGen] = {
-    "wheel": _WHEEL,
-    "salto": _SALTO,
-    "translation": _TRANSLATION,
-    "rotate": _ROTATE,
-}
+DISPLACEMENTS: dict[str, DisplacementGen] = {}
+#: Procedural texture names.
+TEXTURES: tuple[str, ...] = tuple(kinds.TEXTURES)
+#: Object keyword -> the parameter words it takes (besides `at`, `rotate`).
+OBJECT_PARAMS: dict[str, tuple[str, ...]] = {}
+#: Parameter words whose value is a vector.
+VECTOR_PARAMS: set[str] = set()
+#: Curve statement keyword -> its shapes.
+CURVE_SHAPES: dict[str, tuple[str, ...]] = {}
 
-#: Procedural textures (thesis Table D.2 / B.3.6).
-TEXTURES = ("chessboard", "chessboard3d", "mandelbrot", "rainbow", "rubik", "waves", "yinyang")
 
-#: Object keywords of the extended language and the parameters each takes (besides `at`, `rotate`).
-OBJECT_PARAMS: dict[str, tuple[str, ...]] = {
-    "sphere": ("radius",),
-    "cylinder": ("radius", "height"),
-    "plane": ("size",),
-    "light": ("color", "intensity"),
-    "camera": ("distance", "magnification"),
-    "key": (),
-}
-VECTOR_PARAMS = frozenset({"color", "at"})
+def _dis(d: kinds.DisplacementKind) -> DisplacementGen:
+    return DisplacementGen(d.name, d.signature, tuple(p.name for p in d.params))
 
-CURVE_SHAPES = {"curve": ("hermite", "bspline"), "chain": ("parabola",)}
+
+def _refresh() -> None:
+    PRIMITIVES.clear()
+    PRIMITIVES.update({g: PrimitiveGen(k.name, k.classic_names()) for g, k in kinds.generators().items()})
+    CLASSIC_DISPLACEMENTS.clear()
+    CLASSIC_DISPLACEMENTS.update({g: _dis(d) for g, d in kinds.displacement_generators().items()})
+    DISPLACEMENTS.clear()
+    DISPLACEMENTS.update({n: _dis(d) for n, d in kinds.DISPLACEMENTS.items()})
+    OBJECT_PARAMS.clear()
+    for k in kinds.KINDS.values():
+        if not k.curve:
+            OBJECT_PARAMS[k.keyword] = tuple(k.words())
+    VECTOR_PARAMS.clear()
+    VECTOR_PARAMS.update(
+        p.word for k in kinds.KINDS.values() for p in k.params if p.word and p.type in ("vector", "color")
+    )
+    VECTOR_PARAMS.add("at")
+    CURVE_SHAPES.clear()
+    CURVE_SHAPES.update(kinds.curve_keywords())
+
+
+_refresh()
+kinds.on_change(_refresh)

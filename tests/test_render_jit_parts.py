@@ -9,17 +9,14 @@ import pytest
 
 from fdd_engine.frame import SurfaceBlend
 from fdd_engine.render import handmade as hm
+from fdd_engine.render import jit_kernels as kern
+from fdd_engine.render import jit_textures as jt
 from fdd_engine.render.camera import _uniform, sample_offsets
+from fdd_engine.render.jit import _salt
+from fdd_engine.render.jit_scene import texture_ids
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import TEXTURES, sample_bilinear
 from fdd_lang import ir
-
-pytest.importorskip("numba")
-
-from fdd_engine.render import jit_kernels as kern  # noqa: E402
-from fdd_engine.render import jit_textures as jt  # noqa: E402
-from fdd_engine.render.jit import _salt  # noqa: E402
-from fdd_engine.render.jit_scene import texture_ids  # noqa: E402
 
 
 def test_sampling_hash_is_camera_uniform_bit_for_bit() -> None:
@@ -47,6 +44,7 @@ def test_numpy_modulo_port() -> None:
 
 
 @pytest.mark.parametrize("name", sorted(TEXTURES))
+@pytest.mark.slow
 def test_each_texture_kernel_matches_its_numpy_twin(name: str) -> None:
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     n = 2000
@@ -65,6 +63,7 @@ def test_each_texture_kernel_matches_its_numpy_twin(name: str) -> None:
         assert np.ptp(ref) > 0.1  # the sample points see the pattern, not one flat colour
 
 
+@pytest.mark.slow
 def test_picture_kernel_matches_sample_bilinear() -> None:
     rng = np.random.default_rng(5)
     img = rng.random((5, 7, 3))

@@ -22,11 +22,13 @@ def _random_rotation(w: np.ndarray) -> np.ndarray:
 
 
 @given(vec)
+@pytest.mark.slow
 def test_exp_matches_the_axis_angle_rotation(w):
     np.testing.assert_allclose(so3.exp(w[None])[0], _random_rotation(w), atol=1e-12)
 
 
 @given(vec)
+@pytest.mark.slow
 def test_log_inverts_exp_up_to_the_shortest_angle(w):
     r = _random_rotation(w)
     back = so3.exp(so3.log(r[None]))[0]
@@ -54,6 +56,7 @@ def test_log_is_exact_on_both_sides_of_the_switch_to_the_quaternion_route():
 
 @given(vec, vec)
 @settings(max_examples=50)
+@pytest.mark.slow
 def test_right_jacobian_inverse_gives_the_body_velocity(phi, dphi):
     if np.linalg.norm(phi) > 3.0:
         phi = phi * (3.0 / np.linalg.norm(phi))
@@ -80,6 +83,7 @@ def _ends(t0: float, t1: float, members: list[tuple[np.ndarray, ...]], manner: s
 
 @given(vec, vec, vec, vec, st.sampled_from(["C0", "C1"]))
 @settings(max_examples=60)
+@pytest.mark.slow
 def test_interpolated_bases_stay_orthonormal_and_hit_both_ends(w0, w1, om0, om1, manner):
     """Two members with swapped ends in one group: each gets its own motion."""
     r0, r1 = _random_rotation(w0), _random_rotation(w1)

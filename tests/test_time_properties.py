@@ -19,10 +19,10 @@ from fdd_engine.space import at
 from fdd_engine.time import EvalContext, evaluate_frame, evaluate_frames, evaluate_objects
 from fdd_engine.time import rotations as so3
 from fdd_engine.time.positioning import signature, slices
-
-pytestmark = pytest.mark.slow  # property runs over generated scenes: the full suite, not the inner loop
 from fdd_engine.time.track import TrackPlan, locate
 from fdd_lang import ir
+
+pytestmark = pytest.mark.slow  # property runs over generated scenes: the full suite, not the inner loop
 
 coord = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
 point = st.tuples(coord, coord, coord)

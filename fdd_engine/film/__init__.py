@@ -15,15 +15,17 @@ from fdd_engine.film.render_film import FilmError, render_film
 
 if TYPE_CHECKING:
     from fdd_engine.film.arguments import add_film_arguments, parse_frames, run_film
-    from fdd_engine.film.pack import collect_frames, pack, unpack
+    from fdd_engine.film.packing import collect_frames, pack, unpack
     from fdd_engine.film.preview import PreviewError, contact_sheet, nxny, write_contact_sheet, write_gif
     from fdd_engine.film.store import METHODS, FilmFormatError, FilmInfo, iter_frames, read_info, write_film
 
 # Imported on first use: a render worker needs only render_film and jobs, and `arguments` alone
 # pulls in the whole language front end (about 0.15 s of every worker's start-up otherwise).
+# No submodule is named like one of the names it exports: importing a submodule binds its name in
+# this package, which would then shadow the function (`pack` was once both).
 _LAZY = {
     "arguments": ("add_film_arguments", "parse_frames", "run_film"),
-    "pack": ("collect_frames", "pack", "unpack"),
+    "packing": ("collect_frames", "pack", "unpack"),
     "preview": ("PreviewError", "contact_sheet", "nxny", "write_contact_sheet", "write_gif"),
     "store": ("METHODS", "FilmFormatError", "FilmInfo", "iter_frames", "read_info", "write_film"),
 }
@@ -36,9 +38,10 @@ def __getattr__(name: str) -> Any:
         raise AttributeError(f"module 'fdd_engine.film' has no attribute {name!r}")
     import importlib
 
-    value = getattr(importlib.import_module(f"fdd_engine.film.{module}"), name)
-    globals()[name] = value
-    return value
+    loaded = importlib.import_module(f"fdd_engine.film.{module}")
+    for other in _LAZY[module]:
+        globals()[other] = getattr(loaded, other)
+    return globals()[name]
 
 
 __all__ = [

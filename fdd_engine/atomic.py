@@ -10,12 +10,13 @@ arrays) goes through here.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_target", "temp_prefix", "write_bytes", "write_text"]
+__all__ = ["atomic_target", "rewrite_text", "temp_prefix", "write_bytes", "write_text"]
 
 #: Mode of a new file; an existing file keeps its own (mkstemp alone would give 0o600).
 NEW_FILE_MODE = 0o644
@@ -78,3 +79,37 @@ def write_text(path: str | os.PathLike[str], text: str) -> Path:
     with atomic_target(final) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(text)
     return final
+
+
+def rewrite_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Replace the contents of the existing file `path` with `text` (UTF-8) and keep it the same
+    file, as an editor would (`fddc fmt`): written through a symbolic link to its target, mode and
+    owner kept, hard links kept. A read-only file is refused (PermissionError), not rewritten.
+
+    The rename of `atomic_target` would make a new inode, splitting hard links and (for anyone but
+    root) giving the file our owner; so a file with several links, or someone else's, is rewritten
+    in place (truncated and written; not atomic, but it stays the file its links name). Returns the
+    target's path."""
+    real = Path(os.path.realpath(path))
+    st = os.stat(real)
+    if not st.st_mode & 0o222 or not os.access(real, os.W_OK):
+        raise PermissionError(errno.EACCES, "the file is read-only (not rewritten)")
+    data = text.encode("utf-8")
+    euid = os.geteuid() if hasattr(os, "geteuid") else st.st_uid
+    if st.st_nlink > 1 or (st.st_uid != euid and euid != 0):
+        fd = os.open(real, os.O_WRONLY)
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+            os.ftruncate(fd, len(data))
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        return real
+    with atomic_target(real) as tmp:
+        tmp.write_bytes(data)
+    if hasattr(os, "chown") and (st.st_uid, st.st_gid) != (os.stat(real).st_uid, os.stat(real).st_gid):
+        with contextlib.suppress(OSError):  # root keeps another user's file theirs
+            os.chown(real, st.st_uid, st.st_gid)
+    return real

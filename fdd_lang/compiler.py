@@ -15,6 +15,7 @@ from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.lexer import BAD, LineCache, normalize
 from fdd_lang.lower import Lowering, SourceFile, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
+from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Pos, Span
 from fdd_lang.statements import split, statement_text, statement_tokens
 
@@ -189,7 +190,8 @@ class IncrementalParser:
     Included files are re-read when their modification time or size changes.
     """
 
-    def __init__(self, file: str = "<text>", base_dir: str | None = None, *, fast: bool = True) -> None:
+    def __init__(self, file: str = "<text>", base_dir: str | None = None, *, fast: bool = True,
+                 allow_roots: tuple[str, ...] = ()) -> None:
         self.file = file
         self.base_dir = (
             base_dir
@@ -198,6 +200,8 @@ class IncrementalParser:
         )
         self.doc = DocumentParser(file, fast=fast)
         self.fast = fast
+        # includes and pictures must stay in base_dir's tree or an allowed root (fdd_lang/sources.py)
+        self.project = Project.around(self.base_dir, allow_roots)
         self._includes: dict[str, tuple[tuple[int, int], DocumentParser, SourceFile]] = {}
         self._lowered: dict = {}
 
@@ -206,13 +210,13 @@ class IncrementalParser:
         return self.doc.stats
 
     def _load(self, path: str) -> SourceFile:
+        self.project.contain(path, "include")
         st = os.stat(path)
         stamp = (st.st_mtime_ns, st.st_size)
         hit = self._includes.get(path)
         if hit is not None and hit[0] == stamp:
             return hit[2]
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        text = read_source(path)
         dp = hit[1] if hit is not None else DocumentParser(path, fast=self.fast)
         src = dp.parse(text, os.path.dirname(path))
         self._includes[path] = (stamp, dp, src)
@@ -222,7 +226,7 @@ class IncrementalParser:
         main = os.path.normpath(os.path.abspath(self.file)) if not self.file.startswith("<") else None
         with gc_paused():  # everything here is acyclic: the collector would only rescan it, often
             src = self.doc.parse(text, self.base_dir)
-            low = Lowering(self._load, self._lowered)
+            low = Lowering(self._load, self._lowered, picture=self.project.picture)
             low.lower_file(src, main)
             scene = low.scene(self.file)
             self._lowered = low.new_cache
@@ -232,25 +236,23 @@ class IncrementalParser:
             return CompileResult(scene, _sorted(diags))
 
 
-def compile_text(text: str, file: str = "<text>", *, base_dir: str | None = None) -> CompileResult:
-    """Parse, lower and check a scene text. Never raises for any input text."""
+def compile_text(text: str, file: str = "<text>", *, base_dir: str | None = None,
+                 allow_roots: tuple[str, ...] = ()) -> CompileResult:
+    """Parse, lower and check a scene text. Never raises for any input text. Includes and pictures
+    must lie in base_dir's tree or in one of `allow_roots` (fdd_lang/sources.py)."""
     try:
-        return IncrementalParser(file, base_dir).update(text)
+        return IncrementalParser(file, base_dir, allow_roots=tuple(allow_roots)).update(text)
     except RecursionError:
         span = Span(file, Pos(0, 0), Pos(0, 0))
         return CompileResult(None, (Diagnostic(Severity.ERROR, "E101", "input nested too deeply", span),))
 
 
-def compile_file(path: str | os.PathLike[str]) -> CompileResult:
-    """Compile a file; I/O problems raise OSError (the CLI turns it into exit status 2)."""
+def compile_file(path: str | os.PathLike[str], *, allow_roots: tuple[str, ...] = ()) -> CompileResult:
+    """Compile a file; I/O problems (missing, not a regular file, too large, not UTF-8) raise
+    sources.SourceError, an OSError (the CLI turns it into exit status 2)."""
     path = os.fspath(path)
-    with open(path, "rb") as f:
-        data = f.read()
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise OSError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    return compile_text(text, path, base_dir=os.path.dirname(os.path.abspath(path)))
+    text = read_source(path)
+    return compile_text(text, path, base_dir=os.path.dirname(os.path.abspath(path)), allow_roots=allow_roots)
 
 
 __all__ = [

@@ -78,6 +78,7 @@ CODES: dict[str, str] = {
     "E403": "picture file not found",
     "E404": "size must be positive",
     "E405": "number is not finite (NaN or infinity)",
+    "E406": "file refused (outside the project, not a regular file, or too large)",
     # warnings
     "W501": "no light for a Phong render",
     "W502": "look-at is vertical: up-vector undefined",

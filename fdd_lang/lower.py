@@ -20,6 +20,7 @@ from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.fastpath import build_object
+from fdd_lang.sources import SourceError
 from fdd_lang.span import Pos, Span
 from fdd_lang.syntax import RSpan
 
@@ -48,8 +49,10 @@ class _Skip(Exception):
 
 
 class Lowering:
-    def __init__(self, loader: Loader | None = None, cache: dict | None = None) -> None:
+    def __init__(self, loader: Loader | None = None, cache: dict | None = None,
+                 picture: Callable[[str], str] | None = None) -> None:
         self.loader = loader
+        self.picture_check = picture  # raises SourceError for a picture outside the project (sources.py)
         #: lowered objects by (file, statement key, line, environment, auto index): reused across
         #: updates by the incremental parser, so an edit re-lowers only the statements it touched
         self.old_cache: dict = cache if cache is not None else {}
@@ -265,6 +268,9 @@ class Lowering:
         try:
             src = self.loader(path)
         except (OSError, UnicodeDecodeError, ValueError) as exc:
+            if isinstance(exc, SourceError) and exc.refused:
+                self.err("E406", f"include refused: '{node.path}' {exc.reason}", node.path_span)
+                return
             reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else "cannot be read"
             self.err("E401", f"include file not found: '{node.path}' ({reason})", node.path_span)
             return
@@ -734,6 +740,12 @@ class Lowering:
                         f["texture"] = item.value
                     elif key == "picture":
                         f["picture"] = os.path.abspath(os.path.join(self.base_dir, str(item.value)))
+                        if self.picture_check is not None:
+                            try:
+                                self.picture_check(f["picture"])
+                            except SourceError as exc:
+                                raise self.fail("E406", f"picture refused: '{item.value}' {exc.reason}",
+                                                item.value_span) from None
                     continue
                 if key in ("diffuse", "specular", "emission"):
                     f[key] = self.vector(item.value)

@@ -14,26 +14,47 @@ import sys
 from collections.abc import Iterable
 from typing import TextIO
 
-from fdd_engine.atomic import write_text
+from fdd_engine.atomic import rewrite_text, write_text
 from fdd_lang import compile_file
 from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.sources import SourceError, read_source
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("check", help="parse and check scene files")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--json", action="store_true", help="print diagnostics as JSON")
+    add_allow_root(p)
     p.set_defaults(func=run_check)
 
     p = sub.add_parser("compile", help="print or write the typed IR of a scene as JSON")
     p.add_argument("file", metavar="FILE")
     p.add_argument("-o", "--output", metavar="OUT.json", help="write the IR here (atomically)")
+    add_allow_root(p)
     p.set_defaults(func=run_compile)
 
     p = sub.add_parser("fmt", help="rewrite scene files in the canonical layout")
     p.add_argument("files", nargs="+", metavar="FILE")
     p.add_argument("--check", action="store_true", help="change nothing; exit 1 if a file would change")
     p.set_defaults(func=run_fmt)
+
+
+def add_allow_root(p: argparse.ArgumentParser) -> None:
+    """`--allow-root DIR`: a folder outside the scene's own that includes and pictures may use."""
+    p.add_argument("--allow-root", action="append", default=[], metavar="DIR", dest="allow_roots",
+                   help="also let includes and pictures come from DIR (repeatable; by default only "
+                        "the scene file's folder and below)")
+
+
+def allowed_roots(args: argparse.Namespace) -> tuple[str, ...]:
+    """The --allow-root folders, each an existing directory (else a usage error, exit 2)."""
+    from fdd_engine.cli import UsageError
+
+    roots = tuple(getattr(args, "allow_roots", ()) or ())
+    for r in roots:
+        if not os.path.isdir(r):
+            raise UsageError(f"--allow-root {r}: not a folder")
+    return roots
 
 
 # --------------------------------------------------------------------------- output
@@ -48,8 +69,7 @@ class _Sources:
     def line(self, file: str, n: int) -> str | None:
         if file not in self._lines:
             try:
-                with open(file, encoding="utf-8", errors="replace") as f:
-                    text = f.read()
+                text = read_source(file)
                 self._lines[file] = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
             except OSError:
                 self._lines[file] = None
@@ -88,6 +108,8 @@ def _summary(diags: list[Diagnostic]) -> str:
 
 
 def _io_error(path: str, exc: OSError) -> str:
+    if isinstance(exc, SourceError):  # its own path, and line:column for an undecodable byte
+        return f"fddc: cannot read {exc}"
     reason = exc.strerror or str(exc)
     return f"fddc: cannot read {path}: {reason}"
 
@@ -107,9 +129,10 @@ def _quiet_pipe() -> None:
 def run_check(args: argparse.Namespace) -> int:
     all_diags: list[Diagnostic] = []
     io_failed = False
+    roots = allowed_roots(args)
     for path in args.files:
         try:
-            result = compile_file(path)
+            result = compile_file(path, allow_roots=roots)
         except OSError as exc:
             print(_io_error(path, exc), file=sys.stderr)
             io_failed = True
@@ -132,8 +155,14 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def run_compile(args: argparse.Namespace) -> int:
+    if args.output and os.path.exists(args.output) and os.path.samefile(args.output, args.file):
+        print(f"fddc: -o {args.output} is the scene file itself; write the IR elsewhere", file=sys.stderr)
+        return 2
+    if args.output and os.path.isdir(args.output):
+        print(f"fddc: -o {args.output} is a folder; give a file name such as scene.json", file=sys.stderr)
+        return 2
     try:
-        result = compile_file(args.file)
+        result = compile_file(args.file, allow_roots=allowed_roots(args))
     except OSError as exc:
         print(_io_error(args.file, exc), file=sys.stderr)
         return 2
@@ -162,17 +191,14 @@ def run_fmt(args: argparse.Namespace) -> int:
     from fdd_lang.fmt import format_text
 
     status = 0
-    for path in args.files:
+    io_failed = False
+    for path in args.files:  # every file, even after a bad one (the exit status reports the worst)
         try:
-            with open(path, "rb") as f:
-                data = f.read()
-            text = data.decode("utf-8")
+            text = read_source(path)
         except OSError as exc:
             print(_io_error(path, exc), file=sys.stderr)
-            return 2
-        except UnicodeDecodeError as exc:
-            print(f"fddc: cannot read {path}: not UTF-8 text (byte {exc.start})", file=sys.stderr)
-            return 2
+            io_failed = True
+            continue
         formatted, diags = format_text(text, path)
         if formatted is None:
             print_human(diags, sys.stderr)
@@ -186,8 +212,8 @@ def run_fmt(args: argparse.Namespace) -> int:
             status = 1
             continue
         try:
-            write_text(path, formatted)
+            rewrite_text(path, formatted)
         except OSError as exc:
             print(f"fddc: cannot write {path}: {exc.strerror or exc}", file=sys.stderr)
-            return 2
-    return status
+            io_failed = True
+    return 2 if io_failed else status

@@ -24,28 +24,65 @@ MAX_SIDE = 16384
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 
 
-def load_scene(path: str | os.PathLike[str]) -> ir.Scene | None:
+def load_scene(path: str | os.PathLike[str], allow_roots: tuple[str, ...] = ()) -> ir.Scene | None:
     """The checked scene in `path`: FDD source, or the IR JSON of `fddc compile` (a `.json` file).
 
     Diagnostics (warnings too, as `fddc check` shows them) go to stderr; None when there are errors or
-    the IR is invalid (the caller exits 1). A missing or unreadable file raises UsageError (exit 2)."""
+    the IR is invalid (the caller exits 1). A missing, non-regular, oversized or undecodable file
+    raises UsageError (exit 2). IR input gets the same semantic checks as text, every JSON field's
+    type checked first, and its pictures the same project rule as text (fdd_lang/sources.py)."""
+    from fdd_lang.sources import SourceError, read_source
+
     p = Path(path)
-    if not p.is_file():
-        raise UsageError(f"{p}: no such file")
     if p.suffix.lower() == ".json":
         try:
-            return ir.Scene.loads(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise UsageError(f"{p}: cannot read: {exc.strerror or exc}") from None
-        except (ValueError, KeyError, TypeError) as exc:  # JSONDecodeError and UnicodeDecodeError too
-            print(f"{p}: not a valid compiled scene: {exc}", file=sys.stderr)
-            return None
+            text = read_source(p, limit=MAX_IR_BYTES)
+        except SourceError as exc:
+            raise UsageError(f"cannot read {exc}") from None
+        return _load_ir(p, text, allow_roots)
     try:
-        result = compile_file(p)
-    except OSError as exc:  # a decoding failure arrives as OSError with its own message
-        raise UsageError(f"{p}: cannot read: {exc.strerror}" if exc.strerror else str(exc)) from None
+        result = compile_file(p, allow_roots=allow_roots)
+    except SourceError as exc:
+        raise UsageError(f"cannot read {exc}") from None
+    except OSError as exc:
+        raise UsageError(f"cannot read {p}: {exc.strerror or exc}") from None
     print_human(result.diagnostics, sys.stderr)
     return result.scene if result.ok else None
+
+
+#: Largest IR JSON file read (64 MiB).
+MAX_IR_BYTES = 64 * 1024 * 1024
+
+
+def _load_ir(p: Path, text: str, allow_roots: tuple[str, ...]) -> ir.Scene | None:
+    from fdd_lang.checks import check_scene
+    from fdd_lang.diagnostics import Diagnostic, Severity
+    from fdd_lang.ir_input import IRInputError, load_ir
+    from fdd_lang.sources import Project, SourceError
+    from fdd_lang.span import Pos, Span
+
+    try:
+        scene = load_ir(text)
+    except IRInputError as exc:
+        print(f"{p}: not a valid compiled scene: {exc}", file=sys.stderr)
+        return None
+    diags = list(check_scene(scene))
+    project = Project.around(p.resolve().parent, allow_roots)
+    for obj in scene.objects:
+        for st in obj.surface:
+            if st.kind == "picture" and st.picture:
+                full = os.path.join(p.resolve().parent, st.picture)
+                try:
+                    project.picture(os.path.abspath(full))
+                except SourceError as exc:
+                    if exc.refused:
+                        diags.append(Diagnostic(Severity.ERROR, "E406",
+                                                f"picture refused: '{st.picture}' {exc.reason}", st.span))
+    # a scene built by hand has no source positions: name the JSON file instead
+    here = Span(str(p), Pos(0, 0), Pos(0, 0))
+    diags = [d if d.span.file else Diagnostic(d.severity, d.code, d.message, here) for d in diags]
+    print_human(diags, sys.stderr)
+    return None if any(d.severity is Severity.ERROR for d in diags) else scene
 
 
 def parse_size(text: str) -> tuple[int, int]:

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from fdd_engine.cli import UsageError
+from fdd_engine.cli.check import add_allow_root, allowed_roots
 from fdd_engine.cli.common import load_scene, parse_size
 
 
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="in-engine Phong implementation (default auto)")
     p.add_argument("--variant", default=None,
                    help="Mitsuba variant (default: llvm_ad_rgb where it runs, else scalar_rgb)")
+    add_allow_root(p)
     p.set_defaults(func=run)
 
 
@@ -84,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         if variant not in mi.variants():
             raise UsageError(f"--variant: '{variant}' is not a Mitsuba variant here "
                              f"(available: {', '.join(mi.variants())})")
-    scene = load_scene(src)
+    scene = load_scene(src, allowed_roots(args))
     if scene is None:
         return 1
     import fdd_engine.time as time_layer

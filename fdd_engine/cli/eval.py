@@ -19,6 +19,7 @@ import numpy as np
 
 from fdd_engine.atomic import atomic_target
 from fdd_engine.cli import UsageError
+from fdd_engine.cli.check import add_allow_root, allowed_roots
 from fdd_engine.cli.common import finite_number, load_scene, parse_frames
 from fdd_engine.time import EvalError, active_camera, evaluate_frames, frame_times
 from fdd_lang import ir
@@ -35,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     when.add_argument("--frames", metavar="A:B:N", help="N frames from A to B seconds (needs --out)")
     p.add_argument("--json", action="store_true", help="with --time: print JSON instead of a table")
     p.add_argument("--out", metavar="PATH.npz", help="with --frames: where to write the arrays")
+    add_allow_root(p)
     p.set_defaults(func=run)
 
 
@@ -56,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         if args.out is not None:
             raise UsageError("--out goes with --frames")
         t = finite_number(args.time, "--time")
-    scene = load_scene(args.file)
+    scene = load_scene(args.file, allowed_roots(args))
     if scene is None:
         return 1
     try:

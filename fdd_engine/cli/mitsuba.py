@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from fdd_engine.cli import UsageError
+from fdd_engine.cli.check import add_allow_root, allowed_roots
 from fdd_engine.cli.common import load_scene, parse_frames, parse_size
 from fdd_engine.time import EvalError, evaluate_frame, evaluate_frame_states, frame_times
 
@@ -39,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="film reconstruction filter (default box)")
     p.add_argument("--ambient", action="store_true",
                    help="export the scene's ambient colour as a constant environment emitter")
+    add_allow_root(p)
     p.set_defaults(func=run)
 
 
@@ -56,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     if out.suffix.lower() != ".xml":
         raise UsageError(f"-o {out}: the output must be an .xml file")
     src = Path(args.file)
-    scene = load_scene(src)
+    scene = load_scene(src, allowed_roots(args))
     if scene is None:
         return 1
     from fdd_engine.export.mitsuba import ExportError, write_xml
@@ -91,7 +93,7 @@ def _run_film(args: argparse.Namespace, size: tuple[int, int] | None) -> int:
     except OutputError as exc:
         raise UsageError(f"-o: {exc}") from None
     src = Path(args.file)
-    scene = load_scene(src)
+    scene = load_scene(src, allowed_roots(args))
     if scene is None:
         return 1
     try:

@@ -18,6 +18,7 @@ import numpy as np
 
 from fdd_engine import time as time_layer
 from fdd_engine.cli import UsageError, common
+from fdd_engine.cli.check import add_allow_root, allowed_roots
 from fdd_engine.film import add_film_arguments, run_film, scene_renderer
 from fdd_engine.time import EvalError, evaluate_frame
 
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--falloff", choices=("none", "inverse-square"), default="none",
                    help="light falloff with distance (phong; default none)")
     add_film_arguments(p)
+    add_allow_root(p)
     p.set_defaults(func=run)
 
 
@@ -65,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError("--trace is not available with --frames")
         common.parse_frames(args.frames)  # refuse a bad range before compiling (run_film uses it)
     src = Path(args.file)
-    scene = common.load_scene(src)
+    scene = common.load_scene(src, allowed_roots(args))
     if scene is None:
         return 1
     settings = scene.settings

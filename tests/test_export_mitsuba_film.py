@@ -111,7 +111,8 @@ def test_film_frames_are_the_single_frame_exports(tmp_path: Path) -> None:
     res = tmp_path / "shot_files"
     for i, t in enumerate(times):
         ref = tmp_path / f"ref_{i}.xml"
-        mx.write_frame_xml(evaluate_frame(scene, float(t)), ref, res, size=(16, 12), base_dir=EXAMPLES)
+        mx.write_frame_xml(evaluate_frame(scene, float(t)), ref, res, size=(16, 12), base_dir=EXAMPLES,
+                           lights="matched")  # the CLI's default light model
         assert (tmp_path / f"shot_{i:02d}.xml").read_text() == ref.read_text()
     named = {f.name for f in res.iterdir() if any(f.name in (tmp_path / f"shot_{i:02d}.xml").read_text()
                                                    for i in range(4))}

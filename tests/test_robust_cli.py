@@ -55,7 +55,8 @@ def test_ir_json_input_is_type_checked_and_semantically_checked(tmp_path: Path) 
             r = fddc(command[0], tmp_path / name, *command[1:])
             assert_clean_failure(r, 1)
             assert "not a valid compiled scene" in r.stderr, (name, r.stderr)
-    assert "objects[0].name: expected a string, got 7" in fddc("eval", tmp_path / "types.json", "--time", "0").stderr
+    r = fddc("eval", tmp_path / "types.json", "--time", "0")
+    assert "objects[0].name: expected a string, got 7" in r.stderr
     # the semantic checks run on IR input as on text: a negative radius, a state with ta > tb
     spheres = [o for o in ir_json["objects"] if o["geometry"]["type"] == "Sphere"]
     spheres[0]["geometry"]["radius"] = -1.0

@@ -16,7 +16,8 @@ from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import print_human
 from fdd_lang import compile_file, ir
 
-__all__ = ["MAX_SIDE", "finite_number", "load_scene", "parse_frames", "parse_size"]
+__all__ = ["MAX_SIDE", "check_output_file", "check_output_folder", "finite_number", "load_scene",
+           "parse_frames", "parse_size"]
 
 #: Largest image side `--size` accepts.
 MAX_SIDE = 16384
@@ -83,6 +84,35 @@ def _load_ir(p: Path, text: str, allow_roots: tuple[str, ...]) -> ir.Scene | Non
     diags = [d if d.span.file else Diagnostic(d.severity, d.code, d.message, here) for d in diags]
     print_human(diags, sys.stderr)
     return None if any(d.severity is Severity.ERROR for d in diags) else scene
+
+
+def _nearest_existing(folder: Path) -> Path:
+    folder = folder.absolute()
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    return folder
+
+
+def check_output_folder(folder: str | os.PathLike[str], flag: str = "-o") -> None:
+    """Refuse, before any work, a folder that cannot be made or written (exit 2, never after a render)."""
+    f = Path(folder) if str(folder) else Path(".")
+    if f.exists() and not f.is_dir():
+        raise UsageError(f"{flag} {f}: not a folder")
+    base = _nearest_existing(f)
+    if not base.is_dir():
+        raise UsageError(f"{flag} {f}: {base} is not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {f}: the folder {base} is not writable")
+
+
+def check_output_file(path: str | os.PathLike[str], flag: str = "-o") -> None:
+    """Refuse, before any work, an output that is a folder or lies in a folder we cannot write."""
+    p = Path(path)
+    if p.is_dir():
+        raise UsageError(f"{flag} {p}: is a folder; give a file name")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise UsageError(f"{flag} {p}: the file is not writable")
+    check_output_folder(p.parent if str(p.parent) else Path("."), flag)
 
 
 def parse_size(text: str) -> tuple[int, int]:

@@ -17,7 +17,8 @@ from pathlib import Path
 
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import add_allow_root, allowed_roots
-from fdd_engine.cli.common import load_scene, parse_frames, parse_size
+from fdd_engine.cli.common import check_output_file, load_scene, parse_frames, parse_size
+from fdd_engine.export.mitsuba_nodes import INTEGRATORS
 from fdd_engine.time import EvalError, evaluate_frame, evaluate_frame_states, frame_times
 
 
@@ -35,11 +36,16 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p.add_argument("--size", default=None, metavar="WxH", help="film size (default: the scene's setting)")
     p.add_argument("--spp", type=int, default=None, metavar="N",
                    help="samples per pixel (default: the scene's)")
-    p.add_argument("--integrator", default="direct", help="Mitsuba integrator plugin (default direct)")
+    p.add_argument("--integrator", default="direct", choices=INTEGRATORS,
+                   help="Mitsuba integrator plugin (default direct)")
     p.add_argument("--rfilter", choices=("box", "gaussian"), default="box",
                    help="film reconstruction filter (default box)")
     p.add_argument("--ambient", action="store_true",
                    help="export the scene's ambient colour as a constant environment emitter")
+    p.add_argument("--physical", action="store_true",
+                   help="point lights as the raw physical model (intensity c*I W/sr: 1/pi and inverse-square "
+                        "falloff, much darker than the in-engine image); by default each light is scaled so "
+                        "the scene looks as bright as in-engine (docs/mitsuba.md, Radiometry)")
     add_allow_root(p)
     p.set_defaults(func=run)
 
@@ -57,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if out.suffix.lower() != ".xml":
         raise UsageError(f"-o {out}: the output must be an .xml file")
+    check_output_file(out)
     src = Path(args.file)
     scene = load_scene(src, allowed_roots(args))
     if scene is None:
@@ -70,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
         return 1
     try:
         export = write_xml(frame, out, size=size, spp=args.spp, integrator=args.integrator,
-                           rfilter=args.rfilter, ambient=args.ambient, base_dir=src.resolve().parent)
+                           rfilter=args.rfilter, ambient=args.ambient, base_dir=src.resolve().parent,
+                           lights=_lights(args))
     except OSError as exc:
         raise UsageError(f"-o {out}: cannot write: {exc.strerror or exc}") from None
     except ExportError as exc:  # carries its own position
@@ -103,7 +111,8 @@ def _run_film(args: argparse.Namespace, size: tuple[int, int] | None) -> int:
         return 1
     try:
         film = write_film(frames, args.output, size=size, spp=args.spp, integrator=args.integrator,
-                          rfilter=args.rfilter, ambient=args.ambient, base_dir=src.resolve().parent)
+                          rfilter=args.rfilter, ambient=args.ambient, base_dir=src.resolve().parent,
+                           lights=_lights(args))
     except OutputError as exc:
         raise UsageError(f"-o: {exc}") from None
     except OSError as exc:
@@ -118,6 +127,10 @@ def _run_film(args: argparse.Namespace, size: tuple[int, int] | None) -> int:
     print(f"wrote {len(film.paths)} frames: {film.paths[0]} .. {film.paths[-1]} "
           f"({len(film.resources)} shared resource files in {film.resources_dir})", file=sys.stderr)
     return 0
+
+
+def _lights(args: argparse.Namespace) -> str:
+    return "physical" if args.physical else "matched"
 
 
 def _print_notes(notes: list[str]) -> None:

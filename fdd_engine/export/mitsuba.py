@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from fdd_engine.atomic import write_text
-from fdd_engine.export.mitsuba_nodes import Node, rgb, to_load_dict, to_xml
+from fdd_engine.export.mitsuba_lights import LIGHT_MODELS, light_scale
+from fdd_engine.export.mitsuba_nodes import Node, Point, Rgb, rgb, to_load_dict, to_xml
 from fdd_engine.export.mitsuba_resources import Resources, safe_name
 from fdd_engine.export.mitsuba_runtime import capture_log, choose_variant, render_dict, render_file
 from fdd_engine.export.mitsuba_sensor import sensor_node
@@ -58,8 +59,11 @@ def _integrator(integrator: str | dict[str, Any]) -> Node:
 def build_scene(frame: FrameState, *, size: tuple[int, int] | None = None, spp: int | None = None,
                 integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, resources_dir: str | None = None,
                 rfilter: str = DEFAULT_RFILTER, ambient: bool = False,
-                base_dir: str | os.PathLike[str] | None = None) -> MitsubaExport:
-    """The frame as a neutral Mitsuba scene tree (see the module docstring)."""
+                base_dir: str | os.PathLike[str] | None = None, lights: str = "physical") -> MitsubaExport:
+    """The frame as a neutral Mitsuba scene tree (see the module docstring). `lights` is the point-light
+    model (mitsuba_lights): "physical" (c·I W/sr, the cross-check's) or "matched" (as bright as in-engine)."""
+    if lights not in LIGHT_MODELS:
+        raise ValueError(f"unknown light model {lights!r} (one of {', '.join(LIGHT_MODELS)})")
     width, height = size if size is not None else (frame.settings.width, frame.settings.height)
     samples = int(spp if spp is not None else frame.settings.spp)
     resources = Resources(resources_dir)
@@ -79,6 +83,11 @@ def build_scene(frame: FrameState, *, size: tuple[int, int] | None = None, spp: 
                 k += 1
                 ident = f"{base}_{k}"
             used.add(ident)
+            if node.get("type") == "point" and lights != "physical":
+                position = node["position"]
+                assert isinstance(position, Point) and isinstance(node["intensity"], Rgb)
+                k = light_scale(frame, np.asarray(position.value), lights)
+                node = {**node, "intensity": rgb(np.asarray(node["intensity"].value) * k)}
             scene[ident] = node
     amb = np.clip(np.asarray(frame.ambient, dtype=np.float64), 0.0, None)
     if ambient and float(amb.max()) > 0.0:
@@ -91,20 +100,20 @@ def build_scene(frame: FrameState, *, size: tuple[int, int] | None = None, spp: 
 def frame_to_dict(frame: FrameState, *, size: tuple[int, int] | None = None, spp: int | None = None,
                   integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, resources_dir: str | None = None,
                   rfilter: str = DEFAULT_RFILTER, ambient: bool = False,
-                  base_dir: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+                  base_dir: str | os.PathLike[str] | None = None, lights: str = "physical") -> dict[str, Any]:
     """The frame as a dict for `mitsuba.load_dict` (any variant).
 
     Resource files (baked textures, curve points, meshes) go to `resources_dir`, or to a temporary
     folder removed when the process exits. Imports Mitsuba, setting scalar_rgb if no variant is set."""
     export = build_scene(frame, size=size, spp=spp, integrator=integrator, resources_dir=resources_dir,
-                         rfilter=rfilter, ambient=ambient, base_dir=base_dir)
+                         rfilter=rfilter, ambient=ambient, base_dir=base_dir, lights=lights)
     return to_load_dict(export.scene)
 
 
 def write_xml(frame: FrameState, path: str | os.PathLike[str], *, size: tuple[int, int] | None = None,
               spp: int | None = None, integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR,
               rfilter: str = DEFAULT_RFILTER, ambient: bool = False,
-              base_dir: str | os.PathLike[str] | None = None) -> MitsubaExport:
+              base_dir: str | os.PathLike[str] | None = None, lights: str = "physical") -> MitsubaExport:
     """Write the frame as Mitsuba 3 XML at `path`, resources in `<stem>_files/` beside it.
 
     The XML names its resources relative to its own folder, so the pair can be moved together.
@@ -112,7 +121,7 @@ def write_xml(frame: FrameState, path: str | os.PathLike[str], *, size: tuple[in
     out = Path(path).absolute()
     res_dir = out.parent / f"{out.stem}_files"
     export = write_frame_xml(frame, out, res_dir, size=size, spp=spp, integrator=integrator, rfilter=rfilter,
-                             ambient=ambient, base_dir=base_dir)
+                             ambient=ambient, base_dir=base_dir, lights=lights)
     remove_stale_resources(res_dir, set(export.resources.written))
     return export
 
@@ -120,7 +129,8 @@ def write_xml(frame: FrameState, path: str | os.PathLike[str], *, size: tuple[in
 def write_frame_xml(frame: FrameState, path: str | os.PathLike[str], resources_dir: str | os.PathLike[str], *,
                     size: tuple[int, int] | None = None, spp: int | None = None,
                     integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, rfilter: str = DEFAULT_RFILTER,
-                    ambient: bool = False, base_dir: str | os.PathLike[str] | None = None) -> MitsubaExport:
+                    ambient: bool = False, base_dir: str | os.PathLike[str] | None = None,
+                    lights: str = "physical") -> MitsubaExport:
     """`write_xml` with the resource folder given, and nothing removed from it.
 
     A film shares one folder among all its frames (content-hashed names: a file the frames have
@@ -128,7 +138,7 @@ def write_frame_xml(frame: FrameState, path: str | os.PathLike[str], resources_d
     out = Path(path).absolute()
     export = build_scene(frame, size=size, spp=spp, integrator=integrator,
                          resources_dir=os.fspath(Path(resources_dir).absolute()),
-                         rfilter=rfilter, ambient=ambient, base_dir=base_dir)
+                         rfilter=rfilter, ambient=ambient, base_dir=base_dir, lights=lights)
     text = to_xml(export.scene, os.fspath(out.parent))
     out.parent.mkdir(parents=True, exist_ok=True)
     write_text(out, text)

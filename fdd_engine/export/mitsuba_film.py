@@ -72,7 +72,8 @@ class FilmExport:
 def write_film(frames: Sequence[FrameState], out: str | os.PathLike[str], *,
                size: tuple[int, int] | None = None, spp: int | None = None,
                integrator: str | dict[str, Any] = DEFAULT_INTEGRATOR, rfilter: str = DEFAULT_RFILTER,
-               ambient: bool = False, base_dir: str | os.PathLike[str] | None = None) -> FilmExport:
+               ambient: bool = False, base_dir: str | os.PathLike[str] | None = None,
+               lights: str = "physical") -> FilmExport:
     """Write frame i of `frames` as the XML of OUT's pattern filled with i, each with its own sensor
     (the FrameState's active camera, so the cut list chooses it), all naming one resource folder.
 
@@ -93,7 +94,7 @@ def write_film(frames: Sequence[FrameState], out: str | os.PathLike[str], *,
     for i, (frame, path) in enumerate(zip(frames, paths, strict=True)):
         try:
             export = write_frame_xml(frame, path, res_dir, size=size, spp=spp, integrator=integrator,
-                                     rfilter=rfilter, ambient=ambient, base_dir=base_dir)
+                                     rfilter=rfilter, ambient=ambient, base_dir=base_dir, lights=lights)
         except ExportError as exc:
             raise ExportError(f"{exc} (frame {i}, t = {frame.time:g})") from None
         for r in export.resources.written:

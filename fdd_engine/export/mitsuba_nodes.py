@@ -20,10 +20,12 @@ Node = dict[str, Any]
 
 XML_VERSION = "3.0.0"
 
-# The XML tag of every plugin the exporter emits (Mitsuba's plugin families).
+# The XML tag of every plugin the exporter emits (Mitsuba's plugin families). The integrators are the
+# ones Mitsuba builds as plugins that render without nested plugins or parameters (`fddc mitsuba
+# --integrator` offers these; INTEGRATORS below).
 PLUGIN_TAG: dict[str, str] = {
     "scene": "scene",
-    "direct": "integrator", "path": "integrator",
+    **{name: "integrator" for name in ("direct", "path", "volpath", "volpathmis", "ptracer", "depth")},
     "perspective": "sensor",
     "hdrfilm": "film",
     "box": "rfilter", "gaussian": "rfilter",
@@ -34,6 +36,9 @@ PLUGIN_TAG: dict[str, str] = {
     "bitmap": "texture",
     "area": "emitter", "point": "emitter", "constant": "emitter",
 }
+
+#: Integrator plugins an export may name.
+INTEGRATORS = tuple(name for name, tag in PLUGIN_TAG.items() if tag == "integrator")
 
 
 @dataclass(frozen=True)

@@ -64,3 +64,53 @@ def test_ir_json_input_is_type_checked_and_semantically_checked(tmp_path: Path) 
     r = fddc("render", tmp_path / "neg.json", "-o", tmp_path / "neg.png", "--size", "8x6")
     assert_clean_failure(r, 1)
     assert "E404" in r.stderr and not (tmp_path / "neg.png").exists()
+
+
+def _pattern_frames(folder: Path, n: int = 4, size: tuple[int, int] = (33, 25)) -> list[np.ndarray]:
+    """Frames with a smooth gradient and a moving block (what yuv420p keeps well)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    w, h = size
+    out = []
+    for i in range(n):
+        a = np.zeros((h, w, 3), np.uint8)
+        a[..., 0] = np.linspace(0, 255, w, dtype=np.uint8)[None, :]
+        a[..., 2] = np.linspace(255, 0, h, dtype=np.uint8)[:, None]
+        a[4:12, 3 + 5 * i:11 + 5 * i] = (240, 240, 40)
+        (folder / f"{i:04d}.png").write_bytes(encode_image(a, ".png"))
+        out.append(a)
+    return out
+
+
+def test_film_encode_mp4_decodes_back_to_the_frames(tmp_path: Path) -> None:
+    from fdd_engine.film.video import read_mp4
+
+    frames = _pattern_frames(tmp_path / "f")
+    r = fddc("film", "encode", tmp_path / "f", "-o", tmp_path / "film.mp4", "--fps", "12")
+    assert r.returncode == 0, r.stderr
+    back = read_mp4(tmp_path / "film.mp4")
+    assert len(back) == len(frames)
+    def err(got: np.ndarray, want: np.ndarray) -> float:
+        return float(np.abs(got[:25, :33].astype(int) - want).mean())
+
+    for i, got in enumerate(back):
+        assert got.shape == (26, 34, 3)  # odd sides padded to even for yuv420p
+        assert err(got, frames[i]) < 8  # yuv420p halves the chroma: close, not equal
+        # each decoded frame is its own source, in order (the block moves 5 pixels a frame)
+        assert err(got, frames[i]) < min(err(got, f) for j, f in enumerate(frames) if j != i)
+    r = fddc("film", "encode", tmp_path / "f", "-o", tmp_path / "film.avi")
+    assert_clean_failure(r, 2)
+
+
+def test_render_preview_mp4_and_fps_checked_before_rendering(tmp_path: Path) -> None:
+    from fdd_engine.film.video import read_mp4
+
+    scene = EXAMPLES / "bouncing_ball.fdd"
+    r = fddc("render", scene, "--frames", "0:1:3", "--size", "32x24", "-o", tmp_path / "fr/%04d.png",
+             "--preview", tmp_path / "p.mp4", "--workers", "1", "--no-progress")
+    assert r.returncode == 0, r.stderr
+    assert len(read_mp4(tmp_path / "p.mp4")) == 3
+    for extra in (("--fps", "0"), ("--preview", str(tmp_path / "p.webm"))):
+        r = fddc("render", scene, "--frames", "0:1:3", "--size", "32x24", "-o", tmp_path / "g/%04d.png",
+                 "--preview", tmp_path / "q.gif", *extra)
+        assert_clean_failure(r, 2)
+        assert not (tmp_path / "g").exists()  # refused before any frame

@@ -1,4 +1,4 @@
-"""`fddc film pack|unpack|info`: the .fddfilm store from the command line (docs/film.md).
+"""`fddc film pack|unpack|info|encode`: the .fddfilm store, and videos, from the command line (docs/film.md).
 
 Exit codes: 0 ok; 1 a damaged or foreign film file, or frames that cannot form a film (the message
 names the file and, for a film, the byte offset); 2 usage or I/O errors.
@@ -38,6 +38,15 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     up.add_argument("-o", "--output", required=True, metavar="OUTDIR",
                     help="folder (frames OUTDIR/frame_%%04d.png) or a pattern like out/%%04d.png")
     up.set_defaults(func=_unpack)
+
+    enc = films.add_parser("encode", help="encode PNG frames as an H.264 MP4 (or an animated GIF)",
+                           description="Encode 8-bit PNG frames (files, folders, %04d patterns) as a video "
+                                       "that any player shows: H.264, yuv420p, even sides (an odd side is "
+                                       "padded by one pixel). The frames stay the lossless record.")
+    enc.add_argument("frames", nargs="+", metavar="FRAMES", help="frame files, folders or printf patterns")
+    enc.add_argument("-o", "--output", required=True, metavar="FILM.mp4", help=".mp4 (H.264) or .gif")
+    enc.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
+    enc.set_defaults(func=_encode)
 
     inf = films.add_parser("info", help="describe a film without decoding it")
     inf.add_argument("film", metavar="FILM")
@@ -82,6 +91,37 @@ def _pack(args: argparse.Namespace) -> int:
     raw = info.width * info.height * info.channels * info.frames
     print(f"{info.path}: {info.frames} frames {info.width}x{info.height}, {info.file_size} bytes "
           f"({raw / max(1, info.file_size):.1f}:1), records {_kinds(info.kinds)}", file=sys.stderr)
+    return 0
+
+
+def _encode(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from fdd_engine.cli.common import check_output_file
+    from fdd_engine.film import OutputError, collect_frames
+    from fdd_engine.film.preview import read_frame8, write_gif
+    from fdd_engine.film.video import MAX_FPS, write_mp4
+
+    ext = Path(args.output).suffix.lower()
+    if ext not in (".mp4", ".gif"):
+        raise UsageError(f"-o {args.output}: the video is an .mp4 or a .gif file")
+    if not (0 < args.fps <= (MAX_FPS if ext == ".mp4" else 100)):
+        raise UsageError(f"--fps must be in (0, {MAX_FPS if ext == '.mp4' else 100:g}], got {args.fps:g}")
+    check_output_file(args.output)
+    try:
+        files = collect_frames(args.frames)
+    except OutputError as exc:
+        raise UsageError(str(exc)) from None
+    try:
+        frames = [read_frame8(f) for f in files]
+        (write_mp4 if ext == ".mp4" else write_gif)(args.output, frames, fps=args.fps)
+    except OutputError as exc:  # an unreadable frame, frames of different sizes, ffmpeg's refusal
+        print(f"fddc film encode: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        raise UsageError(f"{args.output}: cannot write: {exc.strerror or exc}") from None
+    h, w = frames[0].shape[:2]
+    print(f"{args.output}: {len(frames)} frames {w}x{h} at {args.fps:g} fps", file=sys.stderr)
     return 0
 
 

@@ -5,14 +5,18 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Any
 
 from fdd_engine.cli import UsageError
-from fdd_engine.cli.common import parse_frames
-from fdd_engine.film.output import OutputError
+from fdd_engine.cli.common import check_output_file, parse_frames
+from fdd_engine.film.output import OutputError, resolve_pattern
 from fdd_engine.film.render_film import FilmError, RenderOne, render_film
 
-__all__ = ["add_film_arguments", "parse_frames", "run_film"]
+__all__ = ["PREVIEW_EXTS", "add_film_arguments", "parse_frames", "run_film"]
+
+#: What `--preview` may write: an animated GIF (OpenImageIO) or an H.264 MP4 (film/video.py).
+PREVIEW_EXTS = (".gif", ".mp4")
 
 
 def _add(parser: argparse.ArgumentParser, *flags: str, **kw: Any) -> None:
@@ -33,7 +37,8 @@ def add_film_arguments(parser: argparse.ArgumentParser) -> None:
     _add(parser, "--scheduler", default=None, metavar="ADDR",
          help="send the frames to this Dask distributed scheduler (e.g. tcp://host:8786)")
     _add(parser, "--resume", action="store_true", help="keep frames already written completely")
-    _add(parser, "--preview", default=None, metavar="FILE.gif", help="also write an animated GIF preview")
+    _add(parser, "--preview", default=None, metavar="FILE.gif|FILE.mp4",
+         help="also write an animated preview: a GIF, or an H.264 MP4")
     _add(parser, "--contact-sheet", default=None, metavar="FILE.png", help="also write a contact sheet")
     _add(parser, "--fps", type=float, default=None, metavar="F",
          help="preview rate in frames per second (default: the scene's fps, else 25)")
@@ -52,6 +57,23 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
     workers = getattr(args, "workers", None)
     if workers is not None and workers < 1:
         raise UsageError(f"--workers must be at least 1, got {workers}")
+    preview, sheet = getattr(args, "preview", None), getattr(args, "contact_sheet", None)
+    fps = getattr(args, "fps", None)
+    if fps is not None and not (0 < fps <= 240):  # refused before rendering, never replaced by 25
+        raise UsageError(f"--fps must be in (0, 240], got {fps:g}")
+    if preview and Path(preview).suffix.lower() not in PREVIEW_EXTS:
+        raise UsageError(f"--preview {preview}: the preview is a .gif or an .mp4 file")
+    if sheet and Path(sheet).suffix.lower() != ".png":
+        raise UsageError(f"--contact-sheet {sheet}: the contact sheet is a .png file")
+    try:
+        pattern = resolve_pattern(args.output)
+    except OutputError as exc:
+        raise UsageError(str(exc)) from None
+    if (preview or sheet) and not pattern.lower().endswith(".png"):
+        raise UsageError("--preview/--contact-sheet need .png frames")
+    for extra, flag in ((preview, "--preview"), (sheet, "--contact-sheet")):
+        if extra:
+            check_output_file(extra, flag)
     times = frame_times(start, end, n, cyclic)
     try:
         paths = render_film(scene, times, args.output, render_one, workers=workers,
@@ -62,17 +84,17 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
         raise UsageError(str(exc)) from None
     except OSError as exc:
         raise UsageError(f"cannot write the film: {exc}") from None
-    preview, sheet = getattr(args, "preview", None), getattr(args, "contact_sheet", None)
     if preview or sheet:
         from fdd_engine.film.preview import read_frame8, write_contact_sheet, write_gif
+        from fdd_engine.film.video import write_mp4
 
-        if paths[0].suffix.lower() != ".png":
-            raise UsageError("--preview/--contact-sheet need .png frames")
-        fps = args.fps or (getattr(settings, "fps", None) or 25.0)
+        rate = fps if fps is not None else (getattr(settings, "fps", None) or 25.0)
         try:
             frames = [read_frame8(p) for p in paths]
-            if preview:
-                write_gif(preview, frames, fps=float(fps))
+            if preview and Path(preview).suffix.lower() == ".mp4":
+                write_mp4(preview, frames, fps=float(rate))
+            elif preview:
+                write_gif(preview, frames, fps=float(rate))
             if sheet:
                 write_contact_sheet(sheet, frames)
         except (OutputError, OSError) as exc:

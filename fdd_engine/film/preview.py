@@ -3,8 +3,8 @@
 The GIF is written by OpenImageIO, which the project already depends on: its GIF writer takes a
 list of subimages (one per frame, "AppendSubimage") with a FramesPerSecond rate and a loop count,
 so no new library and no run-time download is needed. GIF has 256 colours per frame, which is fine
-for a preview; the frames themselves stay lossless PNGs (or an .fddfilm). MP4 would need an
-FFmpeg binary or binding, which we do not ship.
+for a preview; the frames themselves stay lossless PNGs (or an .fddfilm). MP4 previews are in
+video.py (through the ffmpeg of the imageio-ffmpeg wheel).
 
 The contact sheet tiles frames as the thesis's FDDContainer does in player mode (B.3.5, NXNY):
 the grid grows a column or a row at a time, whichever gives larger tiles of the frames' aspect

@@ -114,3 +114,67 @@ def test_render_preview_mp4_and_fps_checked_before_rendering(tmp_path: Path) -> 
                  "--preview", tmp_path / "q.gif", *extra)
         assert_clean_failure(r, 2)
         assert not (tmp_path / "g").exists()  # refused before any frame
+
+
+def test_black_frames_are_never_silent(tmp_path: Path) -> None:
+    demo = EXAMPLES / "thesis_demo.fdd"
+    r = fddc("render", demo, "--time", "-5", "--size", "32x24", "-o", tmp_path / "a.png")
+    assert r.returncode == 0
+    assert "warning" in r.stderr and "no object exists at t = -5: the first state starts at 0" in r.stderr
+    r = fddc("render", demo, "--time", "2", "--size", "32x24", "-o", tmp_path / "b.png")
+    assert r.returncode == 0 and "warning" not in r.stderr
+    (tmp_path / "dark.fdd").write_text("scene { ambient (0, 0, 0) }\nsphere s radius 1\n")
+    r = fddc("render", tmp_path / "dark.fdd", "--size", "32x24", "-o", tmp_path / "c.png")
+    assert r.returncode == 0 and "no light exists at t = 0" in r.stderr
+    r = fddc("render", demo, "--frames", "-2:2:5", "--size", "32x24", "-o", tmp_path / "f/%04d.png",
+             "--workers", "1", "--no-progress")
+    assert r.returncode == 0 and "2 of 5 frames show no object" in r.stderr, r.stderr
+
+
+def test_eval_prints_no_float_noise_and_never_non_json(tmp_path: Path) -> None:
+    wheel = "sphere q radius 1 { track { at 0 .. 2: d wheel((0, 0, 1), %s) } }\n"
+    (tmp_path / "w.fdd").write_text(LIGHT + wheel % "0.25")
+    r = fddc("eval", tmp_path / "w.fdd", "--time", "1")
+    assert r.returncode == 0 and "e-1" not in r.stdout and "(0, 1, 0)" in r.stdout, r.stdout
+    r = fddc("eval", tmp_path / "w.fdd", "--time", "1", "--json")
+    m = json.loads(r.stdout)["objects"][1]["matrix"]
+    assert 0 < abs(m[0][0]) < 1e-12  # JSON keeps the full float
+    (tmp_path / "nan.fdd").write_text(LIGHT + wheel % "1e308")
+    npz = ("--frames", "0:1:3", "--out", tmp_path / "x.npz")
+    for extra in (("--time", "1", "--json"), ("--time", "1"), npz):
+        r = fddc("eval", tmp_path / "nan.fdd", *extra)
+        assert_clean_failure(r, 1)
+        assert r.stdout == "" and "non-finite" in r.stderr and "RuntimeWarning" not in r.stderr
+    assert not (tmp_path / "x.npz").exists()
+
+
+def test_sizes_counts_and_numbers_have_limits(tmp_path: Path) -> None:
+    demo = EXAMPLES / "thesis_demo.fdd"
+    out = tmp_path / "x.png"
+    for extra, says in ((("--size", "16384x16384"), "too large"), (("--spp", "1000000"), "--spp"),
+                        (("--frames", "0:1:1000000000"), "at most 100,000"), (("--size", "-5x5"), "WxH")):
+        r = fddc("render", demo, "-o", out, *extra)
+        assert_clean_failure(r, 2)
+        assert says in r.stderr, r.stderr
+    r = fddc("eval", demo, "--frames", "0:1:1000000000", "--out", tmp_path / "x.npz")
+    assert_clean_failure(r, 2)
+    (tmp_path / "huge.fdd").write_text("scene { size 100000 100000 }\n" + LIGHT + "sphere s radius 1\n")
+    r = fddc("render", tmp_path / "huge.fdd", "-o", out)
+    assert_clean_failure(r, 2)
+    assert "100000x100000 is too large" in r.stderr
+    (tmp_path / "big.fdd").write_text(LIGHT + "sphere s radius 1e308\n")
+    r = fddc("render", tmp_path / "big.fdd", "-o", out, "--size", "32x24")
+    assert_clean_failure(r, 1)
+    assert "too large to render" in r.stderr and "RuntimeWarning" not in r.stderr
+    assert not out.exists()
+
+
+def test_outputs_are_checked_before_any_work(tmp_path: Path) -> None:
+    demo = EXAMPLES / "thesis_demo.fdd"
+    (tmp_path / "dir.png").mkdir()
+    r = fddc("render", demo, "-o", tmp_path / "dir.png", "--size", "32x24")
+    assert_clean_failure(r, 2)
+    assert "is a folder" in r.stderr
+    r = fddc("eval", demo, "--frames", "0:1:3", "--out", tmp_path / "nope" / "x.npz")
+    assert_clean_failure(r, 2)
+    assert "does not exist" in r.stderr

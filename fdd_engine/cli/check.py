@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from collections.abc import Iterable
 from typing import TextIO
@@ -39,8 +40,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_fmt)
 
 
+#: What argparse should take as a value, not an option: anything starting with "-" and a digit or a
+#: point, so `--time -5`, `--frames -2:2:5` and `--size -5x5` reach our own checks without `=`.
+_NEGATIVE = re.compile(r"^-[\d.]")
+
+
 def add_allow_root(p: argparse.ArgumentParser) -> None:
-    """`--allow-root DIR`: a folder outside the scene's own that includes and pictures may use."""
+    """`--allow-root DIR`: a folder outside the scene's own that includes and pictures may use. Also
+    lets negative values follow an option (no command has an option that looks like a number)."""
+    p._negative_number_matcher = _NEGATIVE  # argparse's own hook (3.11+): values such as -2:2:5
     p.add_argument("--allow-root", action="append", default=[], metavar="DIR", dest="allow_roots",
                    help="also let includes and pictures come from DIR (repeatable; by default only "
                         "the scene file's folder and below)")

@@ -16,11 +16,22 @@ from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import print_human
 from fdd_lang import compile_file, ir
 
-__all__ = ["MAX_SIDE", "check_output_file", "check_output_folder", "finite_number", "load_scene",
-           "parse_frames", "parse_size"]
+__all__ = ["MAX_FRAMES", "MAX_PIXELS", "MAX_SIDE", "MAX_SPP", "check_image", "check_output_file",
+           "check_output_folder", "finite_number", "load_scene", "parse_frames", "parse_size"]
 
-#: Largest image side `--size` accepts.
+#: Largest image side `--size` (or a scene's `size`) may have.
 MAX_SIDE = 16384
+#: Most pixels one image may have: 4096 x 4096 (the renderers hold several float64 planes of the
+#: whole image, about 0.5 GiB at this size; 16384 x 16384 would need ~8 GiB and more).
+MAX_PIXELS = 4096 * 4096
+#: Most samples per pixel, and most samples per image (pixels x spp: about 20 minutes at the
+#: measured ~40 M samples/s of the JIT renderer on 2 cores).
+MAX_SPP = 4096
+MAX_SAMPLES = 50_000_000_000
+#: Above this many samples per image a render says how long it may take before starting.
+NOTE_SAMPLES = 2_000_000_000
+#: Most frames one --frames range may have.
+MAX_FRAMES = 100_000
 
 _SIZE = re.compile(r"^\s*(\d+)\s*[xX]\s*(\d+)\s*$")
 
@@ -123,7 +134,27 @@ def parse_size(text: str) -> tuple[int, int]:
     w, h = int(m.group(1)), int(m.group(2))
     if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
         raise UsageError(f"--size: width and height must be in 1..{MAX_SIDE}, got {w}x{h}")
+    check_image(w, h, None, "--size")
     return w, h
+
+
+def check_image(width: int, height: int, spp: int | None, where: str) -> None:
+    """Refuse an image too large to render in bounded memory and time (`where`: the option or the
+    scene setting that asked for it), before anything is rendered; note a long render on stderr."""
+    if not (1 <= width <= MAX_SIDE and 1 <= height <= MAX_SIDE) or width * height > MAX_PIXELS:
+        raise UsageError(f"{where}: {width}x{height} is too large (at most {MAX_PIXELS:,} pixels, "
+                         f"e.g. 4096x4096, and sides up to {MAX_SIDE}); give a smaller --size")
+    if spp is None:
+        return
+    if not 1 <= spp <= MAX_SPP:
+        raise UsageError(f"{where}: samples per pixel must be in 1..{MAX_SPP}, got {spp}")
+    samples = width * height * spp
+    if samples > MAX_SAMPLES:
+        raise UsageError(f"{where}: {width}x{height} at {spp} samples per pixel is {samples:.3g} samples, "
+                         f"more than the {MAX_SAMPLES:.3g} one image may take; lower --spp or --size")
+    if samples > NOTE_SAMPLES:
+        print(f"fddc: note: {samples:.3g} samples ({width}x{height} at {spp} spp): this may take "
+              f"{samples / 40e6 / 60:.0f} minutes or more", file=sys.stderr)
 
 
 def finite_number(text: str, what: str) -> float:
@@ -150,6 +181,8 @@ def parse_frames(text: str) -> tuple[float, float, int]:
         raise UsageError(f"--frames COUNT must be a whole number, got {parts[2]!r}") from None
     if n < 1:
         raise UsageError(f"--frames COUNT must be at least 1, got {n}")
+    if n > MAX_FRAMES:
+        raise UsageError(f"--frames COUNT must be at most {MAX_FRAMES:,}, got {n:,}")
     if b < a:
         raise UsageError(f"--frames END ({parts[1]}) is before START ({parts[0]})")
     return a, b, n

@@ -20,7 +20,7 @@ import numpy as np
 from fdd_engine.atomic import atomic_target
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import add_allow_root, allowed_roots
-from fdd_engine.cli.common import finite_number, load_scene, parse_frames
+from fdd_engine.cli.common import check_output_file, finite_number, load_scene, parse_frames
 from fdd_engine.time import EvalError, active_camera, evaluate_frames, frame_times
 from fdd_lang import ir
 
@@ -54,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             raise UsageError("--json goes with --time; --frames writes arrays to --out")
         a, b, n = parse_frames(args.frames)
+        _check_out(args.out)  # before any work
     else:
         if args.out is not None:
             raise UsageError("--out goes with --frames")
@@ -62,14 +63,35 @@ def run(args: argparse.Namespace) -> int:
     if scene is None:
         return 1
     try:
-        return _evaluate(args, scene, a, b, n) if args.frames is not None else _evaluate_at(args, scene, t)
+        # overflow shows up as non-finite values, which _nonfinite reports by object: no numpy warnings
+        with np.errstate(over="ignore", invalid="ignore"):
+            if args.frames is not None:
+                return _evaluate(args, scene, a, b, n)
+            return _evaluate_at(args, scene, t)
     except EvalError as exc:
         print(f"{args.file}: {exc}", file=sys.stderr)
         return 1
 
 
+def _nonfinite(arrays: object, path: str) -> str | None:
+    """A message naming the first object whose world transform is not finite where it exists."""
+    world = np.asarray(arrays.world)  # type: ignore[attr-defined]
+    exists = np.asarray(arrays.exists, dtype=bool)  # type: ignore[attr-defined]
+    bad = exists & ~np.isfinite(world).all(axis=(2, 3))
+    if not bad.any():
+        return None
+    i, j = (int(k[0]) for k in np.nonzero(bad))
+    t = float(arrays.times[i])  # type: ignore[attr-defined]
+    return (f"{path}: object '{arrays.names[j]}' has a non-finite transform at t = {t:g} "  # type: ignore[attr-defined]
+            "(a value in the scene overflows: NaN or infinity)")
+
+
 def _evaluate(args: argparse.Namespace, scene: ir.Scene, a: float, b: float, n: int) -> int:
     arrays = evaluate_frames(scene, frame_times(a, b, n, scene.settings.cyclic))
+    bad = _nonfinite(arrays, args.file)
+    if bad is not None:
+        print(bad, file=sys.stderr)
+        return 1
     _write_npz(args.out, names=np.array(arrays.names, dtype=str), times=arrays.times,
                world=arrays.world, exists=arrays.exists)
     print(f"wrote {len(arrays.times)} frames x {len(arrays.names)} objects to {args.out}")
@@ -78,6 +100,10 @@ def _evaluate(args: argparse.Namespace, scene: ir.Scene, a: float, b: float, n: 
 
 def _evaluate_at(args: argparse.Namespace, scene: ir.Scene, t: float) -> int:
     arrays = evaluate_frames(scene, np.array([t]))
+    bad = _nonfinite(arrays, args.file)
+    if bad is not None:  # never print NaN, which is not JSON
+        print(bad, file=sys.stderr)
+        return 1
     info = _kind_parent(scene)
     camera = active_camera(scene, t)
     rows = []
@@ -86,7 +112,7 @@ def _evaluate_at(args: argparse.Namespace, scene: ir.Scene, t: float) -> int:
         rows.append({"name": name, "kind": kind, "parent": parent, "exists": bool(arrays.exists[0, j]),
                      "matrix": arrays.world[0, j].tolist()})
     if args.json:
-        print(json.dumps({"time": t, "camera": camera, "objects": rows}))
+        print(json.dumps({"time": t, "camera": camera, "objects": rows}, allow_nan=False))
     else:
         _print_table(t, camera, rows)
     return 0
@@ -98,18 +124,29 @@ def _print_table(t: float, camera: str | None, rows: list[dict]) -> None:
     print(f"{'object':<{w}}  {'kind':<9} {'parent':<12} exists  {'origin':<30} x axis")
     for r in rows:
         m = np.asarray(r["matrix"])
-        origin = "(" + ", ".join(f"{v:.4g}" for v in m[:3, 3]) + ")"
-        xaxis = "(" + ", ".join(f"{v:.4g}" for v in m[:3, 0]) + ")"
+        origin = "(" + ", ".join(_num(v) for v in m[:3, 3]) + ")"
+        xaxis = "(" + ", ".join(_num(v) for v in m[:3, 0]) + ")"
         exists = "yes" if r["exists"] else "no"
         print(f"{r['name']:<{w}}  {r['kind']:<9} {r['parent'] or '-':<12} {exists:<7} {origin:<30} {xaxis}")
 
 
-def _write_npz(out: str, **arrays: np.ndarray) -> None:
+def _num(v: float) -> str:
+    """`v` to 4 significant digits, rounding-off noise such as 6.123e-17 (cos 90°) shown as 0."""
+    x = round(float(v), 9)
+    return f"{x + 0.0:.4g}"  # + 0.0: no "-0"
+
+
+def _check_out(out: str) -> None:
     target = Path(out)
     if target.suffix != ".npz":
         raise UsageError(f"--out must end in .npz, got {out!r}")
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
         raise UsageError(f"cannot write {out}: folder {folder} does not exist")
+    check_output_file(target, "--out")
+
+
+def _write_npz(out: str, **arrays: np.ndarray) -> None:
+    target = Path(out)
     with atomic_target(target) as tmp, open(tmp, "wb") as fh:
         np.savez(fh, **arrays)

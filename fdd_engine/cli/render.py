@@ -18,6 +18,7 @@ import numpy as np
 
 from fdd_engine import time as time_layer
 from fdd_engine.cli import UsageError, common
+from fdd_engine.cli.blank import is_blank, why_blank
 from fdd_engine.cli.check import add_allow_root, allowed_roots
 from fdd_engine.film import add_film_arguments, run_film, scene_renderer
 from fdd_engine.time import EvalError, evaluate_frame
@@ -58,10 +59,12 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if not film and out.suffix.lower() not in _OUT_EXTS:
         raise UsageError(f"-o {out}: the extension must be one of {', '.join(_OUT_EXTS)}")
+    if not film:
+        common.check_output_file(out)  # before any work: never fail after the render
     if not np.isfinite(args.time):
         raise UsageError(f"--time must be a finite number, got {args.time}")
-    if args.spp is not None and args.spp < 1:
-        raise UsageError(f"--spp must be >= 1, got {args.spp}")
+    if args.spp is not None and not 1 <= args.spp <= common.MAX_SPP:
+        raise UsageError(f"--spp must be in 1..{common.MAX_SPP}, got {args.spp}")
     if film:
         if args.trace:
             raise UsageError("--trace is not available with --frames")
@@ -74,10 +77,13 @@ def run(args: argparse.Namespace) -> int:
     width, height = common.parse_size(args.size) if args.size else (settings.width, settings.height)
     shading = args.shading or settings.shading
     spp = args.spp if args.spp is not None else max(1, int(settings.spp))
+    where = "--size/--spp" if args.size or args.spp is not None else f"{src}: the scene's size/spp"
+    common.check_image(width, height, spp if shading == "phong" else None, where)
     for name in args.trace:
         if scene.object(name) is None:
             raise UsageError(f"--trace: the scene has no object named '{name}'")
 
+    np_errors = np.seterr(over="ignore", invalid="ignore")  # overflow is reported below, by value
     try:
         if film:
             render_one = scene_renderer(shading=shading, width=width, height=height, spp=spp,
@@ -96,9 +102,22 @@ def run(args: argparse.Namespace) -> int:
     except RenderError as exc:
         print(f"fddc render: {exc}", file=sys.stderr)
         return 1
+    except (OverflowError, FloatingPointError) as exc:  # e.g. radius 1e308: its square overflows
+        print(f"{src}: a number in the scene is too large to render ({exc}); keep sizes and positions "
+              "far below 1e150", file=sys.stderr)
+        return 1
     except EvalError as exc:
         print(f"{src}: {exc}", file=sys.stderr)
         return 1
+    finally:
+        np.seterr(**np_errors)
+    if not np.isfinite(np.asarray(image)).all():
+        print(f"{src}: the image has non-finite pixels: a number in the scene overflows (NaN or infinity); "
+              "keep sizes and positions far below 1e150", file=sys.stderr)
+        return 1
+    if is_blank(image):
+        print(f"fddc render: warning: {out} is one flat colour: {why_blank(scene, frame, shading)}",
+              file=sys.stderr)
     try:
         write_image(out, image)
     except (ImageError, OSError) as exc:

@@ -45,6 +45,28 @@ def add_film_arguments(parser: argparse.ArgumentParser) -> None:
     _add(parser, "--no-progress", action="store_true", help="no progress bar even on a terminal")
 
 
+def _warn_empty_frames(scene: Any, times: Any) -> None:
+    """Say which frames will show no object at all (before their existence, after it), so a film of
+    black frames is never silent (cli/blank.py does the same for one image)."""
+    import numpy as np
+
+    from fdd_engine.cli.blank import SHAPES
+    from fdd_engine.time import evaluate_frames
+
+    names = [o.name for o in getattr(scene, "objects", ()) if isinstance(o.geometry, SHAPES)]
+    if not names:
+        return
+    with np.errstate(over="ignore", invalid="ignore"):
+        arrays = evaluate_frames(scene, np.asarray(times, dtype=np.float64))
+    cols = [j for j, name in enumerate(arrays.names) if name in set(names)]
+    empty = np.nonzero(~np.asarray(arrays.exists)[:, cols].any(axis=1))[0]
+    if empty.size:
+        first, last = int(empty[0]), int(empty[-1])
+        print(f"fddc render: warning: {empty.size} of {len(times)} frames show no object (no object exists "
+              f"at their times; frames {first}..{last}, t = {times[first]:g} .. {times[last]:g})",
+              file=sys.stderr)
+
+
 def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
              size: tuple[int, int] | None = None) -> int:
     """Render the film `args` asks for with `render_one`; 0 on success. Bad options raise the CLI's
@@ -75,6 +97,7 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
         if extra:
             check_output_file(extra, flag)
     times = frame_times(start, end, n, cyclic)
+    _warn_empty_frames(scene, times)
     try:
         paths = render_film(scene, times, args.output, render_one, workers=workers,
                             scheduler=getattr(args, "scheduler", None),

@@ -16,15 +16,35 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_target", "rewrite_text", "temp_prefix", "write_bytes", "write_text"]
+__all__ = ["atomic_target", "rewrite_text", "temp_prefix", "write_bytes", "write_text", "writer_alive"]
 
 #: Mode of a new file; an existing file keeps its own (mkstemp alone would give 0o600).
 NEW_FILE_MODE = 0o644
 
 
 def temp_prefix(path: str | os.PathLike[str]) -> str:
-    """The name prefix of `path`'s temporaries, so a later run can find a crashed run's strays."""
+    """The name prefix of `path`'s temporaries, so a later run can find a crashed run's strays. The
+    writer's process id follows (`.x.png.p1234.abc.tmp.png`), so a run removes only the strays of
+    processes that are gone, never the temporary another render is writing right now."""
     return f".{Path(path).name}."
+
+
+def writer_alive(temp_name: str, prefix: str) -> bool:
+    """Whether the process that named the temporary `temp_name` (after `prefix`) still runs here."""
+    rest = temp_name[len(prefix):]
+    digits = rest[1:rest.find(".")] if rest.startswith("p") and "." in rest else ""
+    if not digits.isdigit():
+        return False  # a name from before process ids were in it: a stray
+    pid = int(digits)
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # someone else's live process
+    except OSError:
+        return False
+    return True
 
 
 @contextlib.contextmanager
@@ -38,7 +58,7 @@ def atomic_target(path: str | os.PathLike[str], *, suffix: str | None = None) ->
     """
     final = Path(path)
     folder = final.parent if str(final.parent) else Path(".")
-    fd, name = tempfile.mkstemp(dir=folder, prefix=temp_prefix(final),
+    fd, name = tempfile.mkstemp(dir=folder, prefix=f"{temp_prefix(final)}p{os.getpid()}.",
                                 suffix=f".tmp{final.suffix}" if suffix is None else suffix)
     os.close(fd)
     tmp = Path(name)

@@ -178,3 +178,54 @@ def test_outputs_are_checked_before_any_work(tmp_path: Path) -> None:
     r = fddc("eval", demo, "--frames", "0:1:3", "--out", tmp_path / "nope" / "x.npz")
     assert_clean_failure(r, 2)
     assert "does not exist" in r.stderr
+
+
+def test_resume_over_a_damaged_frame_says_so_without_libpng_noise(tmp_path: Path) -> None:
+    argv = ("render", EXAMPLES / "thesis_demo.fdd", "--frames", "0:2:3", "--size", "32x24", "-o",
+            tmp_path / "%04d.png", "--workers", "1", "--no-progress")
+    assert fddc(*argv).returncode == 0
+    clean = (tmp_path / "0001.png").read_bytes()
+    (tmp_path / "0001.png").write_bytes(clean[:100])
+    r = fddc(*argv, "--resume")
+    assert r.returncode == 0
+    assert "frame 0001.png is damaged" in r.stderr and "libpng" not in r.stderr, r.stderr
+    assert (tmp_path / "0001.png").read_bytes() == clean
+
+
+def test_live_writers_temporaries_survive_and_dead_ones_are_removed(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    from fdd_engine.film.output import remove_stale_temps
+
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        live = tmp_path / f".frame_0000.png.p{sleeper.pid}.abc.tmp.png"
+        live.write_bytes(b"x")
+        gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                              text=True, check=True)
+        dead = tmp_path / f".frame_0000.png.p{int(gone.stdout)}.abc.tmp.png"
+        dead.write_bytes(b"x")
+        assert remove_stale_temps([tmp_path / "frame_0000.png"]) == 1
+        assert live.exists() and not dead.exists()
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+    assert os.getpid() > 0
+
+
+def test_frame_encoding_leaves_nothing_in_the_system_temp_folder(tmp_path: Path) -> None:
+    import os
+
+    from fdd_engine.film.output import encode_frame
+
+    tmp = tmp_path / "systmp"
+    tmp.mkdir()
+    env = {"TMPDIR": str(tmp)}
+    r = fddc("render", EXAMPLES / "thesis_demo.fdd", "--frames", "0:2:2", "--size", "32x24", "-o",
+             tmp_path / "f/%04d.png", "--workers", "2", "--no-progress", env=env)
+    assert r.returncode == 0, r.stderr
+    # (Lark keeps its grammar cache there, by design; no frame may pass through it)
+    assert [n for n in os.listdir(tmp) if not n.startswith(".lark_cache")] == []
+    assert encode_frame(np.zeros((4, 5, 3)))[:8] == b"\x89PNG\r\n\x1a\n"

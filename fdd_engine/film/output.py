@@ -14,7 +14,9 @@ from __future__ import annotations
 import contextlib
 import os
 import re
+import struct
 import tempfile
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 
@@ -110,7 +112,8 @@ def atomic_write_bytes(target: str | os.PathLike[str], data: bytes,
 
 
 def remove_stale_temps(paths: list[Path]) -> int:
-    """Delete temporary files a killed writer left beside these frames; returns how many."""
+    """Delete temporary files a killed writer left beside these frames; returns how many. A
+    temporary whose writer still runs (another render into the same folder) is left alone."""
     removed = 0
     by_folder: dict[Path, set[str]] = {}
     for p in paths:
@@ -120,7 +123,9 @@ def remove_stale_temps(paths: list[Path]) -> int:
             continue
         for entry in os.scandir(folder):
             name = entry.name
-            if ".tmp" in name and entry.is_file() and any(name.startswith(pf) for pf in prefixes):
+            prefix = next((pf for pf in prefixes if name.startswith(pf)), None)
+            if (".tmp" in name and prefix is not None and entry.is_file()
+                    and not atomic.writer_alive(name, prefix)):
                 with contextlib.suppress(OSError):
                     os.unlink(entry.path)
                     removed += 1
@@ -140,10 +145,21 @@ def encode_frame(pixels: NDArray[np.floating], ext: str = ".png") -> bytes:
     return encode_image(data, ext)
 
 
+#: OpenImageIO's format names for the extensions a memory file is written with.
+_OIIO_FORMAT = {".png": "png", ".exr": "openexr"}
+
+
 def encode_image(data: NDArray[np.uint8] | NDArray[np.float32], ext: str = ".png") -> bytes:
-    """The file bytes of an (H, W, C) uint8 (stored as is) or float32 image, encoded by OpenImageIO
-    through a private temporary file (its Python binding has no in-memory writer)."""
-    fd, tmp = tempfile.mkstemp(prefix="fdd-frame-", suffix=ext)
+    """The file bytes of an (H, W, C) uint8 (stored as is) or float32 image, encoded by OpenImageIO.
+
+    Its Python binding has no in-memory writer, so on Linux it writes into an anonymous memory file
+    (memfd_create, reached as /proc/self/fd/N): nothing is left anywhere when a killed worker dies,
+    where a temporary in the system temp folder used to stay behind (issue 14). The bytes are the
+    ones `store_image` writes to a file (tested)."""
+    ext = ext.lower()
+    if hasattr(os, "memfd_create") and ext in _OIIO_FORMAT and os.path.isdir("/proc/self/fd"):
+        return _encode_memfd(data, ext)
+    fd, tmp = tempfile.mkstemp(prefix="fdd-frame-", suffix=ext)  # not Linux: a private temporary
     os.close(fd)
     try:
         store_image(tmp, data, name=f"a {ext} image")
@@ -155,15 +171,43 @@ def encode_image(data: NDArray[np.uint8] | NDArray[np.float32], ext: str = ".png
             os.unlink(tmp)
 
 
+def _encode_memfd(data: NDArray[np.uint8] | NDArray[np.float32], ext: str) -> bytes:
+    fd = os.memfd_create("fdd-frame", getattr(os, "MFD_CLOEXEC", 0))
+    try:
+        path = f"/proc/self/fd/{fd}"
+        out = oiio.ImageOutput.create(_OIIO_FORMAT[ext])
+        if out is None:
+            raise OutputError(f"no {ext} writer in this OpenImageIO ({oiio.geterror()})")
+        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2],
+                              oiio.UINT8 if data.dtype == np.uint8 else oiio.FLOAT)
+        spec.attribute("DateTime", "")  # as store_image: the bytes are a function of the pixels
+        if not out.open(path, spec):
+            raise OutputError(f"a {ext} image: cannot open for writing ({out.geterror()})")
+        ok = out.write_image(np.ascontiguousarray(data))
+        out.close()
+        if not ok:
+            raise OutputError(f"a {ext} image: write failed ({out.geterror()})")
+        size = os.fstat(fd).st_size
+        return os.pread(fd, size, 0)
+    finally:
+        os.close(fd)
+
+
 def frame_is_complete(path: str | os.PathLike[str], size: tuple[int, int] | None = None) -> bool:
-    """True when `path` is an image OpenImageIO opens and decodes to the end, of `size` (width,
-    height) when given. A truncated or foreign file is not complete, so a resumed render redoes it."""
+    """True when `path` is an image that decodes to the end, of `size` (width, height) when given.
+    A truncated or foreign file is not complete, so a resumed render redoes it.
+
+    A PNG is checked here, chunk by chunk (every CRC, the IDAT stream inflated to exactly the rows
+    IHDR promises, IEND last), without libpng, which prints its complaints about a damaged file
+    straight onto stderr. Other formats are decoded by OpenImageIO."""
     p = Path(path)
     try:
         if not p.is_file() or p.stat().st_size == 0:
             return False
     except OSError:
         return False
+    if p.suffix.lower() == ".png":
+        return _png_complete(p, size)
     inp = oiio.ImageInput.open(str(p))
     if inp is None:
         oiio.geterror()  # clear the thread's error so it is not reported later
@@ -179,3 +223,47 @@ def frame_is_complete(path: str | os.PathLike[str], size: tuple[int, int] | None
         return True
     finally:
         inp.close()
+
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: Channels of each PNG colour type (0 grey, 2 RGB, 3 palette, 4 grey+alpha, 6 RGBA).
+_PNG_CHANNELS = {0: 1, 2: 3, 3: 1, 4: 2, 6: 4}
+
+
+def _png_complete(path: Path, size: tuple[int, int] | None) -> bool:
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return False
+    if not data.startswith(_PNG_SIGNATURE):
+        return False
+    pos, width, height, row_bytes, ended = len(_PNG_SIGNATURE), 0, 0, 0, False
+    inflate = zlib.decompressobj()
+    got = 0
+    try:
+        while pos + 12 <= len(data):
+            length, kind = struct.unpack(">I4s", data[pos:pos + 8])
+            body = data[pos + 8:pos + 8 + length]
+            if len(body) != length or pos + 12 + length > len(data):
+                return False
+            (crc,) = struct.unpack(">I", data[pos + 8 + length:pos + 12 + length])
+            if zlib.crc32(kind + body) != crc:
+                return False
+            pos += 12 + length
+            if kind == b"IHDR":
+                width, height, depth, colour, _c, _f, interlace = struct.unpack(">IIBBBBB", body)
+                if colour not in _PNG_CHANNELS or interlace != 0:
+                    return False
+                row_bytes = 1 + (width * _PNG_CHANNELS[colour] * depth + 7) // 8
+            elif kind == b"IDAT":
+                if got > row_bytes * height:  # more pixel data than IHDR promises
+                    return False
+                got += len(inflate.decompress(body, row_bytes * height + 1 - got))
+            elif kind == b"IEND":
+                ended = True
+                break
+    except (struct.error, zlib.error):
+        return False
+    if not ended or not width or got != row_bytes * height or not inflate.eof:
+        return False
+    return size is None or (width, height) == tuple(size)

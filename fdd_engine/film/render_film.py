@@ -314,6 +314,15 @@ def _run_dask(address: str, scene: Any, jobs: list[tuple[int, float]], render_on
         client.close()
 
 
+def _keep(path: Path, size: tuple[int, int] | None) -> bool:
+    """For --resume: keep a complete frame; say so when an existing frame is damaged."""
+    if frame_is_complete(path, size):
+        return True
+    if path.exists():
+        print(f"fddc: frame {path.name} is damaged or of another size; rendering it again", file=sys.stderr)
+    return False
+
+
 def render_film(scene: Any, times: Iterable[float], out: str | os.PathLike[str], render_one: RenderOne, *,
                 workers: int | None = None, scheduler: str | None = None, resume: bool = False,
                 progress: bool = True, size: tuple[int, int] | None = None) -> list[Path]:
@@ -330,7 +339,7 @@ def render_film(scene: Any, times: Iterable[float], out: str | os.PathLike[str],
         raise FilmError(f"'{out}' gives several frames the same file name")
     ext = paths[0].suffix.lower()
     remove_stale_temps(paths)
-    jobs = [(i, t) for i, t in enumerate(ts) if not (resume and frame_is_complete(paths[i], size))]
+    jobs = [(i, t) for i, t in enumerate(ts) if not (resume and _keep(paths[i], size))]
     if workers is None:
         workers = default_workers()
     if workers < 1:

@@ -66,9 +66,12 @@ def test_bouncing_ball_follows_a_parabola_chain():
 
 def test_flight_camera_flies_a_hermite_curve_and_cuts():
     scene = _scene("flight_camera.fdd")
-    flyer = scene.object("flyer").track[0]
+    # the flyer rides half a metre above the route, on the key `rider` that follows it (on the route
+    # itself the route's tube crossed its view: issue 14)
+    assert scene.object("flyer").parent.name == "rider"
+    rider = scene.object("rider").track[0]
     assert scene.object("route").kind == "hermite"
-    assert flyer.position.target.name == "route" and flyer.look_at.manner == "derivative"
+    assert rider.position.target.name == "route" and rider.look_at.manner == "derivative"
     assert [(c.time, c.camera.name) for c in scene.cuts] == [(0.0, "flyer"), (5.0, "watcher")]
 
 

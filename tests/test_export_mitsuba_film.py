@@ -60,9 +60,9 @@ def test_film_across_the_cut(mi, tmp_path: Path, writes: dict[str, int]) -> None
             x_fov.append(float(mi.traverse(scene)["sensor.x_fov"]))
     assert log == []
 
-    # Before the cut: the flyer at the route's first key (-8, -8, 3), looking along its tangent +x,
-    # eye 1 unit behind; camera +z (the sensor's up) is world +z.
-    np.testing.assert_allclose(to_world[0][:3, 3], (-9.0, -8.0, 3.0), atol=1e-5)
+    # Before the cut: the flyer half a metre above the route's first key (-8, -8, 3), looking along
+    # its tangent +x, eye 1 unit behind; camera +z (the sensor's up) is world +z.
+    np.testing.assert_allclose(to_world[0][:3, 3], (-9.0, -8.0, 3.5), atol=1e-5)
     np.testing.assert_allclose(to_world[0][:3, 2], (1.0, 0.0, 0.0), atol=1e-5)
     np.testing.assert_allclose(to_world[0][:3, 1], (0.0, 0.0, 1.0), atol=1e-5)
     # After it: the watcher at (10, -10, 6) looks at the landmark (0, 0, 1.5), eye 2 units behind.

@@ -31,9 +31,10 @@ llvm:
 	  echo "note: libllvm19 could not be installed; Mitsuba will use scalar_rgb"; \
 	else echo "note: libllvm19 not installed (needs root and apt); Mitsuba will use scalar_rgb"; fi
 
-# The extension is installed only where its package.json exists.
+# The extension is installed only where its package.json exists (it says so when it does not).
 ext:
-	@if [ -f $(EXT)/package.json ]; then cd $(EXT) && npm ci --no-audit --no-fund; fi
+	@if [ -f $(EXT)/package.json ]; then cd $(EXT) && npm ci --no-audit --no-fund; \
+	else echo "note: $(EXT)/package.json not found; the editor extension is not installed"; fi
 
 DEMO := examples/thesis_demo.fdd
 DEMO_OUT := build/demo

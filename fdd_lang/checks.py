@@ -560,7 +560,8 @@ class _Checker:
     def check_unused_keys(self) -> None:
         used = self.used
         for name, obj in self.first.items():
-            if name not in used and obj.geometry.kind == "key":
+            own_parent = obj.parent is not None and obj.parent.name == name  # E213 already says it
+            if name not in used and obj.geometry.kind == "key" and not own_parent:
                 self.warn("W504", f"key '{name}' is never used (no p, l, parent or cut refers to it)",
                           (obj.name_span, obj.span))
 

@@ -229,3 +229,10 @@ def test_frame_encoding_leaves_nothing_in_the_system_temp_folder(tmp_path: Path)
     # (Lark keeps its grammar cache there, by design; no frame may pass through it)
     assert [n for n in os.listdir(tmp) if not n.startswith(".lark_cache")] == []
     assert encode_frame(np.zeros((4, 5, 3)))[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_key_that_is_its_own_parent_is_one_error_not_an_unused_warning(tmp_path: Path) -> None:
+    (tmp_path / "k.fdd").write_text(LIGHT + "key k in k\nsphere s radius 1\n")
+    r = fddc("check", tmp_path / "k.fdd", "--json")
+    codes = [d["code"] for d in json.loads(r.stdout)["diagnostics"]]
+    assert r.returncode == 1 and codes == ["E213"], r.stdout

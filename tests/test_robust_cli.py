@@ -236,3 +236,39 @@ def test_a_key_that_is_its_own_parent_is_one_error_not_an_unused_warning(tmp_pat
     r = fddc("check", tmp_path / "k.fdd", "--json")
     codes = [d["code"] for d in json.loads(r.stdout)["diagnostics"]]
     assert r.returncode == 1 and codes == ["E213"], r.stdout
+
+
+def _varint(v: int) -> bytes:
+    out = bytearray()
+    while True:
+        b, v = v & 0x7F, v >> 7
+        out.append(b | (0x80 if v else 0))
+        if not v:
+            return bytes(out)
+
+
+def test_fddfilm_decompression_bomb_and_trailing_bytes_are_refused(tmp_path: Path) -> None:
+    import struct
+    import zlib
+
+    w = h = 65536
+    payload = _varint(1) + _varint(w * h) + b"\xff" * 4  # one run: 16 GiB of pixels in 10 bytes
+    data_start = 26 + 8 + 17 + 4
+    head = struct.pack("<8sHBBIII", b"FDDFILM\x1a", 1, 4, 0, w, h, 1)
+    meta = head + struct.pack("<d", 0.0) + struct.pack("<BQII", ord("R"), data_start, len(payload),
+                                                       zlib.crc32(payload))
+    bomb = tmp_path / "bomb.fddfilm"
+    bomb.write_bytes(meta + struct.pack("<I", zlib.crc32(meta)) + payload)
+    assert bomb.stat().st_size < 100
+    for command in (("info", bomb), ("unpack", bomb, "-o", tmp_path / "out")):
+        r = fddc("film", *command, timeout=60)
+        assert_clean_failure(r, 1)
+        assert "larger than" in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+    frames = _frames(tmp_path / "frames")
+    film = tmp_path / "x.fddfilm"
+    assert fddc("film", "pack", *frames, "-o", film).returncode == 0
+    film.write_bytes(film.read_bytes() + b"\0")
+    r = fddc("film", "info", film)
+    assert_clean_failure(r, 1)
+    assert "1 stray bytes after the last frame" in r.stderr

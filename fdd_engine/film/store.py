@@ -69,6 +69,10 @@ _ENTRY = struct.Struct("<BQII")
 _CRC = struct.Struct("<I")
 _MAX_SIDE = 1 << 16
 _MAX_FRAMES = 1 << 24
+#: Largest frame a film may hold, in bytes of pixels (a 8192 x 8192 RGBA frame). A run-length
+#: record can describe any number of pixels in a few bytes, so without this bound a 63-byte file
+#: could make a reader allocate 16 GiB (a decompression bomb).
+MAX_FRAME_BYTES = 1 << 28
 
 Frame = NDArray[np.uint8]
 
@@ -339,7 +343,12 @@ def _read_meta(path: Path, fh: BinaryIO) -> tuple[FilmInfo, list[_Entry]]:
         raise fail(f"impossible frame format {width}x{height}x{channels}", 10)
     if not (1 <= n <= _MAX_FRAMES) or method_code >= len(METHODS):
         raise fail(f"impossible header (frames {n}, method {method_code})", 10)
+    if width * height * channels > MAX_FRAME_BYTES:
+        raise fail(f"frames of {width}x{height}x{channels} are larger than the "
+                   f"{MAX_FRAME_BYTES >> 20} MiB a frame may have", 10)
     rest_size = 8 * n + n * _ENTRY.size
+    if _HEADER.size + rest_size + _CRC.size > size:  # before reading: the count is the file's claim
+        raise fail(f"truncated: the header announces {n} frames but the file ends", size)
     rest = fh.read(rest_size + _CRC.size)
     if len(rest) < rest_size + _CRC.size:
         raise fail(f"truncated: the header announces {n} frames but the file ends", _HEADER.size + len(rest))
@@ -350,6 +359,7 @@ def _read_meta(path: Path, fh: BinaryIO) -> tuple[FilmInfo, list[_Entry]]:
     times = struct.unpack(f"<{n}d", rest[: 8 * n])
     entries = [_Entry(*_ENTRY.unpack_from(rest, 8 * n + k * _ENTRY.size)) for k in range(n)]
     data_start = _HEADER.size + rest_size + _CRC.size
+    expected = data_start  # records follow one another with nothing between or after them
     for k, e in enumerate(entries):
         at = _HEADER.size + 8 * n + k * _ENTRY.size
         if e.kind not in (KIND_RUNLENGTH, KIND_DELTA):
@@ -359,6 +369,12 @@ def _read_meta(path: Path, fh: BinaryIO) -> tuple[FilmInfo, list[_Entry]]:
         if e.offset < data_start or e.offset + e.length > size:
             raise fail(f"truncated: frame {k} lies at bytes {e.offset}..{e.offset + e.length}, "
                        f"the file has {size}", min(size, e.offset))
+        if e.offset != expected:
+            raise fail(f"frame {k} starts at byte {e.offset}, not right after the previous record "
+                       f"({expected})", at)
+        expected = e.offset + e.length
+    if expected != size:  # every byte is covered by a checksum: nothing may trail the last record
+        raise fail(f"{size - expected} stray bytes after the last frame", expected)
     info = FilmInfo(path, version, width, height, channels, METHODS[method_code], tuple(times),
                     tuple(chr(e.kind) for e in entries), tuple(e.length for e in entries), size)
     return info, entries

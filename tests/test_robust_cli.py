@@ -272,3 +272,17 @@ def test_fddfilm_decompression_bomb_and_trailing_bytes_are_refused(tmp_path: Pat
     r = fddc("film", "info", film)
     assert_clean_failure(r, 1)
     assert "1 stray bytes after the last frame" in r.stderr
+
+
+def test_a_huge_picture_texture_is_refused_before_it_is_decoded(tmp_path: Path) -> None:
+    import OpenImageIO as oiio
+
+    spec = oiio.ImageSpec(8192, 4097, 1, oiio.UINT8)  # one row over the limit; compresses to nothing
+    out = oiio.ImageOutput.create(str(tmp_path / "huge.png"))
+    assert out.open(str(tmp_path / "huge.png"), spec)
+    assert out.write_image(np.zeros((4097, 8192, 1), np.uint8))
+    out.close()
+    (tmp_path / "p.fdd").write_text(LIGHT + 'sphere s radius 1 { surface { at 0: picture "huge.png" } }\n')
+    r = fddc("render", tmp_path / "p.fdd", "-o", tmp_path / "x.png", "--size", "8x6")
+    assert_clean_failure(r, 1)
+    assert "8192x4097" in r.stderr and "E406" in r.stderr and not (tmp_path / "x.png").exists()

@@ -59,7 +59,49 @@ def load_scene(path: str | os.PathLike[str], allow_roots: tuple[str, ...] = ()) 
     except OSError as exc:
         raise UsageError(f"cannot read {p}: {exc.strerror or exc}") from None
     print_human(result.diagnostics, sys.stderr)
-    return result.scene if result.ok else None
+    if not result.ok or result.scene is None:
+        return None
+    big = picture_size_errors(result.scene, p.resolve().parent)
+    print_human(big, sys.stderr)
+    return None if big else result.scene
+
+
+#: Most pixels a picture texture may have (4096 x 4096: the renderer holds it as float64 RGB, 384 MiB).
+MAX_PICTURE_PIXELS = 4096 * 4096
+
+
+def picture_size_errors(scene: ir.Scene, base_dir: Path) -> list:
+    """E406 for each picture (that exists) larger than MAX_PICTURE_PIXELS, read from its header only,
+    so a 16000 x 16000 texture is refused before anything decodes it."""
+    import OpenImageIO as oiio
+
+    from fdd_lang.diagnostics import Diagnostic, Severity
+
+    out: list[Diagnostic] = []
+    seen: set[str] = set()
+    for obj in scene.objects:
+        for st in obj.surface:
+            if st.kind != "picture" or not st.picture:
+                continue
+            path = os.path.join(base_dir, st.picture)
+            if path in seen or not os.path.isfile(path):
+                continue
+            seen.add(path)
+            inp = oiio.ImageInput.open(path)
+            if inp is None:
+                oiio.geterror()
+                continue  # unreadable: the renderer reports it with its reason
+            try:
+                spec = inp.spec()
+                w, h = spec.width, spec.height
+            finally:
+                inp.close()
+            if w * h > MAX_PICTURE_PIXELS:
+                out.append(Diagnostic(Severity.ERROR, "E406",
+                                      f"picture refused: '{st.picture}' is {w}x{h}, more than the "
+                                      f"{MAX_PICTURE_PIXELS:,} pixels a picture may have (e.g. 4096x4096)",
+                                      st.span))
+    return out
 
 
 #: Largest IR JSON file read (64 MiB).
@@ -90,6 +132,7 @@ def _load_ir(p: Path, text: str, allow_roots: tuple[str, ...]) -> ir.Scene | Non
                     if exc.refused:
                         diags.append(Diagnostic(Severity.ERROR, "E406",
                                                 f"picture refused: '{st.picture}' {exc.reason}", st.span))
+    diags.extend(picture_size_errors(scene, p.resolve().parent))
     # a scene built by hand has no source positions: name the JSON file instead
     here = Span(str(p), Pos(0, 0), Pos(0, 0))
     diags = [d if d.span.file else Diagnostic(d.severity, d.code, d.message, here) for d in diags]

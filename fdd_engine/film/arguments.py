@@ -11,7 +11,7 @@ from typing import Any
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.common import check_output_file, parse_frames
 from fdd_engine.film.output import OutputError, resolve_pattern
-from fdd_engine.film.render_film import FilmError, RenderOne, render_film
+from fdd_engine.film.render_film import FilmError, RenderOne, check_scheduler_address, render_film
 
 __all__ = ["PREVIEW_EXTS", "add_film_arguments", "parse_frames", "run_film"]
 
@@ -96,6 +96,11 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
     for extra, flag in ((preview, "--preview"), (sheet, "--contact-sheet")):
         if extra:
             check_output_file(extra, flag)
+    if getattr(args, "scheduler", None):
+        try:
+            check_scheduler_address(args.scheduler)
+        except FilmError as exc:
+            raise UsageError(str(exc)) from None
     times = frame_times(start, end, n, cyclic)
     _warn_empty_frames(scene, times)
     try:

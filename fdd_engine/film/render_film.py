@@ -12,11 +12,12 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import re
 import sys
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
@@ -279,10 +280,23 @@ def _run_pool(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, 
         pool.shutdown(wait=True)
 
 
+#: A scheduler address: an optional protocol, then host:port (IPv6 hosts in brackets).
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):\d{1,5}$")
+
+
+def check_scheduler_address(address: str) -> None:
+    """FilmError unless `address` looks like a scheduler address (distributed would otherwise try to
+    connect to anything for 30 s, then print a traceback from Client.__del__)."""
+    if not _ADDRESS.match(address):
+        raise FilmError(f"--scheduler '{address}' is not a scheduler address such as tcp://host:8786")
+
+
 def _run_dask(address: str, scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, ext: str,
               sink: _Sink) -> None:
+    check_scheduler_address(address)
     try:
         from distributed import Client, as_completed
+        from distributed.scheduler import KilledWorker
     except ImportError:
         raise FilmError("--scheduler needs Dask: pip install 'dask[distributed]'") from None
     try:
@@ -301,10 +315,18 @@ def _run_dask(address: str, scene: Any, jobs: list[tuple[int, float]], render_on
                                 key=f"fdd-frames-{token}-{chunk[0][0]}", pure=False)
             index[fut.key] = [i for i, _ in chunk]
             futures.append(fut)
+        written = 0
         try:
             for fut in as_completed(futures, loop=client.loop):
                 for i, result in zip(index[fut.key], fut.result(), strict=True):
                     sink(i, result)
+                    written += 1
+        except (KilledWorker, CancelledError, OSError) as exc:  # workers or the scheduler went away
+            client.cancel(futures)
+            why = ("a frame killed every worker that tried it" if isinstance(exc, KilledWorker)
+                   else "the cluster lost its workers or its scheduler")
+            raise FilmError(f"the Dask film stopped: {why} ({type(exc).__name__}: {exc}); {written} of "
+                            f"{len(jobs)} frames were written and are kept: rerun with --resume") from None
         except BaseException:
             client.cancel(futures)
             raise

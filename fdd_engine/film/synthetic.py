@@ -6,6 +6,7 @@ function by module name, and fdd_engine is importable in every worker while test
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -93,3 +94,11 @@ def fails_at(scene: Any, t: float, *, bad_time: float, width: int = 16,
     if t == bad_time:
         raise ValueError(f"cannot render the frame at t={t}")
     return moving_square(scene, t, width=width, height=height, side=3)
+
+
+def dies_at(scene: Any, t: float, *, bad_time: float) -> NDArray[np.float64]:
+    """`moving_square`, except that the process rendering the frame at `bad_time` dies on the spot
+    (os._exit), as a worker killed mid-film does (fault tests)."""
+    if t == bad_time:
+        os._exit(3)
+    return moving_square(scene, t, width=16, height=12, side=3)

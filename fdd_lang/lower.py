@@ -20,7 +20,7 @@ from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.fastpath import build_object
-from fdd_lang.sources import SourceError
+from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
 from fdd_lang.span import Pos, Span
 from fdd_lang.syntax import RSpan
 
@@ -262,6 +262,10 @@ class Lowering:
             return
         if path in self.done:
             return  # included once already (a diamond, not a cycle): nothing to add
+        if len(self.active) > MAX_INCLUDE_DEPTH:  # bounded, before the parser's recursion is
+            self.err("E406", f"include refused: '{node.path}' would be nested more than "
+                     f"{MAX_INCLUDE_DEPTH} includes deep", node.path_span)
+            return
         if self.loader is None:
             self.err("E401", f"include file not found: '{node.path}'", node.path_span)
             return

@@ -21,7 +21,8 @@ import stat
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-__all__ = ["MAX_PICTURE_BYTES", "MAX_SOURCE_BYTES", "Project", "SourceError", "check_regular",
+__all__ = ["MAX_INCLUDE_DEPTH", "MAX_PICTURE_BYTES", "MAX_SOURCE_BYTES", "Project", "SourceError",
+           "check_regular",
            "read_source"]
 
 #: Largest scene or include file read (8 MiB: the thesis's scenes are a few kilobytes, and this
@@ -29,6 +30,8 @@ __all__ = ["MAX_PICTURE_BYTES", "MAX_SOURCE_BYTES", "Project", "SourceError", "c
 MAX_SOURCE_BYTES = 8 * 1024 * 1024
 #: Largest picture file a scene may name (256 MiB).
 MAX_PICTURE_BYTES = 256 * 1024 * 1024
+#: Deepest chain of includes (a.fdd includes b.fdd includes ...).
+MAX_INCLUDE_DEPTH = 128
 
 _BOM = b"\xef\xbb\xbf"
 

@@ -16,11 +16,13 @@ from typing import Any
 
 import numpy as np
 
+from fdd_engine import atomic
 from fdd_engine import time as time_layer
 from fdd_engine.cli import UsageError, common
 from fdd_engine.cli.blank import is_blank, why_blank
 from fdd_engine.cli.check import add_allow_root, allowed_roots
-from fdd_engine.film import add_film_arguments, run_film, scene_renderer
+from fdd_engine.film import OutputError, add_film_arguments, run_film, scene_renderer
+from fdd_engine.film.output import FRAME_EXTS, encode_frame
 from fdd_engine.time import EvalError, evaluate_frame
 
 _OUT_EXTS = (".png", ".exr", ".jpg", ".jpeg", ".tif", ".tiff")
@@ -59,8 +61,11 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.output)
     if not film and out.suffix.lower() not in _OUT_EXTS:
         raise UsageError(f"-o {out}: the extension must be one of {', '.join(_OUT_EXTS)}")
-    if not film:
-        common.check_output_file(out)  # before any work: never fail after the render
+    if not film:  # before any work: never fail after the render
+        folder = out.parent if str(out.parent) else Path(".")
+        if not folder.is_dir():
+            raise UsageError(f"{out}: folder {folder} does not exist")
+        common.check_output_file(out)
     if not np.isfinite(args.time):
         raise UsageError(f"--time must be a finite number, got {args.time}")
     if args.spp is not None and not 1 <= args.spp <= common.MAX_SPP:
@@ -119,9 +124,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"fddc render: warning: {out} is one flat colour: {why_blank(scene, frame, shading)}",
               file=sys.stderr)
     try:
-        write_image(out, image)
-    except (ImageError, OSError) as exc:
-        raise UsageError(str(exc)) from None
+        if out.suffix.lower() in FRAME_EXTS:
+            # encoded in memory and checked to decode completely, then written atomically: a full
+            # disk is an error here, never a truncated image under OUT's name (and the bytes are the
+            # same as a film frame's)
+            atomic.write_bytes(out, encode_frame(image, out.suffix))
+        else:
+            write_image(out, image)
+    except (ImageError, OutputError) as exc:
+        raise UsageError(f"cannot write {out}: {exc}") from None
+    except OSError as exc:
+        raise UsageError(f"cannot write {out}: {exc.strerror or exc}") from None
     return 0
 
 

@@ -188,9 +188,30 @@ def _encode_memfd(data: NDArray[np.uint8] | NDArray[np.float32], ext: str) -> by
         if not ok:
             raise OutputError(f"a {ext} image: write failed ({out.geterror()})")
         size = os.fstat(fd).st_size
-        return os.pread(fd, size, 0)
+        data = os.pread(fd, size, 0)
+        # OpenImageIO reports success even when the file could not grow (a full disk, a file size
+        # limit): the bytes are checked to decode completely before anyone writes them out
+        complete = _png_bytes_complete(data, None) if ext == ".png" else _decodes(path)
+        if not complete:
+            raise OutputError(f"a {ext} image could not be encoded completely (no space left for it?)")
+        return data
     finally:
         os.close(fd)
+
+
+def _decodes(path: str) -> bool:
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        oiio.geterror()
+        return False
+    try:
+        spec = inp.spec()
+        ok = inp.read_image(0, 0, 0, spec.nchannels, oiio.FLOAT) is not None
+        if not ok:
+            inp.geterror()
+        return ok
+    finally:
+        inp.close()
 
 
 def frame_is_complete(path: str | os.PathLike[str], size: tuple[int, int] | None = None) -> bool:
@@ -235,6 +256,10 @@ def _png_complete(path: Path, size: tuple[int, int] | None) -> bool:
         data = path.read_bytes()
     except OSError:
         return False
+    return _png_bytes_complete(data, size)
+
+
+def _png_bytes_complete(data: bytes, size: tuple[int, int] | None) -> bool:
     if not data.startswith(_PNG_SIGNATURE):
         return False
     pos, width, height, row_bytes, ended = len(_PNG_SIGNATURE), 0, 0, 0, False

@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 EXT     := vscode-extension
 
-.PHONY: setup demo test lint bench ext llvm bytecode clean
+.PHONY: setup demo test fuzz lint bench ext llvm bytecode clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -52,6 +52,11 @@ demo: setup
 test: setup
 	$(BIN)/ruff check .
 	@$(BIN)/pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest ran no tests" >&2; exit 1; fi; exit $$rc
+
+# The long fuzz run (docs/robustness.md): 1500 hypothesis inputs per source, random seeds; `make test`
+# runs 30 of each, derandomized.
+fuzz: setup
+	FDD_FUZZ_EXAMPLES=1500 $(BIN)/pytest tests/test_robust_fuzz.py -q -p no:cacheprovider
 
 bench: setup
 	$(BIN)/python -m benchmarks

@@ -157,3 +157,29 @@ def test_compile_refuses_to_overwrite_its_source(tmp_path: Path) -> None:
     assert src.read_text() == LIGHT
     r = fddc("compile", "a.fdd", "-o", tmp_path, cwd=tmp_path)
     assert_clean_failure(r, 2)
+
+
+def _peak(argv: list[str], cwd: Path) -> tuple[int, float, str]:
+    """(exit status, peak RSS in MiB, stderr) of `fddc ARGV` run by a fresh helper process, so that
+    RUSAGE_CHILDREN holds this one command only."""
+    import json
+    import subprocess
+    import sys
+
+    helper = ("import json, resource, subprocess, sys; "
+              "r = subprocess.run([sys.executable, '-m', 'fdd_engine.cli', *sys.argv[1:]], "
+              "capture_output=True, text=True); print(json.dumps([r.returncode, "
+              "resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024, r.stderr]))")
+    out = subprocess.run([sys.executable, "-c", helper, *argv], cwd=cwd, capture_output=True, text=True,
+                         timeout=300, check=True)
+    rc, mib, err = json.loads(out.stdout)
+    return rc, mib, err
+
+
+def test_a_million_lines_and_a_10_mb_line_in_bounded_memory(tmp_path: Path) -> None:
+    (tmp_path / "lines.fdd").write_text("# c\n" * 1_000_000)
+    (tmp_path / "long.fdd").write_text("#" + "x" * 10_000_000 + "\n")
+    rc, mib, err = _peak(["check", "lines.fdd"], tmp_path)
+    assert rc == 0 and mib < 400, (rc, mib, err)
+    rc, mib, err = _peak(["check", "long.fdd"], tmp_path)
+    assert rc == 2 and "limit" in err and mib < 200, (rc, mib, err)

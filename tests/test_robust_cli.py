@@ -286,3 +286,14 @@ def test_a_huge_picture_texture_is_refused_before_it_is_decoded(tmp_path: Path) 
     r = fddc("render", tmp_path / "p.fdd", "-o", tmp_path / "x.png", "--size", "8x6")
     assert_clean_failure(r, 1)
     assert "8192x4097" in r.stderr and "E406" in r.stderr and not (tmp_path / "x.png").exists()
+
+
+def test_thousands_of_diagnostics_are_capped_and_summarised(tmp_path: Path) -> None:
+    (tmp_path / "b.fdd").write_text(LIGHT + "sphere s radius 1 " + "{ " * 10_000 + "\n")
+    r = fddc("check", tmp_path / "b.fdd")
+    assert_clean_failure(r, 1)
+    lines = r.stdout.splitlines()
+    assert len(lines) < 400 and "more diagnostics not shown" in r.stdout
+    assert lines[-1].startswith("10000 errors") or "errors" in lines[-1]
+    r = fddc("check", tmp_path / "b.fdd", "--json")
+    assert len(json.loads(r.stdout)["diagnostics"]) > 1000

@@ -103,10 +103,25 @@ def format_diagnostic(d: Diagnostic, source_line: str | None) -> str:
     return f"{head}\n    {printable}\n    {pad}{'^' * (end - start)}"
 
 
+#: Most diagnostics printed per file in the human format; the rest are counted in one line (10,000
+#: nested braces once printed 10,000 of them). `--json` gives them all.
+MAX_SHOWN = 100
+
+
 def print_human(diags: Iterable[Diagnostic], out: TextIO) -> None:
     src = _Sources()
+    shown: dict[str, int] = {}
+    hidden: dict[str, int] = {}
     for d in diags:
-        print(format_diagnostic(d, src.line(d.span.file, d.span.start.line)), file=out)
+        f = d.span.file
+        if shown.get(f, 0) >= MAX_SHOWN:
+            hidden[f] = hidden.get(f, 0) + 1
+            continue
+        shown[f] = shown.get(f, 0) + 1
+        print(format_diagnostic(d, src.line(f, d.span.start.line)), file=out)
+    for f, n in hidden.items():
+        print(f"{f}: ... and {n} more diagnostic{'s' if n != 1 else ''} not shown "
+              f"(the first {MAX_SHOWN} are above; --json lists all)", file=out)
 
 
 def _summary(diags: list[Diagnostic]) -> str:

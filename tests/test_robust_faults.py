@@ -109,3 +109,14 @@ def test_a_full_disk_is_a_clear_error_and_leaves_no_partial_file(tmp_path: Path)
         assert not target.exists()
         folder = target.parent
         assert [p.name for p in folder.iterdir() if p.name.startswith(".")] == [] if folder.exists() else True
+
+
+def test_two_renders_into_one_folder_at_once_leave_only_complete_frames(tmp_path: Path) -> None:
+    out = tmp_path / "same"
+    procs = [subprocess.Popen(_film_argv(out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    errors = [p.communicate(timeout=300)[1] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], errors
+    for i in range(24):
+        assert frame_is_complete(out / f"{i:04d}.png", (48, 36))
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []

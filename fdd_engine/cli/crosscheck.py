@@ -16,7 +16,7 @@ from pathlib import Path
 
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import add_allow_root, allowed_roots
-from fdd_engine.cli.common import load_scene, parse_size
+from fdd_engine.cli.common import check_output_folder, load_scene, parse_size
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -78,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
     from fdd_engine.export.crosscheck import DEFAULT_SIZE, CrosscheckOptions, crosscheck, write_outputs
 
     size = parse_size(args.size) if args.size else DEFAULT_SIZE
+    if args.out is not None:
+        check_output_folder(args.out, "--out")  # before the two renders
     src = Path(args.file)
     variant = args.variant
     if variant is not None:

@@ -72,6 +72,9 @@ def _pack(args: argparse.Namespace) -> int:
 
     if not args.fps > 0:
         raise UsageError(f"--fps must be positive, got {args.fps}")
+    from fdd_engine.cli.common import check_output_file
+
+    check_output_file(args.output)
     try:
         files = collect_frames(args.frames)
     except OutputError as exc:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import add_allow_root, allowed_roots
-from fdd_engine.cli.common import check_output_file, load_scene, parse_frames, parse_size
+from fdd_engine.cli.common import check_output_file, check_output_folder, load_scene, parse_frames, parse_size
 from fdd_engine.export.mitsuba_nodes import INTEGRATORS
 from fdd_engine.time import EvalError, evaluate_frame, evaluate_frame_states, frame_times
 
@@ -97,9 +97,10 @@ def _run_film(args: argparse.Namespace, size: tuple[int, int] | None) -> int:
 
     start, end, n = parse_frames(args.frames)
     try:
-        xml_pattern(args.output)  # refuse a bad OUT before compiling anything
+        pattern = xml_pattern(args.output)  # refuse a bad OUT before compiling anything
     except OutputError as exc:
         raise UsageError(f"-o: {exc}") from None
+    check_output_folder(Path(pattern).parent)
     src = Path(args.file)
     scene = load_scene(src, allowed_roots(args))
     if scene is None:

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from fdd_engine.cli import UsageError
-from fdd_engine.cli.common import check_output_file, parse_frames
+from fdd_engine.cli.common import check_output_file, check_output_folder, parse_frames
 from fdd_engine.film.output import OutputError, resolve_pattern
 from fdd_engine.film.render_film import FilmError, RenderOne, check_scheduler_address, render_film
 
@@ -91,6 +91,7 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
         pattern = resolve_pattern(args.output)
     except OutputError as exc:
         raise UsageError(str(exc)) from None
+    check_output_folder(Path(pattern).parent, "-o")
     if (preview or sheet) and not pattern.lower().endswith(".png"):
         raise UsageError("--preview/--contact-sheet need .png frames")
     for extra, flag in ((preview, "--preview"), (sheet, "--contact-sheet")):

@@ -53,6 +53,8 @@ def collect_frames(sources: Sequence[str | os.PathLike[str]]) -> list[Path]:
             found.extend(files)
         elif Path(text).is_file():
             found.append(Path(text))
+        elif Path(text).exists():
+            raise OutputError(f"{text}: not a regular file or folder (a device, FIFO or socket)")
         else:
             raise OutputError(f"{text}: no such file or folder")
     if not found:

@@ -61,9 +61,9 @@ def test_film_across_the_cut(mi, tmp_path: Path, writes: dict[str, int]) -> None
             x_fov.append(float(mi.traverse(scene)["sensor.x_fov"]))
     assert log == []
 
-    # Before the cut: the flyer at the route's first key (-8, -8, 3), looking along its tangent +x,
-    # eye 1 unit behind; camera +z (the sensor's up) is world +z.
-    np.testing.assert_allclose(to_world[0][:3, 3], (-9.0, -8.0, 3.0), atol=1e-5)
+    # Before the cut: the flyer half a metre above the route's first key (-8, -8, 3), looking along
+    # its tangent +x, eye 1 unit behind; camera +z (the sensor's up) is world +z.
+    np.testing.assert_allclose(to_world[0][:3, 3], (-9.0, -8.0, 3.5), atol=1e-5)
     np.testing.assert_allclose(to_world[0][:3, 2], (1.0, 0.0, 0.0), atol=1e-5)
     np.testing.assert_allclose(to_world[0][:3, 1], (0.0, 0.0, 1.0), atol=1e-5)
     # After it: the watcher at (10, -10, 6) looks at the landmark (0, 0, 1.5), eye 2 units behind.
@@ -113,7 +113,8 @@ def test_film_frames_are_the_single_frame_exports(tmp_path: Path) -> None:
     res = tmp_path / "shot_files"
     for i, t in enumerate(times):
         ref = tmp_path / f"ref_{i}.xml"
-        mx.write_frame_xml(evaluate_frame(scene, float(t)), ref, res, size=(16, 12), base_dir=EXAMPLES)
+        mx.write_frame_xml(evaluate_frame(scene, float(t)), ref, res, size=(16, 12), base_dir=EXAMPLES,
+                           lights="matched")  # the CLI's default light model
         assert (tmp_path / f"shot_{i:02d}.xml").read_text() == ref.read_text()
     named = {f.name for f in res.iterdir() if any(f.name in (tmp_path / f"shot_{i:02d}.xml").read_text()
                                                    for i in range(4))}

@@ -15,7 +15,8 @@ import sys
 from pathlib import Path
 
 from fdd_engine.cli import UsageError
-from fdd_engine.cli.common import load_scene, parse_size
+from fdd_engine.cli.check import add_allow_root, allowed_roots
+from fdd_engine.cli.common import check_output_folder, load_scene, parse_size
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help="in-engine Phong implementation (default auto)")
     p.add_argument("--variant", default=None,
                    help="Mitsuba variant (default: llvm_ad_rgb where it runs, else scalar_rgb)")
+    add_allow_root(p)
     p.set_defaults(func=run)
 
 
@@ -76,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
     from fdd_engine.export.crosscheck import DEFAULT_SIZE, CrosscheckOptions, crosscheck, write_outputs
 
     size = parse_size(args.size) if args.size else DEFAULT_SIZE
+    if args.out is not None:
+        check_output_folder(args.out, "--out")  # before the two renders
     src = Path(args.file)
     variant = args.variant
     if variant is not None:
@@ -84,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         if variant not in mi.variants():
             raise UsageError(f"--variant: '{variant}' is not a Mitsuba variant here "
                              f"(available: {', '.join(mi.variants())})")
-    scene = load_scene(src)
+    scene = load_scene(src, allowed_roots(args))
     if scene is None:
         return 1
     import fdd_engine.time as time_layer

@@ -15,7 +15,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from fdd_lang import graph, ir
-from fdd_lang.diagnostics import Diagnostic, error, warning
+from fdd_lang.diagnostics import Diagnostic, Related, error, warning
 from fdd_lang.span import NO_SPAN, Span
 
 __all__ = ["VELOCITY_RANGE", "check_scene"]
@@ -102,8 +102,8 @@ class _Checker:
         if self.duration is not None and not (_isfinite(self.duration) and self.duration > 0):
             self.duration = None  # reported as E404/E405; no W503 against a meaningless end
 
-    def err(self, code: str, message: str, where: Where) -> None:
-        self.out.append(error(code, message, _site(*where)))
+    def err(self, code: str, message: str, where: Where, related: Related = ()) -> None:
+        self.out.append(error(code, message, _site(*where), related))
 
     def warn(self, code: str, message: str, where: Where) -> None:
         self.out.append(warning(code, message, _site(*where)))
@@ -140,8 +140,9 @@ class _Checker:
             else:
                 orig = first[obj.name]
                 here = _site(obj.name_span, obj.span)
+                there = _site(orig.name_span, orig.span)
                 self.err("E211", f"duplicate name '{obj.name}': first declared at "
-                         f"{_where(_site(orig.name_span, orig.span), here)}", (here,))
+                         f"{_where(there, here)}", (here,), ((there, f"'{obj.name}' first declared here"),))
 
     def resolve(self, ref: ir.Ref, where: Where) -> ir.Object | None:
         """The first declaration `ref` names, or None after reporting E210."""
@@ -193,7 +194,9 @@ class _Checker:
             chain = " -> ".join([*cyc, cyc[0]])
             msg = (f"'{cyc[0]}' is its own parent" if len(cyc) == 1
                    else f"cycle in parenting: {chain} (each is a child of the next)")
-            self.err("E213", msg, (closer.parent.span, closer.span))
+            rel = tuple((_site(first[n].parent.span, first[n].span), f"'{n}' is a child of "  # type: ignore[union-attr]
+                         f"'{first[n].parent.name}'") for n in cyc[1:])  # type: ignore[union-attr]
+            self.err("E213", msg, (closer.parent.span, closer.span), rel)
 
         deps = self.deps
         # Parent edges of a parenting cycle are reported already; the rest can still tangle.
@@ -209,7 +212,9 @@ class _Checker:
             else:
                 story = ", ".join(f"'{s.source}' {s.relation} '{s.target}'" for s in steps)
                 msg = f"causality cycle: {story}; '{cyc[0]}' would need its own position first"
-            self.err("E214", msg, (closing.ref.span, first[cyc[0]].span))
+            rel = tuple((_site(s.ref.span, first[s.source].span), f"'{s.source}' {s.relation} '{s.target}'")
+                        for s in steps[1:])
+            self.err("E214", msg, (closing.ref.span, first[cyc[0]].span), rel)
 
     def edge(self, source: str, target: str, skip_parent: set[str]) -> graph.Edge:
         """The first reference that makes `source` depend on `target` (only looked up for cycles)."""
@@ -318,9 +323,10 @@ class _Checker:
                 continue
             if prev is not None and ta < prev.ta:
                 here = _site(st.span, obj.span)
+                there = _site(prev.span, obj.span)
                 self.err("E303", f"{what}s of '{obj.name}' are not sorted by time: this one starts at "
-                         f"{_num(ta)}, before the one at {_where(_site(prev.span, obj.span), here)} "
-                         f"(starts at {_num(prev.ta)})", (here,))
+                         f"{_num(ta)}, before the one at {_where(there, here)} "
+                         f"(starts at {_num(prev.ta)})", (here,), ((there, f"the {what} before it"),))
             if duration is not None and ta > duration:
                 self.warn("W503", f"{what} starts at {_num(ta)}, after the scene's end "
                           f"(duration {_num(duration)}): it is never shown", (st.span, obj.span))
@@ -334,9 +340,10 @@ class _Checker:
         for ta, tb, _, st in valid[1:]:
             if ta < h_tb or (ta == h_tb and (ta == tb or h_ta == h_tb)):
                 here = _site(st.span, obj.span)
+                there = _site(holder.span, obj.span)
                 self.err("E302", f"{what} [{_num(ta)}, {_num(tb)}] overlaps the {what} "
-                         f"[{_num(h_ta)}, {_num(h_tb)}] at {_where(_site(holder.span, obj.span), here)}",
-                         (here,))
+                         f"[{_num(h_ta)}, {_num(h_tb)}] at {_where(there, here)}",
+                         (here,), ((there, f"the earlier {what} [{_num(h_ta)}, {_num(h_tb)}]"),))
             if tb > h_tb:
                 h_ta, h_tb, holder = ta, tb, st
 

@@ -8,6 +8,7 @@ only moved is reused, its spans shifted by lowering), and `stats` says how much 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 
 from fdd_lang import ir
@@ -186,10 +187,19 @@ class IncrementalParser:
     """Compiles successive versions of one document; only changed statements are parsed again.
 
     `update(text)` gives the same CompileResult as `compile_text(text, file, base_dir=...)`.
-    Included files are re-read when their modification time or size changes.
+    Included files are re-read when their modification time or size changes. `reader(path)`, when
+    given, may supply an included file's text instead of the disk, as (stamp, text) (a language
+    server passes the unsaved text of an open editor); None means: read the disk.
     """
 
-    def __init__(self, file: str = "<text>", base_dir: str | None = None, *, fast: bool = True) -> None:
+    def __init__(
+        self,
+        file: str = "<text>",
+        base_dir: str | None = None,
+        *,
+        fast: bool = True,
+        reader: Callable[[str], tuple[Hashable, str] | None] | None = None,
+    ) -> None:
         self.file = file
         self.base_dir = (
             base_dir
@@ -198,30 +208,45 @@ class IncrementalParser:
         )
         self.doc = DocumentParser(file, fast=fast)
         self.fast = fast
-        self._includes: dict[str, tuple[tuple[int, int], DocumentParser, SourceFile]] = {}
+        self.reader = reader
+        self._includes: dict[str, tuple[Hashable, DocumentParser, SourceFile]] = {}
         self._lowered: dict = {}
+        #: the parsed main file of the last update, and the included files it read (by path)
+        self.source: SourceFile | None = None
+        self.included: dict[str, SourceFile] = {}
 
     @property
     def stats(self) -> ParseStats:
         return self.doc.stats
 
     def _load(self, path: str) -> SourceFile:
-        st = os.stat(path)
-        stamp = (st.st_mtime_ns, st.st_size)
+        given = self.reader(path) if self.reader is not None else None
+        if given is None:
+            st = os.stat(path)
+            stamp: Hashable = (st.st_mtime_ns, st.st_size)
+        else:
+            stamp = given[0]
         hit = self._includes.get(path)
         if hit is not None and hit[0] == stamp:
+            self.included[path] = hit[2]
             return hit[2]
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        if given is None:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        else:
+            text = given[1]
         dp = hit[1] if hit is not None else DocumentParser(path, fast=self.fast)
         src = dp.parse(text, os.path.dirname(path))
         self._includes[path] = (stamp, dp, src)
+        self.included[path] = src
         return src
 
     def update(self, text: str) -> CompileResult:
         main = os.path.normpath(os.path.abspath(self.file)) if not self.file.startswith("<") else None
         with gc_paused():  # everything here is acyclic: the collector would only rescan it, often
             src = self.doc.parse(text, self.base_dir)
+            self.source = src
+            self.included = {}
             low = Lowering(self._load, self._lowered)
             low.lower_file(src, main)
             scene = low.scene(self.file)

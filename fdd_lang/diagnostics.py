@@ -12,6 +12,10 @@ from enum import StrEnum
 
 from fdd_lang.span import Span
 
+#: Other places a diagnostic concerns (the earlier of two overlapping states, each step of a
+#: cycle): (span, what that place is), shown by editors as related information.
+Related = tuple[tuple[Span, str], ...]
+
 
 class Severity(StrEnum):
     ERROR = "error"
@@ -26,6 +30,7 @@ class Diagnostic:
     code: str
     message: str
     span: Span
+    related: Related = ()
 
     @property
     def is_error(self) -> bool:
@@ -38,12 +43,12 @@ class Diagnostic:
                           "end": {"line": self.span.end.line, "character": self.span.end.character}}}
 
 
-def error(code: str, message: str, span: Span) -> Diagnostic:
-    return Diagnostic(Severity.ERROR, code, message, span)
+def error(code: str, message: str, span: Span, related: Related = ()) -> Diagnostic:
+    return Diagnostic(Severity.ERROR, code, message, span, related)
 
 
-def warning(code: str, message: str, span: Span) -> Diagnostic:
-    return Diagnostic(Severity.WARNING, code, message, span)
+def warning(code: str, message: str, span: Span, related: Related = ()) -> Diagnostic:
+    return Diagnostic(Severity.WARNING, code, message, span, related)
 
 
 # The registry of codes: one place, so docs and tests can be checked against it.

@@ -1,8 +1,9 @@
 """What the server knows about one open document at one version.
 
-Every feature reads a document through `DocumentStore.analysis(uri)`: the text, its version and the
-compiled scene with its diagnostics, computed once per version by the document's own
-`IncrementalParser` (so an edit re-parses only the statements it touched).
+Every feature reads a document through `DocumentStore`: the text, its version and the compiled
+scene with its diagnostics, computed once per version by the document's own `IncrementalParser`
+(so an edit re-parses only the statements it touched). Included files are read from the editor
+when they are open there (their unsaved text), from the disk otherwise.
 """
 
 from __future__ import annotations
@@ -10,23 +11,56 @@ from __future__ import annotations
 import os
 import threading
 from dataclasses import dataclass, field
+from functools import cached_property
 
-from pygls.uris import to_fs_path
+from pygls.uris import from_fs_path, to_fs_path
 
 from fdd_lang.compiler import CompileResult, IncrementalParser
+from fdd_lang.lexer import normalize
+from fdd_lang.lower import SourceFile
 
 
-@dataclass(frozen=True)
+def uri_to_path(uri: str) -> str:
+    """The file-system path of a URI, or `<uri>` for one without (an untitled editor)."""
+    path = to_fs_path(uri)
+    return os.path.normpath(path) if path else f"<{uri}>"
+
+
+def path_to_uri(path: str) -> str:
+    if path.startswith("<") and path.endswith(">"):
+        return path[1:-1]
+    uri = from_fs_path(path)
+    if uri is None:
+        raise ValueError(f"no URI for path {path!r}")
+    return uri
+
+
+@dataclass(frozen=True, eq=False)
 class Analysis:
     uri: str
     version: int | None
     text: str
     path: str  # the file-system path ("<uri>" for documents without one)
     result: CompileResult
+    source: SourceFile | None  # the parsed document (None when it was too large to analyse)
+    included: dict[str, SourceFile] = field(default_factory=dict)  # path -> parsed included file
+    too_large: bool = False
 
     @property
     def scene(self):
         return self.result.scene
+
+    @cached_property
+    def lines(self) -> list[str]:
+        """The analysed text's lines, as the parser and LSP count them."""
+        return normalize(self.text).split("\n")
+
+    @cached_property
+    def index(self):
+        """Definitions and references of every name (fdd_lsp.symbols), built on first use."""
+        from fdd_lsp.symbols import build_index
+
+        return build_index(self)
 
 
 @dataclass
@@ -42,25 +76,40 @@ class DocumentStore:
     def __init__(self) -> None:
         self._docs: dict[str, _Doc] = {}
         self._lock = threading.Lock()
+        #: the editor's text of every open document, by path: included files are read from here
+        self.open_texts: dict[str, tuple[int | None, str]] = {}
+
+    def _reader(self, path: str) -> tuple[object, str] | None:
+        got = self.open_texts.get(path)
+        if got is None:
+            return None
+        return ("editor", got[0], len(got[1]), hash(got[1])), got[1]
 
     def _doc(self, uri: str) -> _Doc:
         with self._lock:
             doc = self._docs.get(uri)
             if doc is None:
-                path = to_fs_path(uri) or f"<{uri}>"
+                path = uri_to_path(uri)
                 base = os.path.dirname(path) if not path.startswith("<") else os.getcwd()
-                doc = self._docs[uri] = _Doc(IncrementalParser(path, base))
+                doc = self._docs[uri] = _Doc(IncrementalParser(path, base, reader=self._reader))
             return doc
 
-    def update(self, uri: str, text: str, version: int | None) -> Analysis:
-        """Compile `text` as version `version` of `uri` (a no-op when that version is current)."""
+    def update(
+        self, uri: str, text: str, version: int | None, max_size: int | None = None, force: bool = False
+    ) -> Analysis:
+        """Compile `text` as version `version` of `uri`: a no-op when that exact text is current,
+        unless `force` (an included file changed)."""
         doc = self._doc(uri)
         with doc.lock:
             cur = doc.current
-            if cur is not None and cur.version == version and cur.text == text:
+            if not force and cur is not None and cur.version == version and cur.text == text:
                 return cur
-            result = doc.parser.update(text)
-            doc.current = Analysis(uri, version, text, doc.parser.file, result)
+            p = doc.parser
+            if max_size is not None and len(text) > max_size:
+                doc.current = Analysis(uri, version, text, p.file, CompileResult(None, ()), None, {}, True)
+                return doc.current
+            result = p.update(text)
+            doc.current = Analysis(uri, version, text, p.file, result, p.source, dict(p.included))
             return doc.current
 
     def analysis(self, uri: str) -> Analysis | None:
@@ -73,3 +122,12 @@ class DocumentStore:
 
     def uris(self) -> list[str]:
         return list(self._docs)
+
+    def includers(self, path: str) -> list[str]:
+        """The open documents whose last analysis read `path` (directly or through another include)."""
+        out = []
+        for uri, doc in list(self._docs.items()):
+            a = doc.current
+            if a is not None and path in a.included:
+                out.append(uri)
+        return out

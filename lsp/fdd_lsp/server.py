@@ -6,21 +6,54 @@ import argparse
 import importlib
 import logging
 import sys
+import traceback
 
+from lsprotocol import types
 from pygls.lsp.server import LanguageServer
 
-from fdd_lsp.analysis import DocumentStore
+from fdd_lsp.analysis import Analysis, DocumentStore
+from fdd_lsp.diagnostics import to_lsp
 from fdd_lsp.features import FEATURES
+from fdd_lsp.scheduler import Scheduler
+from fdd_lsp.settings import Settings
 
 __version__ = "0.1.0"
+log = logging.getLogger("fdd_lsp")
 
 
 class FddServer(LanguageServer):
-    """pygls's server plus the per-document analyses the features share."""
+    """pygls's server plus the per-document analyses, the scheduler and the settings the features share."""
 
     def __init__(self) -> None:
-        super().__init__("fdd-lsp", __version__)
+        super().__init__(
+            "fdd-lsp", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental
+        )
         self.documents = DocumentStore()
+        self.scheduler = Scheduler(self)
+        self.settings = Settings()
+        #: the version whose diagnostics were published last, per document
+        self.published: dict[str, int | None] = {}
+
+    def publish(self, a: Analysis) -> None:
+        """Push the diagnostics of analysis `a` (always the newest version of its document)."""
+        diags = to_lsp(a, self.workspace.position_codec, self.documents.open_texts)
+        self.published[a.uri] = a.version
+        self.text_document_publish_diagnostics(
+            types.PublishDiagnosticsParams(uri=a.uri, version=a.version, diagnostics=diags)
+        )
+
+    def log_error(self, what: str, exc: BaseException) -> None:
+        text = "".join(traceback.format_exception(exc))
+        log.error("%s: %s", what, text)
+        self.window_log_message(types.LogMessageParams(types.MessageType.Error, f"fdd-lsp: {what}: {text}"))
+
+    def report_server_error(self, error: Exception, source) -> None:
+        """Every failure of a handler is logged to the client (window/logMessage); a request also
+        gets its error response from pygls. The server keeps serving either way."""
+        try:
+            self.log_error(f"{source.__name__}", error)
+        except Exception:  # noqa: BLE001 - the log channel itself is broken: stderr still works
+            log.exception("could not log an error to the client")
 
 
 def build_server() -> FddServer:

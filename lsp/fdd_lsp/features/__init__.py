@@ -5,4 +5,4 @@ Each module defines `register(server: FddServer) -> None`, which attaches its ha
 import), tested without a server.
 """
 
-FEATURES: tuple[str, ...] = ("sync",)
+FEATURES: tuple[str, ...] = ("config", "sync", "pull")

@@ -1,0 +1,96 @@
+"""Analyses run off the event loop, newest version only.
+
+One worker thread runs every analysis (an `IncrementalParser` is not shared between threads), so
+the event loop keeps reading messages while a document is compiled. A document has at most one
+analysis in flight; when it finishes and the editor has moved on, the next round takes the newest
+text, so a burst of edits costs one analysis per round, not one per edit, and only the newest
+version's diagnostics are published. Requests that need the analysis of the current version
+await it (`latest`); a cancelled request never cancels the analysis others wait for.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING
+
+from fdd_lsp.analysis import Analysis, uri_to_path
+
+if TYPE_CHECKING:
+    from fdd_lsp.server import FddServer
+
+log = logging.getLogger(__name__)
+
+
+class DocumentClosed(Exception):
+    """The document is not open (any more): there is nothing to analyse."""
+
+
+class Scheduler:
+    def __init__(self, server: FddServer) -> None:
+        self.server = server
+        self.executor = ThreadPoolExecutor(1, thread_name_prefix="fdd-analysis")
+        self.tasks: dict[str, asyncio.Task] = {}
+        self.forced: set[str] = set()  # documents whose includes changed: analyse even if unchanged
+        self.rounds = 0  # analyses run (for tests and the benchmark)
+
+    def schedule(self, uri: str, force: bool = False) -> asyncio.Task:
+        if force:
+            self.forced.add(uri)
+        task = self.tasks.get(uri)
+        if task is None or task.done():
+            task = asyncio.get_running_loop().create_task(self._run(uri))
+            task.add_done_callback(self._done)
+            self.tasks[uri] = task
+        return task
+
+    def _done(self, task: asyncio.Task) -> None:
+        if not task.cancelled() and task.exception() is not None:
+            self.server.log_error("analysis failed", task.exception())
+
+    async def _run(self, uri: str) -> Analysis:
+        await asyncio.sleep(0)  # let the notifications already read land first
+        loop = asyncio.get_running_loop()
+        ws = self.server.workspace
+        while True:
+            doc = ws.text_documents.get(uri)
+            if doc is None:
+                raise DocumentClosed(uri)
+            version, text = doc.version, doc.source
+            force = uri in self.forced
+            self.forced.discard(uri)
+            limit = self.server.settings.max_file_size
+            a = await loop.run_in_executor(
+                self.executor, self.server.documents.update, uri, text, version, limit, force
+            )
+            self.rounds += 1
+            doc = ws.text_documents.get(uri)
+            if doc is None:
+                raise DocumentClosed(uri)
+            if doc.version == version and doc.source is text and uri not in self.forced:
+                self.server.publish(a)
+                return a
+
+    async def latest(self, uri: str) -> Analysis:
+        """The analysis of the document's current version (waiting for it when it is not ready)."""
+        doc = self.server.workspace.text_documents.get(uri)
+        if doc is None:
+            raise DocumentClosed(f"{uri} is not open")
+        a = self.server.documents.analysis(uri)
+        task = self.tasks.get(uri)
+        if (
+            a is not None
+            and a.version == doc.version
+            and a.text == doc.source
+            and uri not in self.forced
+            and (task is None or task.done())
+        ):
+            return a
+        return await asyncio.shield(self.schedule(uri))
+
+    def changed_path(self, path: str) -> None:
+        """A file changed (in the editor or on disk): re-check every open document that includes it."""
+        for uri in self.server.documents.includers(path):
+            if uri_to_path(uri) != path:
+                self.schedule(uri, force=True)

@@ -1,0 +1,171 @@
+"""Everything the server knows about the language's words, read from ONE place.
+
+Kinds, parameters, generators, displacements, textures and reserved words come from
+`fdd_lang.registry` and `fdd_lang.keywords` today; every feature of the server reads them through
+this module only, so that switching to a per-kind table (`fdd_lang.kinds`) is a change here alone.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from fdd_lang import keywords as K
+from fdd_lang import registry as R
+from fdd_lang.expr import FUNCTIONS
+
+#: Words that can never be a name anywhere (statement keywords and the extended keywords),
+#: plus the built-in constants, which a name would shadow.
+RESERVED: frozenset[str] = K.STATEMENT_WORDS | K.EXTENDED_KEYWORDS | K.CLASSIC_RESERVED
+BUILTIN_CONSTANTS: tuple[str, ...] = ("pi", "e", "deg")
+STATEMENT_WORDS: frozenset[str] = K.STATEMENT_WORDS
+KEYWORDS: frozenset[str] = RESERVED
+TEXTURES: tuple[str, ...] = R.TEXTURES
+FUNCTION_NAMES: tuple[str, ...] = tuple(sorted(FUNCTIONS))
+INTERPOLATIONS: tuple[str, ...] = ("C0", "C1")
+_NAME_RE = re.compile(r"[^\W\d]\w*\Z")
+_INTERP_RE = re.compile(r"C[0-9]+\Z")
+
+
+def valid_name(name: str) -> str | None:
+    """None when `name` can name an object, constant or displacement; otherwise why not."""
+    if not _NAME_RE.match(name):
+        return f"'{name}' is not a name (a letter or '_', then letters, digits or '_')"
+    if name in RESERVED:
+        return f"'{name}' is a reserved word"
+    if name in BUILTIN_CONSTANTS:
+        return f"'{name}' is a built-in constant"
+    if _INTERP_RE.match(name):
+        return f"'{name}' reads as an interpolation"
+    return None
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    vector: bool  # three numbers (x, y, z)
+    doc: str
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One word of the vocabulary: what it is, its parameters and a sentence about it."""
+
+    word: str
+    category: str  # "kind", "generator", "displacement", "classic-displacement", "texture", "function"
+    params: tuple[Param, ...]
+    doc: str
+    kind: str = ""  # the IR kind a generator or displacement builds
+
+
+_PARAM_DOCS = {
+    "radius": "radius of the sphere or cylinder",
+    "height": "height of the cylinder along +z (base at z = 0)",
+    "distance": "eye distance behind the camera's origin (eye at (-distance, 0, 0))",
+    "magnification": "zoom factor of the camera",
+    "tips": "number of points of the parabola chain, then that many ( x y z ) groups",
+    "size": "width and depth of the plane (W D)",
+    "color": "light colour (r, g, b)",
+    "intensity": "light intensity",
+    "axis": "rotation axis (x, y, z)",
+    "frequency": "turns per second",
+    "turns": "full turns over the state's interval (eased)",
+    "offset": "offset reached at the state's end (dx, dy, dz)",
+    "degrees": "constant rotation angle in degrees",
+}
+_KIND_DOCS = {
+    "sphere": "A sphere centred on its coordinate system's origin.",
+    "cylinder": "A capped cylinder: axis +z, base disc at z = 0, top at z = height.",
+    "plane": "A bounded rectangle in the xy-plane of its CS, normal +z.",
+    "light": "A point light at its CS origin.",
+    "camera": "A camera: eye at (-distance, 0, 0) in its CS, looking along +x, +z up.",
+    "key": "A named coordinate system with no geometry: a position to refer to.",
+    "parabola": "Ballistic arcs under gravity between successive points.",
+}
+_DIS_DOCS = {
+    "wheel": "Rotation about the axis, `frequency` turns per second.",
+    "salto": "`turns` eased full turns about the axis over the state's interval.",
+    "translation": "An offset growing linearly from 0 at ta to `offset` at tb.",
+    "rotate": "A constant rotation of `degrees` about the axis.",
+}
+_TEXTURE_DOCS = {
+    "chessboard": "black and white squares",
+    "chessboard3d": "a solid 3D chessboard",
+    "mandelbrot": "the Mandelbrot set",
+    "rainbow": "rainbow colour bands",
+    "rubik": "coloured tiles like a Rubik's cube",
+    "waves": "concentric waves",
+    "yinyang": "the yin-yang sign",
+}
+
+
+def _param(name: str, vector: bool = False) -> Param:
+    return Param(name, vector, _PARAM_DOCS.get(name, name))
+
+
+def _build() -> dict[tuple[str, str], Entry]:
+    out: dict[tuple[str, str], Entry] = {}
+    for kind, names in R.OBJECT_PARAMS.items():
+        params = tuple(_param(n, n in R.VECTOR_PARAMS) for n in names)
+        out["kind", kind] = Entry(kind, "kind", params, _KIND_DOCS[kind], kind)
+    for gen, spec in R.PRIMITIVES.items():
+        params = tuple(_param(n) for n in spec.params)
+        out["generator", gen] = Entry(gen, "generator", params, _KIND_DOCS[spec.kind], spec.kind)
+    for name, spec in R.DISPLACEMENTS.items():
+        params = tuple(_param(n, s == "v") for s, n in zip(spec.signature, spec.names, strict=True))
+        out["displacement", name] = Entry(name, "displacement", params, _DIS_DOCS[spec.kind], spec.kind)
+    for gen, spec in R.CLASSIC_DISPLACEMENTS.items():
+        flat: list[Param] = []
+        for s, n in zip(spec.signature, spec.names, strict=True):
+            if s == "v":
+                flat.extend(Param(f"{n[0]}{c}", False, f"{_PARAM_DOCS[n]}: {c}") for c in "xyz")
+            else:
+                flat.append(_param(n))
+        out["classic-displacement", gen] = Entry(
+            gen, "classic-displacement", tuple(flat), _DIS_DOCS[spec.kind], spec.kind
+        )
+    for t in R.TEXTURES:
+        out["texture", t] = Entry(t, "texture", (), f"Procedural texture: {_TEXTURE_DOCS.get(t, t)}.")
+    for f, (sig, _) in FUNCTIONS.items():
+        args = ", ".join("a vector" if c == "v" else "a number" for c in sig)
+        out["function", f] = Entry(f, "function", (), f"Built-in function `{f}` of {args}.")
+    return out
+
+
+ENTRIES: dict[tuple[str, str], Entry] = _build()
+
+
+def entry(category: str, word: str) -> Entry | None:
+    return ENTRIES.get((category, word))
+
+
+def entries(category: str) -> list[Entry]:
+    return [e for (c, _), e in ENTRIES.items() if c == category]
+
+
+def kind_of_generator(gen: str) -> str | None:
+    spec = R.PRIMITIVES.get(gen)
+    return spec.kind if spec is not None else None
+
+
+def generator_of_kind(kind: str) -> str | None:
+    """The classic generator that builds `kind`, or None (curves, for instance, have none)."""
+    for gen, spec in R.PRIMITIVES.items():
+        if spec.kind == kind:
+            return gen
+    return None
+
+
+def classic_displacement_of(kind: str) -> str | None:
+    for gen, spec in R.CLASSIC_DISPLACEMENTS.items():
+        if spec.kind == kind:
+            return gen
+    return None
+
+
+#: Classic state heads: the positional fields of `( ta tb C1 ... )`.
+CLASSIC_STATE_PARAMS: tuple[Param, ...] = (
+    Param("ta", False, "the state's start time (s)"),
+    Param("tb", False, "the state's end time (s)"),
+    Param("interpolation", False, "C0 or C1: how the track moves on toward the next state"),
+)

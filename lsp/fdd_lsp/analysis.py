@@ -16,7 +16,7 @@ from functools import cached_property
 from pygls.uris import from_fs_path, to_fs_path
 
 from fdd_lang.compiler import CompileResult, IncrementalParser
-from fdd_lang.lexer import normalize
+from fdd_lang.lexer import LineScan, normalize, scan_line
 from fdd_lang.lower import SourceFile
 
 
@@ -54,6 +54,17 @@ class Analysis:
     def lines(self) -> list[str]:
         """The analysed text's lines, as the parser and LSP count them."""
         return normalize(self.text).split("\n")
+
+    @cached_property
+    def scans(self) -> list[LineScan]:
+        """The tokens of every line (the lexer's), for the token-level features."""
+        out: list[LineScan] = []
+        in_comment = False
+        for line in self.lines:
+            s = scan_line(line, in_comment)
+            out.append(s)
+            in_comment = s.in_comment_after
+        return out
 
     @cached_property
     def index(self):

@@ -5,4 +5,4 @@ Each module defines `register(server: FddServer) -> None`, which attaches its ha
 import), tested without a server.
 """
 
-FEATURES: tuple[str, ...] = ("config", "sync", "pull")
+FEATURES: tuple[str, ...] = ("config", "sync", "pull", "navigation", "outline")

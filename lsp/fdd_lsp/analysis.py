@@ -18,6 +18,7 @@ from pygls.uris import from_fs_path, to_fs_path
 from fdd_lang.compiler import CompileResult, IncrementalParser
 from fdd_lang.lexer import LineScan, normalize, scan_line
 from fdd_lang.lower import SourceFile
+from fdd_lang.statements import Stmt, split
 
 
 def uri_to_path(uri: str) -> str:
@@ -65,6 +66,11 @@ class Analysis:
             out.append(s)
             in_comment = s.in_comment_after
         return out
+
+    @cached_property
+    def statements(self) -> list[Stmt]:
+        """The top-level statements of the analysed text (fdd_lang.statements.split over `scans`)."""
+        return split(self.scans).statements
 
     @cached_property
     def index(self):

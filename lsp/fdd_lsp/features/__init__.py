@@ -5,4 +5,17 @@ Each module defines `register(server: FddServer) -> None`, which attaches its ha
 import), tested without a server.
 """
 
-FEATURES: tuple[str, ...] = ("config", "sync", "pull", "navigation", "outline")
+FEATURES: tuple[str, ...] = (
+    "config",
+    "sync",
+    "pull",
+    "navigation",
+    "outline",
+    "completion",
+    "signature",
+    "formatting",
+    "semantic",
+    "inlay",
+    "lens",
+    "actions",
+)

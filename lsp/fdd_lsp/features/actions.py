@@ -62,6 +62,19 @@ def _candidates(a: Analysis, d: Diagnostic) -> list[str]:
     return []
 
 
+def _distance(a: str, b: str) -> int:
+    """Levenshtein distance (short names: a few hundred cells)."""
+    if abs(len(a) - len(b)) > 3:
+        return 99
+    prev = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        cur = [i]
+        for j, cb in enumerate(b, 1):
+            cur.append(min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (ca != cb)))
+        prev = cur
+    return prev[-1]
+
+
 def _quote(word: str, quoted: bool) -> str:
     return f'"{word}"' if quoted else word
 
@@ -75,6 +88,8 @@ def did_you_mean(a: Analysis, d: Diagnostic) -> list[Action]:
     cands = [c for c in _candidates(a, d) if c != bare]
     lower = {c.lower(): c for c in cands}
     picks = [lower[bare.lower()]] if bare.lower() in lower else []
+    near = sorted((n, c) for c in cands if (n := _distance(bare, c)) <= max(1, len(bare) // 3))
+    picks += [c for _, c in near if c not in picks]
     picks += [c for c in difflib.get_close_matches(bare, cands, n=3, cutoff=0.6) if c not in picks]
     return [
         Action(f"Did you mean '{p}'?", types.CodeActionKind.QuickFix, d, [(d.span, _quote(p, quoted))], not i)

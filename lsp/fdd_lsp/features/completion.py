@@ -245,13 +245,20 @@ def register(server: FddServer) -> None:
             td and td.completion and td.completion.completion_item
             and td.completion.completion_item.snippet_support
         )
-        return types.CompletionList(is_incomplete=False, items=complete(lines, pos, a, snippets))
+        items = complete(lines, pos, a, snippets)
+        for it in items:
+            if it.data is not None:
+                it.data["uri"] = uri  # for resolve: names are looked up in this document's analysis
+        return types.CompletionList(is_incomplete=False, items=items)
 
     @server.feature(types.COMPLETION_ITEM_RESOLVE)
     def resolve(ls: FddServer, item: types.CompletionItem) -> types.CompletionItem:
-        uris = list(ls.workspace.text_documents)
-        a = ls.documents.analysis(uris[-1]) if uris else None
-        doc = documentation(item.data, a)
+        data = item.data if isinstance(item.data, dict) else None
+        a = ls.documents.analysis(data["uri"]) if data and "uri" in data else None
+        doc = documentation(data, a)
         if doc is not None:
-            item.documentation = types.MarkupContent(types.MarkupKind.Markdown, doc)
+            td = ls.client_capabilities.text_document
+            ci = td.completion.completion_item if td and td.completion else None
+            md = ci is not None and types.MarkupKind.Markdown in (ci.documentation_format or [])
+            item.documentation = types.MarkupContent(types.MarkupKind.Markdown, doc) if md else doc
         return item

@@ -33,9 +33,12 @@ def lenses(c: Ctx) -> list[types.CodeLens]:
         r = c.range(o.span)
         r = types.Range(r.start, r.start)
         args = [c.a.uri, o.name, t]
-        out.append(types.CodeLens(r, types.Command("Preview", "fdd.preview", args)))
-        out.append(types.CodeLens(r, types.Command(f"Render frame at {_num(t)}", "fdd.renderFrame", args)))
-        out.append(types.CodeLens(r, types.Command("Cross-check with Mitsuba", "fdd.crosscheck", args)))
+        for title, command in (
+            ("Preview", "fdd.preview"),
+            (f"Render frame at {_num(t)}", "fdd.renderFrame"),
+            ("Cross-check with Mitsuba", "fdd.crosscheck"),
+        ):
+            out.append(types.CodeLens(r, types.Command(title, command, arguments=args)))
     return out
 
 

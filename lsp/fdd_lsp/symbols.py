@@ -239,17 +239,19 @@ class _Walker:
                 self.expr(a)
 
     def expr(self, e) -> None:
-        t = type(e)
-        if t is S.Var:
-            self.use("constant", e.name, e.span)
-        elif t is S.Call:
-            for a in e.args:
-                self.expr(a)
-        elif t is S.Vector:
-            for a in e.items:
-                self.expr(a)
-        elif t is S.BinOp:
-            self.expr(e.left)
-            self.expr(e.right)
-        elif t is S.UnOp:
-            self.expr(e.operand)
+        """Every constant used in `e` (iterative: a parser may hand over very deep trees)."""
+        todo = [e]
+        while todo:
+            e = todo.pop()
+            t = type(e)
+            if t is S.Var:
+                self.use("constant", e.name, e.span)
+            elif t is S.Call:
+                todo.extend(e.args)
+            elif t is S.Vector:
+                todo.extend(e.items)
+            elif t is S.BinOp:
+                todo.append(e.left)
+                todo.append(e.right)
+            elif t is S.UnOp:
+                todo.append(e.operand)

@@ -170,10 +170,11 @@ async def latency(client: Client, tmp: Path, kind: str, n: int, rounds: int) -> 
         block = [make(n + 1000 + j) for j in range(PASTE)]
         times["pasted"].append(await doc.paste(mid, block))
         await doc.delete(mid, PASTE)
-    print(f"-- {kind}, {n} lines ({len(lines[1]) // 1} chars a line): first open {first_cold * 1000:.0f} ms")
+    print(f"-- {kind}, {n} lines ({len(lines[1])} characters a line): first open {first_cold * 1000:.0f} ms")
     cold_med = statistics.median(times["cold"])
     for what in ("changed", "inserted", "deleted", "pasted", "cold"):
-        ratio = "" if what == "cold" else f"  = {statistics.median(times[what]) / cold_med * 100:5.1f} % of a cold open"
+        share = statistics.median(times[what]) / cold_med * 100
+        ratio = "" if what == "cold" else f"  = {share:5.1f} % of a cold open"
         print(f"  {what:8s} {_stats(times[what])}{ratio}")
     # completion at the start of a new line in the middle and after `p ` in a state
     comp: list[float] = []
@@ -192,7 +193,8 @@ async def latency(client: Client, tmp: Path, kind: str, n: int, rounds: int) -> 
     alone: dict[str, list[float]] = {"changed": [], "inserted": []}
     for k in range(rounds * 3):
         ed = list(lines)
-        ed[mid + k] = ed[mid + k].replace("0.", "1.", 1) if kind == "classic" else ed[mid + k].replace("0.5", "0.7")
+        old, new = ("0.", "1.") if kind == "classic" else ("0.5", "0.7")
+        ed[mid + k] = ed[mid + k].replace(old, new, 1)
         t = time.perf_counter()
         ip.update("\n".join(ed))
         alone["changed"].append(time.perf_counter() - t)

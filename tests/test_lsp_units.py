@@ -52,7 +52,11 @@ def test_rename_refusals():
 def test_settings_from_json():
     s = Settings.from_json({"hover": {"pathSize": [100, 50]}, "inlayHints": {"positions": False}})
     assert s.hover_path_size == (100, 50) and not s.inlay_positions and s.inlay_parameter_names
-    bad_values = ({"maxFileSize": -1}, {"hover": {"timelineSize": [1, 2, 3]}}, {"inlayHints": {"positions": 1}})
+    bad_values = (
+        {"maxFileSize": -1},
+        {"hover": {"timelineSize": [1, 2, 3]}},
+        {"inlayHints": {"positions": 2}},
+    )
     for bad in bad_values:
         with pytest.raises(ValueError):
             Settings.from_json(bad)

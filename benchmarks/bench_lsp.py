@@ -120,7 +120,7 @@ class Doc:
     # the edits, each keeping self.lines in step with the server's text
     async def change(self, i: int, k: int) -> float:
         line = self.lines[i]
-        col = line.index(" t( 0 1") - 1 if line.startswith("NEW") else line.index("radius 0.5") + 9
+        col = line.index(" t( 0 1") - 1 if line.startswith("NEW") else line.index("radius 0.") + 9
         new = str((k % 8) + 1)
         self.lines[i] = line[:col] + new + line[col + 1 :]
         return await self.timed(i, col, i, col + 1, new)

@@ -123,3 +123,13 @@ def test_every_code_links_to_its_section():
     links = code_links()
     assert set(CODES) <= set(links)
     assert links["E101"].endswith("diagnostics.md#e101--unexpected-token")
+
+
+def test_a_document_over_the_size_limit_is_not_analysed():
+    from fdd_lsp.diagnostics import to_lsp
+    from pygls.workspace.position_codec import PositionCodec
+
+    a = DocumentStore().update("file:///tmp/big.fdd", "sphere a radius 1\n" * 10, 1, max_size=50)
+    assert a.too_large and a.scene is None
+    (d,) = to_lsp(a, PositionCodec())
+    assert "maxFileSize" in d.message and d.range.start.line == 0

@@ -46,8 +46,11 @@ class Scheduler:
         return task
 
     def _done(self, task: asyncio.Task) -> None:
-        if not task.cancelled() and task.exception() is not None:
-            self.server.log_error("analysis failed", task.exception())
+        if task.cancelled():
+            return
+        exc = task.exception()
+        if exc is not None and not isinstance(exc, DocumentClosed):  # closed mid-analysis: nothing to say
+            self.server.log_error("analysis failed", exc)
 
     async def _run(self, uri: str) -> Analysis:
         await asyncio.sleep(0)  # let the notifications already read land first

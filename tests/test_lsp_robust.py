@@ -61,6 +61,10 @@ async def test_a_failing_request_is_answered_logged_and_survived(client: FddClie
         await client.text_document_definition_async(
             types.DefinitionParams(types.TextDocumentIdentifier(uri), types.Position(0, 0))
         )
+    for _ in range(100):  # the log message follows the error response
+        if any("not open" in m.message for m in client.log_messages[n:]):
+            break
+        await asyncio.sleep(0.05)
     assert any("not open" in m.message for m in client.log_messages[n:])
     ok = (tmp_path / "ok.fdd").as_uri()
     client.open(ok, "sphere a radius 1\n")

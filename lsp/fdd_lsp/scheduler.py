@@ -92,6 +92,13 @@ class Scheduler:
             return a
         return await asyncio.shield(self.schedule(uri))
 
+    def forget(self, uri: str) -> None:
+        """A closed document: its finished task (which holds its last analysis) goes too."""
+        task = self.tasks.get(uri)
+        if task is not None and task.done():
+            del self.tasks[uri]
+        self.forced.discard(uri)
+
     def changed_path(self, path: str) -> None:
         """A file changed (in the editor or on disk): re-check every open document that includes it."""
         for uri in self.server.documents.includers(path):

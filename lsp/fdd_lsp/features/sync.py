@@ -38,6 +38,7 @@ def register(server: FddServer) -> None:
         path = uri_to_path(uri)
         ls.documents.open_texts.pop(path, None)
         ls.documents.close(uri)
+        ls.scheduler.forget(uri)
         ls.published.pop(uri, None)
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
         ls.scheduler.changed_path(path)  # its includers now read the file from the disk

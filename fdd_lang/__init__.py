@@ -11,6 +11,9 @@ described in docs/language.md.
 
 from __future__ import annotations
 
+# The kind table first: it registers every geometry class with the IR (JSON decoding, path kinds),
+# so any import of the package sees a complete IR; fdd_lang.ir itself does not import the table.
+from fdd_lang import kinds as _kinds  # noqa: F401
 from fdd_lang.compiler import CompileResult, IncrementalParser, ParseStats, compile_file, compile_text
 from fdd_lang.diagnostics import CODES, Diagnostic, Severity
 

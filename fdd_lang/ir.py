@@ -359,10 +359,3 @@ def _decode(v: Any) -> Any:
     if isinstance(v, list):
         return tuple(_decode(x) for x in v)
     return v
-
-
-
-# The kind table registers the geometry classes above (and is what says which kinds are paths);
-# importing it here makes every user of the IR see a complete table. It imports this module,
-# which is complete at this point.
-from fdd_lang import kinds as _kinds  # noqa: E402, F401

@@ -5,4 +5,19 @@ Each module defines `register(server: FddServer) -> None`, which attaches its ha
 import), tested without a server.
 """
 
-FEATURES: tuple[str, ...] = ("sync", "hover", "model")
+FEATURES: tuple[str, ...] = (
+    "config",
+    "sync",
+    "pull",
+    "navigation",
+    "outline",
+    "completion",
+    "signature",
+    "formatting",
+    "semantic",
+    "inlay",
+    "lens",
+    "actions",
+    "hover",
+    "model",
+)

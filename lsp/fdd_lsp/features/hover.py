@@ -50,27 +50,20 @@ def register(server: FddServer) -> None:
     cache = ImageCache()
     warm = Prewarmer(cache)
     store = server.documents
-    update, close = store.update, store.close
 
-    def updated(uri: str, text: str, version: int | None, *args, **kwargs):
-        a = update(uri, text, version, *args, **kwargs)
-        warm.changed(uri, version, a)
-        return a
-
-    def closed(uri: str, *args, **kwargs) -> None:
-        close(uri, *args, **kwargs)
+    def closed(uri: str) -> None:
         warm.forget(uri)
         cache.forget(uri)
 
-    store.update = updated  # type: ignore[method-assign]  # pre-warm after every change
-    store.close = closed  # type: ignore[method-assign]
+    store.on_update.append(lambda uri, a: warm.changed(uri, a.version, a))  # pre-warm after every change
+    store.on_close.append(closed)
     server.hover_images = cache  # type: ignore[attr-defined]  # read by tests and the benchmark
 
     @server.feature(types.TEXT_DOCUMENT_HOVER)
     async def hover(ls: FddServer, params: types.HoverParams) -> types.Hover | None:
         uri = params.text_document.uri
-        a = ls.documents.analysis(uri)
-        if a is None or a.scene is None:
+        a = await ls.scheduler.latest(uri)  # the version the client sees, not an older analysis
+        if a.scene is None:
             return None
         loop = asyncio.get_running_loop()
         lines = normalize(a.text).split("\n")

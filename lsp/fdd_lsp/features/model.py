@@ -3,6 +3,7 @@ the logic is in fdd_lsp.model and fdd_lsp.edits."""
 
 from __future__ import annotations
 
+import asyncio
 import os
 from typing import TYPE_CHECKING, Any
 
@@ -13,6 +14,7 @@ from fdd_lang.span import Span
 from fdd_lsp import model
 from fdd_lsp.edits import EditError, compute_edit
 from fdd_lsp.positions import span_to_range
+from fdd_lsp.scheduler import DocumentClosed
 
 if TYPE_CHECKING:
     from fdd_lsp.analysis import Analysis
@@ -37,14 +39,17 @@ def plain(x: Any) -> Any:
     return x
 
 
-def _analysis(ls: FddServer, p: dict) -> Analysis:
+async def _analysis(ls: FddServer, p: dict) -> Analysis:
+    """The analysis of the document's current version (waited for: the scheduler may still be
+    compiling the editor's latest text)."""
     doc = p.get("textDocument") if isinstance(p, dict) else None
     uri = doc.get("uri") if isinstance(doc, dict) else None
     if not isinstance(uri, str):
         raise JsonRpcInvalidParams("params need textDocument.uri")
-    a = ls.documents.analysis(uri)
-    if a is None:
-        raise JsonRpcInvalidParams(f"{uri} is not open")
+    try:
+        a = await ls.scheduler.latest(uri)
+    except DocumentClosed:
+        raise JsonRpcInvalidParams(f"{uri} is not open") from None
     if a.scene is None:
         raise JsonRpcInvalidParams(f"{uri} has no scene (fix its syntax errors first)")
     return a
@@ -68,15 +73,17 @@ def register(server: FddServer) -> None:
     server.protocol.fm.converter.register_unstructure_hook(JsonResult, lambda x: x)
 
     @server.feature(SCENE)
-    def scene(ls: FddServer, params: Any) -> dict:
-        a = _analysis(ls, plain(params))
+    async def scene(ls: FddServer, params: Any) -> dict:
+        a = await _analysis(ls, plain(params))
         return JsonResult(model.scene_model(a.scene, a.result.diagnostics, a.version, _ranges(ls, a)))
 
     @server.feature(FRAMES)
-    @server.thread()
-    def frames(ls: FddServer, params: Any) -> dict:
+    async def frames(ls: FddServer, params: Any) -> dict:
         p = plain(params)
-        a = _analysis(ls, p)
+        a = await _analysis(ls, p)
+        return await asyncio.get_running_loop().run_in_executor(None, _frames, a, p)
+
+    def _frames(a: Analysis, p: dict) -> dict:
         try:
             return JsonResult(model.frames(a.scene, a.version, p.get("start", 0.0), p.get("end", 0.0),
                                            p.get("count", 1), p.get("width", 640), p.get("height", 480),
@@ -86,10 +93,12 @@ def register(server: FddServer) -> None:
             raise JsonRpcInvalidParams(str(exc)) from None
 
     @server.feature(EDIT)
-    @server.thread()
-    def edit(ls: FddServer, params: Any) -> dict:
+    async def edit(ls: FddServer, params: Any) -> dict:
         p = plain(params)
-        a = _analysis(ls, p)
+        a = await _analysis(ls, p)
+        return await asyncio.get_running_loop().run_in_executor(None, _edit, ls, a, p)
+
+    def _edit(ls: FddServer, a: Analysis, p: dict) -> dict:
         if "version" in p and p["version"] != a.version:
             raise JsonRpcContentModified(f"the document is at version {a.version}, the gesture was made on "
                                          f"version {p['version']}: nothing written")

@@ -5,7 +5,7 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 EXT     := vscode-extension
 
-.PHONY: setup demo test lint bench ext llvm bytecode clean
+.PHONY: setup demo test lint bench ext ext-test e2e llvm bytecode clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -31,9 +31,34 @@ llvm:
 	  echo "note: libllvm19 could not be installed; Mitsuba will use scalar_rgb"; \
 	else echo "note: libllvm19 not installed (needs root and apt); Mitsuba will use scalar_rgb"; fi
 
-# The extension is installed only where its package.json exists.
+# The extension is installed only where its package.json exists: npm ci (once per package-lock.json),
+# then the .vsix (build/fdd.vsix, bundled by esbuild, packaged by @vscode/vsce).
+EXT_STAMP := $(EXT)/node_modules/.ci-stamp
+VSIX    := build/fdd.vsix
+$(EXT_STAMP): $(EXT)/package-lock.json
+	cd $(EXT) && npm ci --no-audit --no-fund
+	@touch $@
 ext:
-	@if [ -f $(EXT)/package.json ]; then cd $(EXT) && npm ci --no-audit --no-fund; fi
+	@if [ -f $(EXT)/package.json ]; then $(MAKE) --no-print-directory $(EXT_STAMP) && cd $(EXT) && npm run -s package; fi
+
+# The extension's own tests: type check, grammar cases (and the grammar generated from fdd_lang's
+# tables is up to date), unit tests with Node's test runner.
+ext-test: $(STAMP) ext
+	cd $(EXT) && PYTHON=$(abspath $(BIN))/python npm test --silent
+
+# End to end in a real VS Code (code-server + Chromium, docs in vscode-extension/test/e2e/run.mjs).
+# e2e-tools.sh installs Chromium and the build packages (apt, as root), Node 24 and code-server into
+# E2E_TOOLS, or fails. Checks run against the real server (lsp/fdd_lsp) where it has the feature,
+# the rest against the test double test/fixtures/fake_fdd_lsp.py (docs/lsp.md's shapes); move a
+# check from E2E_DOUBLE to E2E_REAL when the server gains its feature.
+E2E_TOOLS  ?= build/e2e-tools
+E2E_REAL   ?= language
+E2E_DOUBLE ?= diagnostics,hover,completion,preview
+e2e: $(STAMP) ext
+	bash $(EXT)/scripts/e2e-tools.sh $(E2E_TOOLS)
+	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server real --checks $(E2E_REAL)
+	@if [ -n "$(E2E_DOUBLE)" ]; then cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) \
+	  node test/e2e/run.mjs --server double --checks $(E2E_DOUBLE); fi
 
 DEMO := examples/thesis_demo.fdd
 DEMO_OUT := build/demo
@@ -51,6 +76,7 @@ demo: setup
 test: setup
 	$(BIN)/ruff check .
 	@$(BIN)/pytest; rc=$$?; if [ $$rc -eq 5 ]; then echo "pytest ran no tests" >&2; exit 1; fi; exit $$rc
+	$(MAKE) --no-print-directory ext-test e2e
 
 bench: setup
 	$(BIN)/python -m benchmarks

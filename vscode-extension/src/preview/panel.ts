@@ -148,8 +148,8 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
 <body data-uri="${esc(uri)}" data-max-frames="${this.settings().maxFrames}">
 <div class="bar">
   <button id="play" title="Play">▶</button>
-  <button id="step-back" title="Previous frame">⏮</button>
-  <button id="step-forward" title="Next frame">⏭</button>
+  <button id="step-back" title="Previous frame">|◀</button>
+  <button id="step-forward" title="Next frame">▶|</button>
   <input id="time" type="range" min="0" max="0" step="0.04" value="0" aria-label="Scene time">
   <span id="time-label">0.00 / 0.00 s</span>
   <label title="Loop"><input type="checkbox" id="loop"> loop</label>

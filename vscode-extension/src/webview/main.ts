@@ -42,7 +42,7 @@ let seq = 0;
 let acceptedRun = -1;
 let highlight: number | null = null;
 let selected: number | null = null;
-let pendingFit = false;
+let pendingFit = 0; // fits still to do once the next frame arrives (a fit assumes the content's depth, so twice)
 
 function save(): void {
   vscode.setState({ ...state, playing: false });
@@ -112,7 +112,7 @@ function draw(): void {
   const frame = currentFrame();
   const fg = color("--vscode-editor-foreground", "#d4d4d4");
   const grid = color("--vscode-editorLineNumber-foreground", "#6e7681");
-  const hi = color("--vscode-editorCursor-foreground", "#ffcc00");
+  const hi = color("--vscode-charts-red", "#f14c4c");
   const kinds = new Map<number, string>();
   for (const o of run?.result.objects ?? []) kinds.set(o.id, o.kind);
   if (frame) {
@@ -160,7 +160,7 @@ function setTime(t: number): void {
   state.time = Math.min(d, Math.max(0, t));
   single = null;
   draw();
-  tellTime();
+  tellTime(true);
   save();
 }
 
@@ -183,7 +183,7 @@ function tick(now: number): void {
 
 function setPlaying(on: boolean): void {
   state.playing = on && duration() > 0;
-  playBtn.textContent = state.playing ? "⏸" : "▶";
+  playBtn.textContent = state.playing ? "❚❚" : "▶";
   playBtn.title = state.playing ? "Pause" : "Play";
   playBtn.setAttribute("aria-pressed", String(state.playing));
   if (state.playing) {
@@ -250,7 +250,7 @@ for (const k of Object.keys(DEFAULT_OPTIONS) as (keyof ViewOptions)[]) {
 function fitView(): void {
   if (state.camera !== "free") {
     setCamera("free");
-    pendingFit = true;
+    pendingFit = 2;
     return;
   }
   const frame = currentFrame();
@@ -265,7 +265,11 @@ function fitView(): void {
   request("single");
   requestRunSoon();
 }
-$("fit").addEventListener("click", fitView);
+function startFit(): void {
+  pendingFit = 1;
+  fitView();
+}
+$("fit").addEventListener("click", startFit);
 
 // ---------------------------------------------------------------- mouse: navigation and picking
 
@@ -311,7 +315,7 @@ window.addEventListener("mouseup", (e) => {
     if (hit !== null) post({ type: "select", object: hit });
   }
 });
-canvas.addEventListener("dblclick", (e) => { e.preventDefault(); fitView(); });
+canvas.addEventListener("dblclick", (e) => { e.preventDefault(); startFit(); });
 canvas.addEventListener("wheel", (e) => {
   e.preventDefault();
   if (state.camera !== "free") { state.camera = "free"; cameraSel.value = "free"; }
@@ -371,7 +375,7 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
         if (!run) run = { start: state.time, end: state.time, count: 1, result: m.result };
       }
       draw();
-      if (pendingFit && state.camera === "free") { pendingFit = false; fitView(); }
+      if (pendingFit > 0 && state.camera === "free" && m.purpose === "single") { pendingFit -= 1; fitView(); }
       return;
     case "status":
       showStatus(m.errors, m.warnings, m.stale, m.message);

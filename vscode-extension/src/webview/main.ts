@@ -310,12 +310,17 @@ window.addEventListener("mouseup", (e) => {
     const { width, height } = size();
     const src = run?.result ?? { width, height };
     const hit = frame ? pick(frame, (e.clientX - r.left) * src.width / width, (e.clientY - r.top) * src.height / height) : null;
-    selected = hit;
-    draw();
-    if (hit !== null) post({ type: "select", object: hit });
+    // Wait out a double click (that fits the view): only a single click selects.
+    window.clearTimeout(selectTimer);
+    selectTimer = window.setTimeout(() => {
+      selected = hit;
+      draw();
+      if (hit !== null) post({ type: "select", object: hit });
+    }, 300);
   }
 });
-canvas.addEventListener("dblclick", (e) => { e.preventDefault(); startFit(); });
+let selectTimer: number | undefined;
+canvas.addEventListener("dblclick", (e) => { e.preventDefault(); window.clearTimeout(selectTimer); startFit(); });
 canvas.addEventListener("wheel", (e) => {
   e.preventDefault();
   if (state.camera !== "free") { state.camera = "free"; cameraSel.value = "free"; }

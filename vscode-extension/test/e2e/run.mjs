@@ -9,7 +9,8 @@
 //                   discovery (step 2: the workspace's .venv).
 // --server double : test/fixtures/fake_fdd_lsp.py, a test double implementing docs/lsp.md's shapes,
 //                   set through fdd.server.path (step 1).
-// checks: language, diagnostics, hover, completion, preview. Every check named runs and must pass.
+// checks: language, diagnostics, hover, completion, preview, commands (needs preview), reload (needs
+// preview). Every check named runs and must pass.
 import { spawn, execFileSync } from "node:child_process";
 import { existsSync, mkdirSync, mkdtempSync, rmSync, symlinkSync, writeFileSync, copyFileSync, chmodSync, readdirSync } from "node:fs";
 import { createServer } from "node:net";
@@ -31,7 +32,7 @@ const argv = process.argv.slice(2);
 const opt = (name, fallback) => { const i = argv.indexOf(`--${name}`); return i >= 0 ? argv[i + 1] : fallback; };
 const SERVER = opt("server", "real");
 const CHECKS = opt("checks", "language,diagnostics,hover,completion,preview").split(",").filter(Boolean);
-const KNOWN = ["language", "diagnostics", "hover", "completion", "preview"];
+const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "reload"];
 if (!["real", "double"].includes(SERVER)) throw new Error(`--server must be real or double, not ${SERVER}`);
 for (const c of CHECKS) if (!KNOWN.includes(c)) throw new Error(`unknown check '${c}' (known: ${KNOWN.join(", ")})`);
 for (const [what, p] of [["Node 24", NODE24], ["code-server", CODE_SERVER], ["the .vsix (npm run package)", VSIX],
@@ -72,7 +73,7 @@ writeFileSync(path.join(userData, "User", "settings.json"), JSON.stringify({
   "telemetry.telemetryLevel": "off", "update.mode": "none", "extensions.autoCheckUpdates": false,
   "extensions.ignoreRecommendations": true, "git.enabled": false, "editor.hover.delay": 200,
   "editor.wordBasedSuggestions": "off", "workbench.tips.enabled": false, "editor.minimap.enabled": false,
-  "files.autoSave": "off", ...fddSettings,
+  "files.autoSave": "off", "fdd.render.size": "160x120", "fdd.render.spp": 1, "fdd.preview.maxFrames": 31, ...fddSettings,
 }, null, 2));
 const cfg = path.join(base, "config.yaml");
 writeFileSync(cfg, "bind-addr: 127.0.0.1:0\nauth: none\ncert: false\n");
@@ -274,6 +275,7 @@ if (CHECKS.includes("completion")) {
   });
 }
 
+let previewTimeLabel = "";
 if (CHECKS.includes("preview")) {
   let stats;
   await check("the preview opens and its canvas is not blank", async () => {
@@ -291,6 +293,7 @@ if (CHECKS.includes("preview")) {
     const label = await webview().locator("#time-label").innerText();
     if (!/^2\.\d\d \/ 3\.00 s$/.test(label)) throw new Error(`time label reads '${label}'`);
     stats = await waitChange("a new picture at the new time", stats);
+    previewTimeLabel = label;
     await waitFor("the scene time in the status bar", async () =>
       (await page.locator(".statusbar-item:has-text('FDD')").allInnerTexts()).some((t) => /t = 2\.\d\d s/.test(t)));
     await snap("slider");
@@ -348,6 +351,54 @@ if (CHECKS.includes("preview")) {
     stats = await waitChange("the view after a fit", stats);
     if ((await editorText()) !== text) throw new Error("the scene text changed");
     await snap("free-view");
+  });
+}
+
+if (CHECKS.includes("commands")) {
+  await check("Render Frame shows the frame at the preview's time in a tab", async () => {
+    const label = await webview().locator("#time-label").innerText();
+    const t = label.split(" ")[0];
+    await page.locator('.tab:has-text("bouncing_ball.fdd")').first().click();
+    await runCommand("FDD: Render Frame");
+    await page.locator(`.tab:has-text("t${t}.png")`).first().waitFor({ timeout: 120000 });
+    await page.locator(".editor-instance img, .image-preview img, iframe.webview").first().waitFor();
+    await snap("render-frame");
+  });
+  await check("a failing command says so with the diagnostic's position", async () => {
+    await openFile("broken.fdd");
+    await runCommand("FDD: Render Frame");
+    const toast = page.locator(".notifications-toasts .notification-toast:has-text('E101 at line 2, column 20')");
+    await toast.first().waitFor({ timeout: 60000 });
+    await snap("command-error");
+    await toast.locator("a.monaco-button:has-text('Go to Error'), .monaco-button:has-text('Go to Error')").first().click();
+    await waitFor("the cursor at the error", async () => /Ln 2, Col 20/.test(await page.locator("#status\\.editor\\.selection").innerText()));
+  });
+}
+
+if (CHECKS.includes("reload")) {
+  await check("the preview keeps its camera and time across a window reload (serializer + getState)", async () => {
+    // The preview was hidden behind other tabs: shown again, it has its time and camera (getState).
+    const previewTab = page.locator('.tab:has-text("Preview bouncing_ball.fdd")').first();
+    await previewTab.click();
+    await waitFor("the shown preview drawn", async () => (await canvasStats()).ink > 500, 60000);
+    const before = await webview().locator("#time-label").innerText();
+    const camera = await webview().locator("#camera").inputValue();
+    if (before !== previewTimeLabel || camera !== "free") {
+      throw new Error(`shown again: '${before}' / ${camera}, had '${previewTimeLabel}' / free`);
+    }
+    await runCommand("Developer: Reload Window");
+    await page.waitForTimeout(1000);
+    await page.locator(".monaco-workbench").waitFor({ timeout: 60000 });
+    await previewTab.waitFor({ timeout: 60000 });
+    await previewTab.click();
+    await webview().locator("#view").waitFor({ timeout: 60000 });
+    await waitFor("the restored preview drawn", async () => (await canvasStats()).ink > 500, 60000);
+    const after = await webview().locator("#time-label").innerText();
+    const cameraAfter = await webview().locator("#camera").inputValue();
+    if (after !== before || cameraAfter !== camera) {
+      throw new Error(`restored '${after}' / ${cameraAfter}, had '${before}' / ${camera}`);
+    }
+    await snap("reloaded");
   });
 }
 

@@ -59,6 +59,7 @@ e2e: $(STAMP) ext
 	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server real --checks $(E2E_REAL)
 	@if [ -n "$(E2E_DOUBLE)" ]; then cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) \
 	  node test/e2e/run.mjs --server double --checks $(E2E_DOUBLE); fi
+	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server missing --checks missing
 
 DEMO := examples/thesis_demo.fdd
 DEMO_OUT := build/demo

@@ -12,7 +12,7 @@ import {
 
 export interface CommandDeps {
   context: vscode.ExtensionContext;
-  fddc(): Command | undefined;
+  fddc(): Command | { missing: string };
   time(uri: vscode.Uri): number;
   render(): RenderOptions & { filmFrames: number };
   log: vscode.OutputChannel;
@@ -57,7 +57,10 @@ async function showFailure(what: string, doc: vscode.TextDocument, stderr: strin
 
 function needFddc(deps: CommandDeps): Command | undefined {
   const c = deps.fddc();
-  if (!c) void vscode.window.showErrorMessage("FDD: the language server's environment is not known yet, so fddc cannot run (see the FDD output).");
+  if ("missing" in c) {
+    void vscode.window.showErrorMessage(`FDD: ${c.missing}.`);
+    return undefined;
+  }
   return c;
 }
 

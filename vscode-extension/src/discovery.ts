@@ -10,8 +10,8 @@ export interface Command { command: string; args: string[] }
 
 export interface ServerCommand extends Command {
   source: Source;
-  /** The same environment's fddc (the CLI the render/cross-check commands run). */
-  fddc: Command;
+  /** The same environment's fddc (the CLI the render/cross-check commands run), or why there is none. */
+  fddc: Command | { missing: string };
   /** What to tell a person about where it came from. */
   description: string;
 }
@@ -47,14 +47,14 @@ function fromPython(python: string, source: Source, description: string, extra: 
 }
 
 /** The fddc beside an fdd-lsp script (same bin folder); else that folder's python -m fdd_engine.cli. */
-function fddcBeside(env: DiscoveryEnv, script: string): Command {
+function fddcBeside(env: DiscoveryEnv, script: string): Command | { missing: string } {
   const dir = path.dirname(script);
   const ext = env.platform === "win32" ? ".exe" : "";
   const fddc = path.join(dir, `fddc${ext}`);
   if (env.isFile(fddc)) return { command: fddc, args: [] };
   const py = path.join(dir, `python${ext}`);
   if (env.isFile(py)) return { command: py, args: ["-m", "fdd_engine.cli"] };
-  throw new DiscoveryError(`no fddc next to ${script}: the CLI commands need fdd's own environment`, [fddc, py]);
+  return { missing: `there is no fddc (nor python) next to ${script}, so the CLI commands cannot run` };
 }
 
 function expand(p: string, folders: string[]): string {

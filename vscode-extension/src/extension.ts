@@ -9,7 +9,6 @@ import { DiscoveryError, ServerCommand, discoverServer } from "./discovery";
 import { PreviewManager, VIEW_TYPE } from "./preview/panel";
 import { FddSettings, initializationOptions, readSettings } from "./settings";
 
-const INSTALL_URL = "https://github.com/fdd-lang/fdd#the-vs-code-extension";
 
 let client: LanguageClient | undefined;
 let server: ServerCommand | undefined;
@@ -86,12 +85,14 @@ async function startClient(context: vscode.ExtensionContext, previews: PreviewMa
     setState("not found");
     const tried = e instanceof DiscoveryError ? e.tried : [];
     output.appendLine(`${(e as Error).message}. Tried, in order:\n  ${tried.join("\n  ")}`);
-    const pick = await vscode.window.showErrorMessage(
+    // Not awaited: activation must not wait for a person to answer.
+    void vscode.window.showErrorMessage(
       `FDD: ${(e as Error).message}. Install fdd into the workspace's .venv (pip install -e .) or set fdd.server.path.`,
-      "How to install", "Open Settings", "Show Output");
-    if (pick === "How to install") void vscode.env.openExternal(vscode.Uri.parse(INSTALL_URL));
-    else if (pick === "Open Settings") void vscode.commands.executeCommand("workbench.action.openSettings", "fdd.server.path");
-    else if (pick === "Show Output") output.show();
+      "How to install", "Open Settings", "Show Output").then((pick) => {
+      if (pick === "How to install") showInstall(context);
+      else if (pick === "Open Settings") void vscode.commands.executeCommand("workbench.action.openSettings", "fdd.server.path");
+      else if (pick === "Show Output") output.show();
+    });
     return;
   }
   output.appendLine(`Starting the FDD language server: ${server.description}`);
@@ -113,11 +114,17 @@ async function startClient(context: vscode.ExtensionContext, previews: PreviewMa
     await client.start();
   } catch (e) {
     setState("stopped");
-    const pick = await vscode.window.showErrorMessage(`FDD: the language server (${server.description}) did not start: ${(e as Error).message}`,
-      "How to install", "Show Output");
-    if (pick === "How to install") void vscode.env.openExternal(vscode.Uri.parse(INSTALL_URL));
-    else if (pick === "Show Output") output.show();
+    void vscode.window.showErrorMessage(`FDD: the language server (${server.description}) did not start: ${(e as Error).message}`,
+      "How to install", "Show Output").then((pick) => {
+      if (pick === "How to install") showInstall(context);
+      else if (pick === "Show Output") output.show();
+    });
   }
+}
+
+/** The extension's README (shipped in the .vsix, so it works offline) at its install section. */
+function showInstall(context: vscode.ExtensionContext): void {
+  void vscode.commands.executeCommand("markdown.showPreview", vscode.Uri.joinPath(context.extensionUri, "README.md"));
 }
 
 async function stopClient(): Promise<void> {
@@ -167,7 +174,7 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
       const uri = activeFdd(Array.isArray(arg) ? arg[0] : arg);
       if (uri) previews.open(uri, vscode.ViewColumn.Beside);
     }),
-    ...registerCommands({ context, fddc: () => server?.fddc, time: (u) => previews.timeOf(u),
+    ...registerCommands({ context, fddc: () => server?.fddc ?? { missing: "the FDD language server has not been found (see the FDD output)" }, time: (u) => previews.timeOf(u),
       render: () => { const s = settings(); return { size: s.renderSize, spp: s.renderSpp, filmFrames: s.filmFrames }; }, log: output }),
     vscode.workspace.onDidChangeConfiguration(async (e) => {
       if (e.affectsConfiguration("fdd.server")) {

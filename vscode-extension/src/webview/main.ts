@@ -136,6 +136,11 @@ function draw(): void {
       }
     }
     canvas.dataset.camera = frame.camera ?? "free";
+  } else {
+    ctx.fillStyle = color("--vscode-descriptionForeground", "#888");
+    ctx.font = `${color("--vscode-font-size", "13px")} ${color("--vscode-font-family", "sans-serif")}`;
+    ctx.textAlign = "center";
+    ctx.fillText(scene ? "Drawing the scene…" : "No scene yet", width / 2, height / 2);
   }
   canvas.dataset.time = state.time.toFixed(3);
   const d = duration();
@@ -393,5 +398,6 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
 });
 
 setPlaying(false);
+fillCameras();
 draw();
 post({ type: "ready" });

@@ -9,6 +9,7 @@
 //                   discovery (step 2: the workspace's .venv).
 // --server double : test/fixtures/fake_fdd_lsp.py, a test double implementing docs/lsp.md's shapes,
 //                   set through fdd.server.path (step 1).
+// --server missing: fdd.server.path names no file; check "missing" asserts the message a person gets.
 // checks: language, diagnostics, hover, completion, preview, commands (needs preview), reload (needs
 // preview). Every check named runs and must pass.
 import { spawn, execFileSync } from "node:child_process";
@@ -32,8 +33,8 @@ const argv = process.argv.slice(2);
 const opt = (name, fallback) => { const i = argv.indexOf(`--${name}`); return i >= 0 ? argv[i + 1] : fallback; };
 const SERVER = opt("server", "real");
 const CHECKS = opt("checks", "language,diagnostics,hover,completion,preview").split(",").filter(Boolean);
-const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "reload"];
-if (!["real", "double"].includes(SERVER)) throw new Error(`--server must be real or double, not ${SERVER}`);
+const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "reload", "missing"];
+if (!["real", "double", "missing"].includes(SERVER)) throw new Error(`--server must be real, double or missing, not ${SERVER}`);
 for (const c of CHECKS) if (!KNOWN.includes(c)) throw new Error(`unknown check '${c}' (known: ${KNOWN.join(", ")})`);
 for (const [what, p] of [["Node 24", NODE24], ["code-server", CODE_SERVER], ["the .vsix (npm run package)", VSIX],
   ["Chromium", "/usr/bin/chromium"], ["the project's .venv", path.join(VENV, "bin", "python")]]) {
@@ -58,6 +59,8 @@ writeFileSync(path.join(ws, "complete.fdd"), "sphere ball radius 1 {\n  track {\
 const fddSettings = {};
 if (SERVER === "real") {
   symlinkSync(VENV, path.join(ws, ".venv")); // discovery step 2 finds .venv/bin/fdd-lsp
+} else if (SERVER === "missing") {
+  fddSettings["fdd.server.path"] = path.join(base, "no-such-dir", "fdd-lsp");
 } else {
   const bin = path.join(base, "double-bin");
   mkdirSync(bin);
@@ -354,6 +357,24 @@ if (CHECKS.includes("preview")) {
   });
 }
 
+if (CHECKS.includes("missing")) {
+  await check("a server that cannot be found: a clear message with How to install, a red status", async () => {
+    await openFile("bouncing_ball.fdd");
+    const toast = page.locator(".notifications-toasts .notification-toast:has-text('fdd.server.path')");
+    await toast.first().waitFor({ timeout: 30000 });
+    if (!/which is not a file/.test(await toast.first().innerText())) throw new Error("the message does not say what is wrong");
+    await page.locator(".statusbar-item:has(.codicon-error):has-text('FDD')").first().waitFor();
+    // Activation finished without waiting for the notification's answer: the preview command works.
+    await runCommand("FDD: Open Preview to the Side");
+    await webview().locator("#status.error").waitFor({ timeout: 20000 });
+    if (!/not running/.test(await webview().locator("#status").innerText())) throw new Error("the preview does not say the server is not running");
+    await snap("server-missing");
+    await toast.locator(".monaco-button:has-text('How to install')").first().click();
+    await page.locator('.tab:has-text("Preview README.md")').first().waitFor({ timeout: 20000 });
+    await snap("how-to-install");
+  });
+}
+
 if (CHECKS.includes("commands")) {
   await check("Render Frame shows the frame at the preview's time in a tab", async () => {
     const label = await webview().locator("#time-label").innerText();
@@ -405,7 +426,9 @@ if (CHECKS.includes("reload")) {
 await browser.close();
 stopCodeServer();
 const failed = results.filter((r) => !r.ok);
-say(`${results.length - failed.length} of ${results.length} checks passed against the ${SERVER === "real" ? "real server (lsp/fdd_lsp)" : "test double (test/fixtures/fake_fdd_lsp.py)"}`);
+const against = { real: "the real server (lsp/fdd_lsp)", double: "the test double (test/fixtures/fake_fdd_lsp.py)",
+  missing: "no server (fdd.server.path names no file)" }[SERVER];
+say(`${results.length - failed.length} of ${results.length} checks passed against ${against}`);
 if (failed.length) {
   const logs = path.join(userData, "logs");
   console.log(`e2e: logs under ${logs}; browser console (last lines):\n${consoleLines.slice(-15).join("\n")}`);

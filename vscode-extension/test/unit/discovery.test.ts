@@ -24,6 +24,8 @@ test("1. the setting wins over everything, a script gets its fddc from the same 
   assert.equal(s.command, "/opt/fdd/bin/fdd-lsp");
   assert.deepEqual(s.args, ["--log", "x"]);
   assert.deepEqual(s.fddc, { command: "/opt/fdd/bin/fddc", args: [] });
+  const lone = await discoverServer(env({ settingPath: "/x/fdd-lsp", files: ["/x/fdd-lsp"] }));
+  assert.match((lone.fddc as { missing: string }).missing, /no fddc/);
 });
 
 test("1. a setting naming a Python runs -m fdd_lsp and python -m fdd_engine.cli", async () => {
@@ -31,7 +33,7 @@ test("1. a setting naming a Python runs -m fdd_lsp and python -m fdd_engine.cli"
     withModule: [`${WS}/env/bin/python3`] }));
   assert.equal(s.command, `${WS}/env/bin/python3`);
   assert.deepEqual(s.args, ["-m", "fdd_lsp"]);
-  assert.deepEqual(s.fddc.args, ["-m", "fdd_engine.cli"]);
+  assert.deepEqual(s.fddc, { command: `${WS}/env/bin/python3`, args: ["-m", "fdd_engine.cli"] });
 });
 
 test("1. a broken setting is an error, not a silent fall-through to the .venv", async () => {
@@ -46,7 +48,7 @@ test("2. the workspace's .venv: fdd-lsp first, then its python -m fdd_lsp", asyn
     withModule: [`${WS}/.venv/bin/python`, "/usr/bin/python3"], onPath: { python3: "/usr/bin/python3" } }));
   assert.equal(a.source, "venv");
   assert.equal(a.command, `${WS}/.venv/bin/fdd-lsp`);
-  assert.equal(a.fddc.command, `${WS}/.venv/bin/fddc`);
+  assert.deepEqual(a.fddc, { command: `${WS}/.venv/bin/fddc`, args: [] });
   const b = await discoverServer(env({ files: [`${WS}/.venv/bin/python`], withModule: [`${WS}/.venv/bin/python`] }));
   assert.equal(b.command, `${WS}/.venv/bin/python`);
   assert.deepEqual(b.args, ["-m", "fdd_lsp"]);

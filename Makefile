@@ -53,7 +53,7 @@ ext-test: $(STAMP) ext
 # check from E2E_DOUBLE to E2E_REAL when the server gains its feature.
 E2E_TOOLS  ?= build/e2e-tools
 E2E_REAL   ?= language
-E2E_DOUBLE ?= diagnostics,hover,completion,preview,commands,reload
+E2E_DOUBLE ?= diagnostics,hover,completion,preview,commands,film,crosscheck,reload
 e2e: $(STAMP) ext
 	bash $(EXT)/scripts/e2e-tools.sh $(E2E_TOOLS)
 	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server real --checks $(E2E_REAL)

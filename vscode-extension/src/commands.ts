@@ -14,10 +14,14 @@ export interface CommandDeps {
   context: vscode.ExtensionContext;
   fddc(): Command | { missing: string };
   time(uri: vscode.Uri): number;
+  /** The scene's duration and fps as the server sees them (fdd/scene: the engine's scene duration). */
+  sceneTiming(uri: vscode.Uri): Promise<{ duration: number; fps: number }>;
   render(): RenderOptions & { filmFrames: number };
   log: vscode.OutputChannel;
 }
 
+/** The document a command works on: its argument (a Uri or URI string, as the server's code lenses
+ * pass it), else the active editor's. */
 async function targetDocument(arg: unknown): Promise<vscode.TextDocument | undefined> {
   const uri = arg instanceof vscode.Uri ? arg : typeof arg === "string" ? vscode.Uri.parse(arg) : undefined;
   const doc = uri ? await vscode.workspace.openTextDocument(uri) : vscode.window.activeTextEditor?.document;
@@ -31,6 +35,13 @@ async function targetDocument(arg: unknown): Promise<vscode.TextDocument | undef
   }
   if (doc.isDirty && !(await doc.save())) return undefined; // fddc reads the file, so it must be saved
   return doc;
+}
+
+/** A time passed with the command (a code lens's second argument); undefined: use the preview's. */
+function timeArg(at: unknown): number | undefined {
+  if (at === undefined || at === null) return undefined;
+  if (typeof at !== "number" || !Number.isFinite(at)) throw new Error(`FDD: the time argument must be a number of seconds, got ${JSON.stringify(at)}`);
+  return at;
 }
 
 function outDir(deps: CommandDeps, doc: vscode.TextDocument, what: string): string {
@@ -75,11 +86,11 @@ async function run(deps: CommandDeps, fddc: Command, args: string[], doc: vscode
 export function registerCommands(deps: CommandDeps): vscode.Disposable[] {
   const reg = vscode.commands.registerCommand;
   return [
-    reg("fdd.renderFrame", async (arg?: unknown) => {
+    reg("fdd.renderFrame", async (arg?: unknown, at?: unknown) => {
       const doc = await targetDocument(arg);
       const fddc = doc && needFddc(deps);
       if (!doc || !fddc) return;
-      const t = deps.time(doc.uri);
+      const t = timeArg(at) ?? deps.time(doc.uri);
       const out = path.join(outDir(deps, doc, "frames"), `t${t.toFixed(2)}.png`);
       const r = await vscode.window.withProgress({ location: vscode.ProgressLocation.Notification, title: `FDD: rendering t = ${t.toFixed(2)} s` },
         () => run(deps, fddc, renderFrameArgs(doc.uri.fsPath, t, out, deps.render()), doc));
@@ -90,10 +101,13 @@ export function registerCommands(deps: CommandDeps): vscode.Disposable[] {
       const doc = await targetDocument(arg);
       const fddc = doc && needFddc(deps);
       if (!doc || !fddc) return;
-      const info = await run(deps, fddc, ["compile", doc.uri.fsPath], doc);
-      if (info.code !== 0) return showFailure("Render Film", doc, info.stderr, info.code);
-      const settings = JSON.parse(info.stdout).settings ?? {};
-      const duration = Number(settings.duration ?? 0), fps = Number(settings.fps ?? 25);
+      let duration: number, fps: number;
+      try {
+        ({ duration, fps } = await deps.sceneTiming(doc.uri));
+      } catch (e) {
+        void vscode.window.showErrorMessage(`FDD: Render Film needs the scene's duration from the language server: ${(e as Error).message}`);
+        return;
+      }
       const o = deps.render();
       const frames = o.filmFrames > 0 ? o.filmFrames : Math.max(1, Math.round(duration * fps) + 1);
       const dir = outDir(deps, doc, "films");
@@ -115,11 +129,11 @@ export function registerCommands(deps: CommandDeps): vscode.Disposable[] {
       await vscode.commands.executeCommand("vscode.open", vscode.Uri.file(path.join(dir, "preview.gif")), vscode.ViewColumn.Beside);
       await vscode.commands.executeCommand("vscode.open", vscode.Uri.file(path.join(dir, "contact.png")), vscode.ViewColumn.Beside);
     }),
-    reg("fdd.crosscheck", async (arg?: unknown) => {
+    reg("fdd.crosscheck", async (arg?: unknown, at?: unknown) => {
       const doc = await targetDocument(arg);
       const fddc = doc && needFddc(deps);
       if (!doc || !fddc) return;
-      const t = deps.time(doc.uri);
+      const t = timeArg(at) ?? deps.time(doc.uri);
       const dir = outDir(deps, doc, "crosscheck");
       const r = await vscode.window.withProgress({ location: vscode.ProgressLocation.Notification, title: `FDD: cross-checking t = ${t.toFixed(2)} s with Mitsuba` },
         () => run(deps, fddc, crosscheckArgs(doc.uri.fsPath, t, dir, deps.render()), doc));
@@ -132,11 +146,11 @@ export function registerCommands(deps: CommandDeps): vscode.Disposable[] {
       }
       showCrosscheck(deps.context, path.basename(doc.uri.fsPath), dir, result);
     }),
-    reg("fdd.exportMitsuba", async (arg?: unknown) => {
+    reg("fdd.exportMitsuba", async (arg?: unknown, at?: unknown) => {
       const doc = await targetDocument(arg);
       const fddc = doc && needFddc(deps);
       if (!doc || !fddc) return;
-      const t = deps.time(doc.uri);
+      const t = timeArg(at) ?? deps.time(doc.uri);
       const target = await vscode.window.showSaveDialog({
         defaultUri: vscode.Uri.file(doc.uri.fsPath.replace(/\.fdd$/, "") + `_t${t.toFixed(2)}.xml`),
         filters: { "Mitsuba scene": ["xml"] }, title: `Export the frame at t = ${t.toFixed(2)} s as a Mitsuba 3 scene` });

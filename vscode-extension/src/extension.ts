@@ -175,6 +175,13 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
       if (uri) previews.open(uri, vscode.ViewColumn.Beside);
     }),
     ...registerCommands({ context, fddc: () => server?.fddc ?? { missing: "the FDD language server has not been found (see the FDD output)" }, time: (u) => previews.timeOf(u),
+      sceneTiming: async (u) => {
+        if (!client?.isRunning()) throw new Error("the server is not running");
+        const s = await client.sendRequest<{ duration: number; fps: number; errors: number }>("fdd/scene", { textDocument: { uri: u.toString() } });
+        if (s.errors > 0) throw new Error(`the scene has ${s.errors} error${s.errors === 1 ? "" : "s"}`);
+        if (!(s.duration > 0) || !(s.fps > 0)) throw new Error(`the scene's duration (${s.duration}) or fps (${s.fps}) is not positive`);
+        return { duration: s.duration, fps: s.fps };
+      },
       render: () => { const s = settings(); return { size: s.renderSize, spp: s.renderSpp, filmFrames: s.filmFrames }; }, log: output }),
     vscode.workspace.onDidChangeConfiguration(async (e) => {
       if (e.affectsConfiguration("fdd.server")) {

@@ -10,8 +10,8 @@
 // --server double : test/fixtures/fake_fdd_lsp.py, a test double implementing docs/lsp.md's shapes,
 //                   set through fdd.server.path (step 1).
 // --server missing: fdd.server.path names no file; check "missing" asserts the message a person gets.
-// checks: language, diagnostics, hover, completion, preview, commands (needs preview), reload (needs
-// preview). Every check named runs and must pass.
+// checks: language, diagnostics, hover, completion, preview, commands, film, crosscheck, reload (the last
+// four after preview). Every check named runs and must pass.
 import { spawn, execFileSync } from "node:child_process";
 import { existsSync, mkdirSync, mkdtempSync, rmSync, symlinkSync, writeFileSync, copyFileSync, chmodSync, readdirSync } from "node:fs";
 import { createServer } from "node:net";
@@ -33,7 +33,7 @@ const argv = process.argv.slice(2);
 const opt = (name, fallback) => { const i = argv.indexOf(`--${name}`); return i >= 0 ? argv[i + 1] : fallback; };
 const SERVER = opt("server", "real");
 const CHECKS = opt("checks", "language,diagnostics,hover,completion,preview").split(",").filter(Boolean);
-const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "reload", "missing"];
+const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "film", "crosscheck", "reload", "missing"];
 if (!["real", "double", "missing"].includes(SERVER)) throw new Error(`--server must be real, double or missing, not ${SERVER}`);
 for (const c of CHECKS) if (!KNOWN.includes(c)) throw new Error(`unknown check '${c}' (known: ${KNOWN.join(", ")})`);
 for (const [what, p] of [["Node 24", NODE24], ["code-server", CODE_SERVER], ["the .vsix (npm run package)", VSIX],
@@ -76,7 +76,7 @@ writeFileSync(path.join(userData, "User", "settings.json"), JSON.stringify({
   "telemetry.telemetryLevel": "off", "update.mode": "none", "extensions.autoCheckUpdates": false,
   "extensions.ignoreRecommendations": true, "git.enabled": false, "editor.hover.delay": 200,
   "editor.wordBasedSuggestions": "off", "workbench.tips.enabled": false, "editor.minimap.enabled": false,
-  "files.autoSave": "off", "fdd.render.size": "160x120", "fdd.render.spp": 1, "fdd.preview.maxFrames": 31, ...fddSettings,
+  "files.autoSave": "off", "fdd.render.size": "160x120", "fdd.render.spp": 1, "fdd.preview.maxFrames": 31, "fdd.render.filmFrames": 6, ...fddSettings,
 }, null, 2));
 const cfg = path.join(base, "config.yaml");
 writeFileSync(cfg, "bind-addr: 127.0.0.1:0\nauth: none\ncert: false\n");
@@ -393,6 +393,42 @@ if (CHECKS.includes("commands")) {
     await snap("command-error");
     await toast.locator("a.monaco-button:has-text('Go to Error'), .monaco-button:has-text('Go to Error')").first().click();
     await waitFor("the cursor at the error", async () => /Ln 2, Col 20/.test(await page.locator("#status\\.editor\\.selection").innerText()));
+  });
+}
+
+if (CHECKS.includes("film")) {
+  await check("Render Film shows the GIF and the contact sheet", async () => {
+    await page.locator('.tab:has-text("bouncing_ball.fdd")').first().click();
+    await runCommand("FDD: Render Film");
+    await page.locator('.tab:has-text("preview.gif")').first().waitFor({ timeout: 180000 });
+    await page.locator('.tab:has-text("contact.png")').first().waitFor({ timeout: 30000 });
+    await snap("film");
+  });
+}
+
+if (CHECKS.includes("crosscheck")) {
+  await check("Cross-check with Mitsuba: both images, the heat-map, PSNR and FLIP", async () => {
+    await page.locator('.tab:has-text("bouncing_ball.fdd")').first().click();
+    await runCommand("FDD: Cross-check with Mitsuba");
+    const tab = page.locator('.tab:has-text("Cross-check bouncing_ball.fdd")').first();
+    await tab.waitFor({ timeout: 180000 });
+    await tab.click();
+    const frames = page.frameLocator("iframe.webview.ready");
+    let panel = null;
+    await waitFor("the cross-check panel", async () => {
+      const n = await page.locator("iframe.webview.ready").count();
+      for (let i = 0; i < n; i++) {
+        const f = frames.nth(i).frameLocator("#active-frame");
+        if ((await f.locator("#verdict").count()) > 0) { panel = f; return true; }
+      }
+      return false;
+    }, 30000);
+    const verdict = await panel.locator("#verdict").innerText();
+    if (!/(PASS|FAIL): PSNR \d+\.\d\d dB .* FLIP \d\.\d{4}/.test(verdict)) throw new Error(`verdict reads '${verdict}'`);
+    await waitFor("four images loaded", async () => (await panel.locator("img").evaluateAll(
+      (imgs) => imgs.filter((i) => i.complete && i.naturalWidth > 0).length)) === 4);
+    await snap("crosscheck");
+    await page.keyboard.press("Control+W");
   });
 }
 

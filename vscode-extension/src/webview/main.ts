@@ -391,7 +391,9 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
       showStatus(m.errors, m.warnings, m.stale, m.message);
       return;
     case "highlight":
+      // The text cursor is the selection from here on (a click moved it to the clicked object's name).
       highlight = m.object;
+      selected = null;
       draw();
       return;
   }

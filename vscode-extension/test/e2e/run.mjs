@@ -327,6 +327,27 @@ if (CHECKS.includes("preview")) {
     if (!/Ln 16,/.test(sel)) throw new Error(`the selection is at '${sel}', not on line 16 (sphere ball)`);
     await snap("click-reveals");
   });
+  await check("the cursor in an object's declaration highlights it in the preview", async () => {
+    const highlighted = () => webview().locator("#view").evaluate((c) => {
+      const hi = getComputedStyle(document.body).getPropertyValue("--vscode-charts-red").trim();
+      const probe = document.createElement("canvas").getContext("2d");
+      probe.fillStyle = hi; probe.fillRect(0, 0, 1, 1);
+      const [r, g, b] = probe.getImageData(0, 0, 1, 1).data;
+      const { data } = c.getContext("2d").getImageData(0, 0, c.width, c.height);
+      let n = 0;
+      for (let i = 0; i < data.length; i += 4) {
+        if (Math.abs(data[i] - r) + Math.abs(data[i + 1] - g) + Math.abs(data[i + 2] - b) < 40) n++;
+      }
+      return n;
+    });
+    await gotoLine(27, 8); // inside `plane floor { surface { ... } }`
+    await waitFor("the floor drawn in the highlight colour", async () => (await highlighted()) > 200);
+    const lit = await highlighted();
+    await gotoLine(2, 1); // the scene block: no object
+    await waitFor("the highlight gone", async () => (await highlighted()) < lit / 10);
+    await gotoLine(16, 8);
+    await snap("cursor-highlight");
+  });
   await check("editing the text changes the picture (unsaved, debounced)", async () => {
     await gotoLine(16, 23); // sphere ball radius 0.5|
     for (let i = 0; i < 3; i++) await page.keyboard.press("Backspace");

@@ -148,6 +148,8 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
   const activeFdd = (arg?: unknown): vscode.Uri | undefined => {
     if (arg instanceof vscode.Uri) return arg;
     if (typeof arg === "string") return vscode.Uri.parse(arg);
+    const field = (arg as { uri?: unknown } | undefined)?.uri; // {uri: "file:///…"}, as a code lens may pass it
+    if (typeof field === "string") return vscode.Uri.parse(field);
     const doc = vscode.window.activeTextEditor?.document;
     if (doc?.languageId === "fdd") return doc.uri;
     void vscode.window.showErrorMessage("FDD: open an .fdd file to preview it.");

@@ -174,13 +174,21 @@ async function gotoLine(line, col = 1) {
 const editorText = () => page.locator(".editor-instance .view-lines").first().evaluate((el) =>
   [...el.querySelectorAll(".view-line")].map((l) => [parseFloat(l.style.top), l.textContent])
     .sort((a, b) => a[0] - b[0]).map((x) => x[1]).join("\n"));
-/** The webview's own document: iframe.webview -> #active-frame. */
-function webview() {
-  return page.frameLocator("iframe.webview.ready").frameLocator("#active-frame");
+/** The document of the webview holding `selector` (webviews nest: iframe.webview -> #active-frame; image
+ * tabs are webviews too, so the preview is found by its own elements). */
+async function frameWith(selector, ms = 30000) {
+  return waitFor(`a webview with ${selector}`, async () => {
+    for (const f of page.frames()) {
+      if (f.isDetached()) continue;
+      try { if ((await f.locator(selector).count()) > 0) return f; } catch { /* navigating */ }
+    }
+    return null;
+  }, ms);
 }
+const webview = () => frameWith("#view");
 /** Pixel statistics of the preview canvas: how many pixels differ from the background, and a hash. */
 async function canvasStats() {
-  return webview().locator("#view").evaluate((c) => {
+  return (await webview()).locator("#view").evaluate((c) => {
     const ctx = c.getContext("2d");
     const { data } = ctx.getImageData(0, 0, c.width, c.height);
     const bg = [data[0], data[1], data[2]];
@@ -285,15 +293,15 @@ if (CHECKS.includes("preview")) {
     await openFile("bouncing_ball.fdd");
     await serverReady();
     await runCommand("FDD: Open Preview to the Side");
-    await webview().locator("#view").waitFor({ timeout: 30000 });
+    await (await webview()).locator("#view").waitFor({ timeout: 30000 });
     stats = await waitFor("a drawn canvas", async () => { const s = await canvasStats(); return s.ink > 500 ? s : null; }, 30000);
     await snap("preview");
   });
   await check("moving the time slider changes the picture", async () => {
-    const slider = webview().locator("#time");
+    const slider = (await webview()).locator("#time");
     const box = await slider.boundingBox();
     await page.mouse.click(box.x + box.width * 0.8, box.y + box.height / 2);
-    const label = await webview().locator("#time-label").innerText();
+    const label = await (await webview()).locator("#time-label").innerText();
     if (!/^2\.\d\d \/ 3\.00 s$/.test(label)) throw new Error(`time label reads '${label}'`);
     stats = await waitChange("a new picture at the new time", stats);
     previewTimeLabel = label;
@@ -303,7 +311,7 @@ if (CHECKS.includes("preview")) {
   });
   await check("clicking an object selects it in the text", async () => {
     // The ball is drawn in the editor's foreground colour: find such a pixel and click it.
-    const hit = await webview().locator("#view").evaluate((c) => {
+    const hit = await (await webview()).locator("#view").evaluate((c) => {
       const fg = getComputedStyle(document.body).getPropertyValue("--vscode-editor-foreground").trim();
       const probe = document.createElement("canvas").getContext("2d");
       probe.fillStyle = fg; probe.fillRect(0, 0, 1, 1);
@@ -319,7 +327,7 @@ if (CHECKS.includes("preview")) {
       return { x: (best % c.width) / dpr, y: Math.floor(best / c.width) / dpr };
     });
     if (!hit) throw new Error("no pixel of the ball's colour on the canvas");
-    const box = await webview().locator("#view").boundingBox();
+    const box = await (await webview()).locator("#view").boundingBox();
     await page.mouse.click(box.x + hit.x, box.y + hit.y);
     await waitFor("the name 'ball' selected in the editor", async () =>
       /\(4 selected\)/.test(await page.locator("#status\\.editor\\.selection").innerText()));
@@ -328,7 +336,7 @@ if (CHECKS.includes("preview")) {
     await snap("click-reveals");
   });
   await check("the cursor in an object's declaration highlights it in the preview", async () => {
-    const highlighted = () => webview().locator("#view").evaluate((c) => {
+    const highlighted = async () => (await webview()).locator("#view").evaluate((c) => {
       const hi = getComputedStyle(document.body).getPropertyValue("--vscode-charts-red").trim();
       const probe = document.createElement("canvas").getContext("2d");
       probe.fillStyle = hi; probe.fillRect(0, 0, 1, 1);
@@ -357,9 +365,9 @@ if (CHECKS.includes("preview")) {
   });
   await check("free navigation changes the view, never the text", async () => {
     const text = await editorText();
-    await webview().locator("#camera").selectOption("free");
+    await (await webview()).locator("#camera").selectOption("free");
     stats = await waitChange("the free view", stats);
-    const box = await webview().locator("#view").boundingBox();
+    const box = await (await webview()).locator("#view").boundingBox();
     const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
     for (const button of ["left", "right", "middle"]) {
       await page.mouse.move(cx, cy);
@@ -387,8 +395,8 @@ if (CHECKS.includes("missing")) {
     await page.locator(".statusbar-item:has(.codicon-error):has-text('FDD')").first().waitFor();
     // Activation finished without waiting for the notification's answer: the preview command works.
     await runCommand("FDD: Open Preview to the Side");
-    await webview().locator("#status.error").waitFor({ timeout: 20000 });
-    if (!/not running/.test(await webview().locator("#status").innerText())) throw new Error("the preview does not say the server is not running");
+    await (await webview()).locator("#status.error").waitFor({ timeout: 20000 });
+    if (!/not running/.test(await (await webview()).locator("#status").innerText())) throw new Error("the preview does not say the server is not running");
     await snap("server-missing");
     await toast.locator(".monaco-button:has-text('How to install')").first().click();
     await page.locator('.tab:has-text("Preview README.md")').first().waitFor({ timeout: 20000 });
@@ -398,12 +406,14 @@ if (CHECKS.includes("missing")) {
 
 if (CHECKS.includes("commands")) {
   await check("Render Frame shows the frame at the preview's time in a tab", async () => {
-    const label = await webview().locator("#time-label").innerText();
+    const label = await (await webview()).locator("#time-label").innerText();
     const t = label.split(" ")[0];
     await page.locator('.tab:has-text("bouncing_ball.fdd")').first().click();
     await runCommand("FDD: Render Frame");
-    await page.locator(`.tab:has-text("t${t}.png")`).first().waitFor({ timeout: 120000 });
-    await page.locator(".editor-instance img, .image-preview img, iframe.webview").first().waitFor();
+    await page.locator(`.tab.active:has-text("t${t}.png")`).first().waitFor({ timeout: 120000 });
+    // The image preview shows the picture's size (fdd.render.size) in the status bar.
+    await waitFor("the rendered 160x120 image shown", async () =>
+      (await page.locator(".statusbar-item").allInnerTexts()).some((x) => x.trim() === "160x120"), 30000);
     await snap("render-frame");
   });
   await check("a failing command says so with the diagnostic's position", async () => {
@@ -434,16 +444,7 @@ if (CHECKS.includes("crosscheck")) {
     const tab = page.locator('.tab:has-text("Cross-check bouncing_ball.fdd")').first();
     await tab.waitFor({ timeout: 180000 });
     await tab.click();
-    const frames = page.frameLocator("iframe.webview.ready");
-    let panel = null;
-    await waitFor("the cross-check panel", async () => {
-      const n = await page.locator("iframe.webview.ready").count();
-      for (let i = 0; i < n; i++) {
-        const f = frames.nth(i).frameLocator("#active-frame");
-        if ((await f.locator("#verdict").count()) > 0) { panel = f; return true; }
-      }
-      return false;
-    }, 30000);
+    const panel = await frameWith("#verdict");
     const verdict = await panel.locator("#verdict").innerText();
     if (!/(PASS|FAIL): PSNR \d+\.\d\d dB .* FLIP \d\.\d{4}/.test(verdict)) throw new Error(`verdict reads '${verdict}'`);
     await waitFor("four images loaded", async () => (await panel.locator("img").evaluateAll(
@@ -459,8 +460,8 @@ if (CHECKS.includes("reload")) {
     const previewTab = page.locator('.tab:has-text("Preview bouncing_ball.fdd")').first();
     await previewTab.click();
     await waitFor("the shown preview drawn", async () => (await canvasStats()).ink > 500, 60000);
-    const before = await webview().locator("#time-label").innerText();
-    const camera = await webview().locator("#camera").inputValue();
+    const before = await (await webview()).locator("#time-label").innerText();
+    const camera = await (await webview()).locator("#camera").inputValue();
     if (before !== previewTimeLabel || camera !== "free") {
       throw new Error(`shown again: '${before}' / ${camera}, had '${previewTimeLabel}' / free`);
     }
@@ -469,10 +470,10 @@ if (CHECKS.includes("reload")) {
     await page.locator(".monaco-workbench").waitFor({ timeout: 60000 });
     await previewTab.waitFor({ timeout: 60000 });
     await previewTab.click();
-    await webview().locator("#view").waitFor({ timeout: 60000 });
+    await (await webview()).locator("#view").waitFor({ timeout: 60000 });
     await waitFor("the restored preview drawn", async () => (await canvasStats()).ink > 500, 60000);
-    const after = await webview().locator("#time-label").innerText();
-    const cameraAfter = await webview().locator("#camera").inputValue();
+    const after = await (await webview()).locator("#time-label").innerText();
+    const cameraAfter = await (await webview()).locator("#camera").inputValue();
     if (after !== before || cameraAfter !== camera) {
       throw new Error(`restored '${after}' / ${cameraAfter}, had '${before}' / ${camera}`);
     }

@@ -470,7 +470,9 @@ if (CHECKS.includes("reload")) {
     await page.locator(".monaco-workbench").waitFor({ timeout: 60000 });
     await previewTab.waitFor({ timeout: 60000 });
     await previewTab.click();
-    await (await webview()).locator("#view").waitFor({ timeout: 60000 });
+    // A reload restores the whole window (extension host, server, webviews): on a loaded machine this
+    // takes a while.
+    await (await frameWith("#view", 120000)).locator("#view").waitFor({ timeout: 60000 });
     await waitFor("the restored preview drawn", async () => (await canvasStats()).ink > 500, 60000);
     const after = await (await webview()).locator("#time-label").innerText();
     const cameraAfter = await (await webview()).locator("#camera").inputValue();

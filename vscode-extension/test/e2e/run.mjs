@@ -84,6 +84,12 @@ writeFileSync(cfg, "bind-addr: 127.0.0.1:0\nauth: none\ncert: false\n");
 const csEnv = { ...process.env, PATH: `${path.dirname(NODE24)}:${process.env.PATH}` };
 const csArgs = [CODE_SERVER, "--config", cfg, "--user-data-dir", userData, "--extensions-dir", extDir];
 execFileSync(NODE24, [...csArgs, "--install-extension", VSIX], { env: csEnv, stdio: ["ignore", "pipe", "inherit"] });
+// The test double and the sources stay out of the package (.vscodeignore).
+const installed = readdirSync(extDir).find((d) => d.startsWith("fdd.fdd-"));
+if (!installed) throw new Error(`e2e: the .vsix did not install into ${extDir}`);
+for (const p of ["test", "src", "node_modules", "scripts"]) {
+  if (existsSync(path.join(extDir, installed, p))) throw new Error(`e2e: the .vsix ships ${p}/`);
+}
 say("installed the .vsix");
 
 const port = await new Promise((resolve) => {

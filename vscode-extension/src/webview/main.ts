@@ -73,6 +73,7 @@ function request(purpose: "run" | "single"): void {
     ? { purpose, start: 0, end: d, count: runCount(d, MAX_FRAMES), width, height, camera: cameraSpec(), options: state.options }
     : { purpose, start: state.time, end: state.time, count: 1, width, height, camera: cameraSpec(), options: state.options };
   seq += 1;
+  canvas.dataset.requests = String(seq); // how many fdd/frames requests this view made (the e2e test reads it)
   post({ type: "view", seq, view });
 }
 

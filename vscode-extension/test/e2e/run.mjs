@@ -315,6 +315,27 @@ if (CHECKS.includes("preview")) {
       (await page.locator(".statusbar-item:has-text('FDD')").allInnerTexts()).some((t) => /t = 2\.\d\d s/.test(t)));
     await snap("slider");
   });
+  await check("play runs the timeline from the fetched frames, pause stops it", async () => {
+    const w = await webview();
+    const before = await w.locator("#time-label").innerText();
+    const first = await canvasStats();
+    const requests = await w.locator("#view").getAttribute("data-requests");
+    await w.locator("#play").click();
+    await waitFor("the time moving", async () => (await w.locator("#time-label").innerText()) !== before, 10000);
+    await waitChange("the ball moving", first);
+    await w.locator("#play").click(); // pause
+    const during = await w.locator("#view").getAttribute("data-requests");
+    if (during !== requests) throw new Error(`playing made fdd/frames requests (${requests} -> ${during})`);
+    const paused = await w.locator("#time-label").innerText();
+    await page.waitForTimeout(600);
+    if ((await w.locator("#time-label").innerText()) !== paused) throw new Error("the time still moves after pause");
+    // Back to where the slider check left it, for the checks below.
+    const slider = w.locator("#time");
+    const box = await slider.boundingBox();
+    await page.mouse.click(box.x + box.width * 0.8, box.y + box.height / 2);
+    await waitFor("the slider's time again", async () => (await w.locator("#time-label").innerText()) === previewTimeLabel);
+    stats = await canvasStats();
+  });
   await check("clicking an object selects it in the text", async () => {
     // The ball is drawn in the editor's foreground colour: find such a pixel and click it.
     const hit = await (await webview()).locator("#view").evaluate((c) => {

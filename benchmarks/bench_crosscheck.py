@@ -1,7 +1,7 @@
 """Cross-check figures: every example scene at two or more times, in-engine (matched mode) against Mitsuba.
 
 Run: .venv/bin/python -m benchmarks.bench_crosscheck [--size 160x120] [--spp 64] [--variant V]
-     [--engine auto|jit|numpy] [--no-bake-study] [--bake-spp 256] [--json]
+     [--no-bake-study] [--bake-spp 256] [--json]
 
 Prints one row per (scene, time): PSNR (dB, sRGB display values after one common exposure), mean
 absolute error, mean FLIP (LDR), the Mitsuba variant and the seconds taken. The times include a
@@ -89,12 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--size", type=_size, default=cc.DEFAULT_SIZE)
     ap.add_argument("--spp", type=int, default=cc.DEFAULT_SPP)
     ap.add_argument("--variant", default=None)
-    ap.add_argument("--engine", default="auto")
     ap.add_argument("--no-bake-study", action="store_true")
     ap.add_argument("--bake-spp", type=int, default=256)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    options = cc.CrosscheckOptions(size=args.size, spp=args.spp, variant=args.variant, engine=args.engine)
+    options = cc.CrosscheckOptions(size=args.size, spp=args.spp, variant=args.variant)
     w, h = args.size
     print(f"cross-check at {w}x{h}, {cc.square_spp(args.spp)} spp, threshold {options.threshold_db:g} dB")
     print(f"{'scene':<20} {'t':>5}  {'PSNR dB':>8} {'MAE':>8} {'FLIP':>7}  {'variant':<12} {'s':>5}  what")

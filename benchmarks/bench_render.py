@@ -1,4 +1,4 @@
-"""Phong ray-tracing throughput, JIT and numpy engines against Mitsuba 3 on the same scene, one run.
+"""Phong ray-tracing throughput, the fast and reference kernels against Mitsuba 3 on the same scene.
 
 Run: .venv/bin/python -m benchmarks.bench_render [--size 640x480] [--spp 64] [--numpy-spp 4]
      [--repeat 3] [--variants scalar_rgb,llvm_ad_rgb] [--no-mitsuba]
@@ -9,7 +9,7 @@ objects (sphere, textured sphere, textured cylinder, textured plane, path tube),
 shadows on. Mitsuba gets it through fdd_engine.export.mitsuba.frame_to_dict and runs in a subprocess
 per variant (a JIT variant may abort its process: "LLVM ERROR: Cannot select ... fminimum"). Each
 figure is the best of --repeat renders after a warm-up render (JIT compilation and Mitsuba kernel
-compilation are not counted; first-render times are printed beside). The numpy engine runs at
+compilation are not counted; first-render times are printed beside). The reference variant runs at
 --numpy-spp (cost per sample does not depend on spp) so the benchmark stays short.
 
 Rates are given per wall second and per CPU second (all threads of the process); the targets are
@@ -93,7 +93,7 @@ def _timed(fn, repeat: int) -> tuple[float, float, float]:
 
 def bench_engine(engine: str, w: int, h: int, spp: int, repeat: int) -> Rate:
     frame = build()
-    opts = PhongOptions(spp=spp, engine=engine)
+    opts = PhongOptions(spp=spp, variant=engine)
     wall, cpu, first = _timed(lambda: render_phong(frame, w, h, opts), repeat)
     return Rate(engine, w * h * spp, wall, cpu, first)
 
@@ -136,10 +136,10 @@ def bench_mitsuba(variant: str, w: int, h: int, spp: int, repeat: int) -> Rate |
 
 
 def agreement(w: int = 160, h: int = 120, spp: int = 4) -> tuple[float, float]:
-    """(max |JIT - numpy|, share of pixels differing by more than 1e-4) on the benchmark scene."""
+    """(max |fast - reference|, share of pixels differing by more than 1e-4) on the benchmark scene."""
     frame = build()
-    a = render_phong(frame, w, h, PhongOptions(spp=spp, engine="jit"))
-    b = render_phong(frame, w, h, PhongOptions(spp=spp, engine="numpy"))
+    a = render_phong(frame, w, h, PhongOptions(spp=spp))
+    b = render_phong(frame, w, h, PhongOptions(spp=spp, variant="reference"))
     d = np.abs(a - b)
     return float(d.max()), float(np.mean(d.max(axis=2) > 1e-4))
 
@@ -160,13 +160,14 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     print(f"bench_render: phong {w}x{h}, 5 objects, 2 lights, shadows; {os.cpu_count()} CPUs, "
           f"load average {os.getloadavg()[0]:.2f}", flush=True)
-    jit = bench_engine("jit", w, h, args.spp, args.repeat)
+    jit = bench_engine("fast", w, h, args.spp, args.repeat)
     print(jit.line(f"spp {args.spp}"), flush=True)
-    ref = bench_engine("numpy", w, h, args.numpy_spp, 1)
+    ref = bench_engine("reference", w, h, args.numpy_spp, 1)
     print(ref.line(f"spp {args.numpy_spp}"), flush=True)
     dmax, share = agreement()
-    print(f"  agreement JIT vs numpy (160x120 spp 4): max |diff| {dmax:.2e}, pixels > 1e-4: {share:.3%}")
-    print(f"  JIT / numpy: {jit.per_wall / ref.per_wall:.1f}x wall, {jit.per_cpu / ref.per_cpu:.1f}x CPU")
+    print(f"  agreement fast vs reference (160x120 spp 4): max |diff| {dmax:.2e}, pixels > 1e-4: {share:.3%}")
+    print(f"  fast / reference: {jit.per_wall / ref.per_wall:.1f}x wall, "
+          f"{jit.per_cpu / ref.per_cpu:.1f}x CPU")
     if args.no_mitsuba:
         return 0
     targets = {"scalar_rgb": 5.0, "llvm_ad_rgb": 1.0}

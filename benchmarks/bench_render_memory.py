@@ -1,13 +1,13 @@
-"""Peak memory of a 3840x2160 Phong frame (target: under 2 GB), per engine, each in a fresh process.
+"""Peak memory of a 3840x2160 Phong frame (target: under 2 GB), per kernel variant, each in a fresh
+process.
 
 Run: .venv/bin/python -m benchmarks.bench_render_memory [--size 3840x2160] [--spp 1]
-     [--engines jit,numpy]
+     [--engines fast,reference]
 
-Each engine renders the bench_render scene in its own child process; the parent collects the child's
+Each variant renders the bench_render scene in its own child process; the parent collects the child's
 peak resident set size with os.wait4 (ru_maxrss, the child alone), so interpreter, numpy, numba and
-compiled-kernel memory all count. The output image alone is W·H·3 float32 (about 100 MB at 4K);
-both engines work in bounded pieces beyond it (numpy: 64 x 64 tiles; JIT: one row of samples per
-thread).
+compiled-kernel memory all count. The output image alone is W·H·3 float32 (about 100 MB at 4K); the
+kernel needs one pixel's samples per thread beyond it.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def _child(engine: str, w: int, h: int, spp: int) -> None:
     from fdd_engine.render.phong import PhongOptions, render_phong
 
     t0 = time.perf_counter()
-    img = render_phong(build(), w, h, PhongOptions(spp=spp, engine=engine))
+    img = render_phong(build(), w, h, PhongOptions(spp=spp, variant=engine))
     wall = time.perf_counter() - t0
     peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     print(json.dumps({"engine": engine, "wall_s": wall, "self_peak_kb": peak_kb, "mean": float(img.mean()),
@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--spp", type=int, default=1)
-    ap.add_argument("--engines", default="jit,numpy")
+    ap.add_argument("--engines", default="fast,reference")
     ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))

@@ -50,7 +50,7 @@ def asymmetric_frame(ambient: float = 0.1) -> FrameState:
 
 
 def run_check(frame: FrameState, exporter: cc.Exporter | None = None) -> cc.CrosscheckResult:
-    opts = cc.CrosscheckOptions(size=SIZE, spp=SPP, variant=VARIANT, engine="numpy")
+    opts = cc.CrosscheckOptions(size=SIZE, spp=SPP, variant=VARIANT)
     return cc.crosscheck(frame, opts, exporter=exporter)
 
 
@@ -85,7 +85,7 @@ def test_pi_factor_on_a_single_lit_plane() -> None:
     frame = handmade.frame([plane, lamp, cam], cam, ambient=(0, 0, 0))
     m = cc.matched_frames(frame)
     size = (16, 12)
-    ours = cc.render_matched_engine(m.engine, size, 64, engine="numpy").astype(np.float64)
+    ours = cc.render_matched_engine(m.engine, size, 64).astype(np.float64)
     theirs, _ = cc.mitsuba_image(m.mitsuba, size, 64, VARIANT)
     centre = (slice(5, 7), slice(7, 9))
     # Those 2x2 pixels see the plane's square |x|, |y| <= 0.25 (6 m away, half-height 6/m = 1.5 over
@@ -97,7 +97,7 @@ def test_pi_factor_on_a_single_lit_plane() -> None:
     assert float(ours[centre].mean()) == pytest.approx(analytic, rel=0.01)
     assert float(ours.sum() / theirs.sum()) == pytest.approx(1.0, abs=2e-3)
     np.testing.assert_allclose(ours, theirs, rtol=0.01)  # pixel by pixel: only the jitter differs
-    unmatched = cc.render_matched_engine(m.mitsuba, size, 64, engine="numpy")
+    unmatched = cc.render_matched_engine(m.mitsuba, size, 64)
     assert float(np.median(unmatched / np.maximum(theirs, 1e-12))) == pytest.approx(math.pi, rel=1e-3)
 
 
@@ -228,7 +228,7 @@ def test_write_outputs(good: cc.CrosscheckResult, tmp_path: Path) -> None:
 @pytest.mark.parametrize("time", ["2", "7"], ids=["moving-camera", "after-the-cut"])
 def test_example_scene_passes(time: str, capsys: pytest.CaptureFixture[str]) -> None:
     rc = main(["crosscheck", str(EXAMPLES / "flight_camera.fdd"), "--time", time, "--size", "48x36",
-               "--spp", str(SPP), "--engine", "numpy", "--variant", VARIANT, "--json"])
+               "--spp", str(SPP), "--variant", VARIANT, "--json"])
     out = json.loads(capsys.readouterr().out)
     assert rc == 0 and out["passed"] is True and out["time"] == float(time)
     assert out["psnr"] >= 40.0 and out["variant"] == VARIANT and out["threshold_db"] == 40.0
@@ -240,7 +240,7 @@ def test_cli_fails_with_a_wrong_field_of_view(monkeypatch: pytest.MonkeyPatch, t
     real = mitsuba_sensor.vertical_fov_degrees
     monkeypatch.setattr(mitsuba_sensor, "vertical_fov_degrees", lambda d, m: 1.1 * real(d, m))
     rc = main(["crosscheck", str(EXAMPLES / "ballet.fdd"), "--time", "2.5", "--size", "48x36",
-               "--spp", str(SPP), "--engine", "numpy", "--variant", VARIANT, "--out", str(tmp_path)])
+               "--spp", str(SPP), "--variant", VARIANT, "--out", str(tmp_path)])
     out = capsys.readouterr().out
     assert rc == 1
     assert "FAIL" in out and "PSNR" in out
@@ -251,7 +251,7 @@ def test_cli_default_variant_is_reported(capsys: pytest.CaptureFixture[str]) -> 
     from fdd_engine.export.mitsuba_runtime import choose_variant
 
     rc = main(["crosscheck", str(EXAMPLES / "thesis_demo.fdd"), "--time", "6", "--size", "24x18",
-               "--spp", "16", "--engine", "numpy", "--json"])
+               "--spp", "16", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert out["variant"] == choose_variant() and out["variant"] in ("llvm_ad_rgb", "scalar_rgb")
     assert rc == (0 if out["passed"] else 1)

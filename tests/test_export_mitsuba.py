@@ -196,7 +196,8 @@ def _sphere_hit_uv(cam_d: float, m: float, px: float, py: float, w: int, h: int,
 def test_textured_sphere(mi, tmp_path: Path) -> None:
     """A texture is baked in Mitsuba's sphere (u, v) from the in-engine texture: under a white
     constant environment (ambient) each pixel shows kd, equal to our texture at the hit point."""
-    textures = pytest.importorskip("fdd_engine.render.textures")
+    from fdd_engine.render import textures
+
     tex = ir.SurfaceState(0, 0, kind="texture", texture="chessboard", scale=0.5)
     r, centre = 1.0, np.array([0.0, 0.0, 0.0])
     fr = frame(state("globe", ir.Sphere(r), at(*centre), tex), cam=camera(d=4.0, m=1.2), w=48, h=36, spp=64,
@@ -302,13 +303,11 @@ def test_capture_log_sees_warnings(mi) -> None:
 def _assert_matches_engine(mi, fr: FrameState, tmp_path: Path, base_dir: Path | None = None) -> None:
     """Mitsuba (white constant sky, `ambient=True`) against the in-engine Phong image (ambient 1, no
     lights): both show kd, so away from silhouettes they agree up to noise and texture borders."""
-    phong = pytest.importorskip("fdd_engine.render.phong")
+    from fdd_engine.render import phong
+
     w, h = fr.settings.width, fr.settings.height
     img, _ = render_both(mi, fr, tmp_path, ambient=True, base_dir=base_dir)
-    try:  # the numpy reference engine: no JIT compilation inside this test
-        opts = phong.PhongOptions(spp=16, shadows=False, engine="numpy", base_dir=base_dir)
-    except TypeError:
-        opts = phong.PhongOptions(spp=16, shadows=False, base_dir=base_dir)
+    opts = phong.PhongOptions(spp=16, shadows=False, base_dir=base_dir)
     ref = phong.render_phong(fr, w, h, opts)
     covered = lum(ref) > 0
     inner = covered.copy()  # away from the silhouette, where Mitsuba's sky and our black differ
@@ -354,7 +353,8 @@ def test_baked_textures_match_in_engine(mi, tmp_path: Path, texture: str, name: 
 def test_picture_surface_is_baked(mi, tmp_path: Path) -> None:
     """A picture state reads its file relative to base_dir (the scene's folder) and is baked like a
     texture; an asymmetric picture catches any flip."""
-    image = pytest.importorskip("fdd_engine.render.image")
+    from fdd_engine.render import image
+
     yy, xx = np.mgrid[0:32, 0:48]
     pic = np.stack([xx / 47.0, yy / 31.0, ((xx // 8 + yy // 8) % 2) * 0.8], axis=-1)
     image.write_image(tmp_path / "pic.exr", pic.astype(np.float32))

@@ -1,5 +1,5 @@
 """Pool workers forked from a process that has used Numba's OpenMP threads and OpenEXR's thread pool
-still render, with the JIT phong kernel, the same bytes as a serial run; the other start methods too."""
+still render, with the phong kernel, the same bytes as a serial run; the other start methods too."""
 
 from __future__ import annotations
 
@@ -11,11 +11,9 @@ import pytest
 
 from fdd_engine.film import render_film, scene_renderer
 from fdd_engine.film.output import encode_frame
-from fdd_engine.render.phong import JIT_MIN_SAMPLES, PhongOptions, render_phong
+from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.time import evaluate_frame, frame_times
 from fdd_lang import compile_text
-
-pytest.importorskip("numba")
 
 SCENE = """scene { duration 2 size 320 240 }
 light sun at (-4, 2, 6)
@@ -39,7 +37,6 @@ def scene():
 
 def _film(scene, out: Path, workers: int) -> list[bytes]:
     """render_film on a daemon thread, so that a hang becomes a failure."""
-    assert W * H * SPP >= JIT_MIN_SAMPLES  # the frames go through the JIT kernel
     render_one = scene_renderer(shading="phong", width=W, height=H, spp=SPP)
     done: list[list[Path]] = []
     runner = threading.Thread(target=lambda: done.append(
@@ -59,7 +56,7 @@ def test_workers_after_the_parent_used_openmp_and_openexr(scene, tmp_path: Path,
     # what makes a forked child hang if it touches these runtimes: the parallel kernel with all
     # threads, and an EXR encoded, in this (the parent) process first
     frame = evaluate_frame(scene, 0.3)
-    image = render_phong(frame, W, H, PhongOptions(spp=SPP, engine="jit"))
+    image = render_phong(frame, W, H, PhongOptions(spp=SPP))
     encode_frame(image, ".exr")
     serial = _film(scene, tmp_path / f"serial%02d{ext}", workers=1)
     pooled = _film(scene, tmp_path / f"pool%02d{ext}", workers=3)

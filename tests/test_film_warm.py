@@ -18,7 +18,6 @@ def test_warm_scene_compiles() -> None:
 
 
 def test_warm_up_loads_the_jit_phong_kernel() -> None:
-    pytest.importorskip("numba")
     kernels = importlib.import_module("fdd_engine.render.jit_kernels")
     warm_up()
     # compiled or loaded from the cache, both of them: the first film frame is not
@@ -27,7 +26,8 @@ def test_warm_up_loads_the_jit_phong_kernel() -> None:
 
 
 def test_a_dask_task_renders_on_one_numba_thread_and_restores_the_count() -> None:
-    numba = pytest.importorskip("numba")
+    import numba
+
     seen: list[int] = []
 
     def render_one(scene, t):

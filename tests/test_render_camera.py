@@ -1,4 +1,4 @@
-"""Camera model: projection (3.11/3.12), pixel convention, primary rays, supersampling offsets."""
+"""Camera model: projection (3.11/3.12), pixel convention, primary rays."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fdd_engine.render import handmade as hm
-from fdd_engine.render.camera import View, orthonormalise, sample_offsets
-from fdd_engine.render.materials import RenderError
+from fdd_engine.render.camera import View, orthonormalise
+from fdd_engine.render.errors import RenderError
 from fdd_engine.render.phong import render_phong
 from fdd_engine.render.wireframe import render_wireframe
 from fdd_engine.space import at
@@ -53,15 +53,25 @@ def test_window_edges_and_field_of_view() -> None:
     assert v.project(top)[0][1] == pytest.approx(0.0)
 
 
-def test_primary_ray_through_pixel_centre_projects_back() -> None:
+@pytest.mark.parametrize("pixel", [(0, 0), (10, 30), (63, 47)])
+def test_primary_ray_through_a_pixel_centre_meets_what_projects_there(pixel: tuple[int, int]) -> None:
+    """A glowing ball far smaller than a pixel, put on the line from the eye through pixel (col, row)'s
+    centre: at one sample per pixel (the centre) that pixel alone sees it."""
     world = hm.look_at((1.0, -2.0, 0.5), (4.0, 1.0, 2.0))
-    v = View.make(world, 1.3, 0.8, 64, 48)
-    px, py = np.array([0.5, 10.5, 63.5]), np.array([0.5, 30.5, 47.5])
-    o, d = v.primary_rays(px, py)
-    assert np.allclose(np.linalg.norm(d, axis=1), 1.0)
-    assert np.allclose(o, v.eye_world)
-    p = o + 7.0 * d
-    assert v.project(v.to_camera(p)) == pytest.approx(np.stack([px, py], -1))
+    cam = hm.state("cam", ir.Camera(1.3, 0.8), world)
+    v = View.from_state(cam, 64, 48)
+    col, row = pixel
+    y, z = v.pixel_to_plane(col + 0.5, row + 0.5)
+    eye = np.array([-v.distance, 0.0, 0.0])
+    along = np.array([v.distance, float(y), float(z)])
+    centre = v.to_world((eye + 5.0 * along)[None, :])[0]
+    radius = 0.2 * 5.0 * np.linalg.norm(along) / (v.distance * v.scale)  # a fifth of the pixel there
+    glow = ir.SurfaceState(0.0, 0.0, diffuse=(0, 0, 0), emission=(1.0, 1.0, 1.0))
+    f = hm.frame([hm.state("dot", ir.Sphere(radius), position=tuple(centre), surface=glow)], cam)
+    img = render_phong(f, 64, 48)
+    lit = np.argwhere(img[:, :, 0] > 0.5)
+    assert lit.tolist() == [[row, col]]
+    assert v.project(v.to_camera(centre[None, :]))[0] == pytest.approx([col + 0.5, row + 0.5])
 
 
 def test_world_camera_round_trip_is_rigid() -> None:
@@ -83,29 +93,6 @@ def test_bad_camera_parameters_are_rejected() -> None:
         View.make(np.eye(4), 0.0, 1.0, 4, 4)
     with pytest.raises(ValueError, match="magnification"):
         View.make(np.eye(4), 1.0, -1.0, 4, 4)
-
-
-def test_sample_offsets_single_sample_is_the_centre() -> None:
-    ox, oy = sample_offsets(np.arange(5), np.zeros(5), 1)
-    assert np.all(ox == 0.5) and np.all(oy == 0.5)
-
-
-def test_sample_offsets_are_stratified_and_deterministic() -> None:
-    ix, iy = np.arange(100) % 10, np.arange(100) // 10
-    ox, oy = sample_offsets(ix, iy, 4)
-    ox2, oy2 = sample_offsets(ix, iy, 4)
-    assert np.array_equal(ox, ox2) and np.array_equal(oy, oy2)
-    assert np.all((ox >= 0) & (ox < 1) & (oy >= 0) & (oy < 1))
-    # 2 x 2 strata: sample k lies in cell (k % 2, k // 2)
-    for k in range(4):
-        assert np.all((ox[:, k] >= (k % 2) / 2) & (ox[:, k] < (k % 2 + 1) / 2))
-        assert np.all((oy[:, k] >= (k // 2) / 2) & (oy[:, k] < (k // 2 + 1) / 2))
-    # jitter differs between pixels and between seeds
-    assert len(np.unique(ox[:, 0])) > 90
-    assert not np.array_equal(ox, sample_offsets(ix, iy, 4, seed=1)[0])
-    # a pixel's samples do not depend on which other pixels are in the batch
-    sx, _ = sample_offsets(ix[37:38], iy[37:38], 4)
-    assert np.array_equal(sx[0], ox[37])
 
 
 def test_unusable_camera_is_a_render_error() -> None:

@@ -1,43 +1,47 @@
-"""The JIT engine's pieces against their numpy twins: sampling hash, textures, pictures, ties."""
+"""The render kernel's pieces: sampling hash and strata, texture dispatch, ties, row order."""
 
 from __future__ import annotations
-
-import zlib
 
 import numpy as np
 import pytest
 
 from fdd_engine.frame import SurfaceBlend
 from fdd_engine.render import handmade as hm
-from fdd_engine.render.camera import _uniform, sample_offsets
-from fdd_engine.render.phong import PhongOptions, render_phong
-from fdd_engine.render.textures import TEXTURES, sample_bilinear
+from fdd_engine.render import jit_kernels as kern
+from fdd_engine.render import jit_textures as jt
+from fdd_engine.render.phong import PhongOptions, render_phong, row_stride, salt
+from fdd_engine.render.textures import TEXTURE_NAMES, evaluate_texture
 from fdd_lang import ir
 
-pytest.importorskip("numba")
 
-from fdd_engine.render import jit_kernels as kern  # noqa: E402
-from fdd_engine.render import jit_textures as jt  # noqa: E402
-from fdd_engine.render.jit import _salt  # noqa: E402
-from fdd_engine.render.jit_scene import texture_ids  # noqa: E402
+def _offsets(ix: int, iy: int, spp: int, seed: int) -> np.ndarray:
+    """The kernel's sub-pixel offsets of one pixel's samples, as render_row computes them."""
+    nx = int(np.ceil(np.sqrt(spp)))
+    ny = int(np.ceil(spp / nx))
+    return np.array([(((k % nx) + kern.uniform(ix, iy, k, salt(1, seed))) / nx,
+                      ((k // nx) + kern.uniform(ix, iy, k, salt(2, seed))) / ny) for k in range(spp)])
 
 
-def test_sampling_hash_is_camera_uniform_bit_for_bit() -> None:
-    rng = np.random.default_rng(11)
-    ix = rng.integers(0, 5000, 300)
-    iy = rng.integers(0, 5000, 300)
-    k = rng.integers(0, 256, 300)
-    for seed in (0, 1, 12345, -7, 2**40 + 3):
-        for salt in (1, 2):
-            ref = _uniform(ix, iy, k, salt, seed)
-            got = np.array([kern.uniform(int(a), int(b), int(c), _salt(salt, seed))
-                            for a, b, c in zip(ix, iy, k, strict=True)])
-            assert np.array_equal(got, ref)
-    # and the stratification around it: offsets of pixel (3, 4) at spp 6 (a 3 x 2 grid)
-    ox, oy = sample_offsets(np.array([3]), np.array([4]), 6, seed=5)
-    got = [((s % 3) + kern.uniform(3, 4, s, _salt(1, 5))) / 3 for s in range(6)]
-    assert np.array_equal(np.array(got), ox[0])
-    assert not np.array_equal(np.array(got), oy[0])
+def test_sampling_hash_is_uniform_deterministic_and_decorrelated() -> None:
+    values = np.array([kern.uniform(ix, iy, k, salt(1, 0)) for ix in range(20) for iy in range(20)
+                       for k in range(4)])
+    assert np.all((values > 0.0) & (values < 1.0))
+    assert abs(values.mean() - 0.5) < 0.02 and abs(values.var() - 1 / 12) < 0.01
+    assert len(np.unique(values)) == values.size
+    assert kern.uniform(3, 4, 2, salt(1, 5)) == kern.uniform(3, 4, 2, salt(1, 5))
+    assert kern.uniform(3, 4, 2, salt(1, 5)) != kern.uniform(3, 4, 2, salt(2, 5))  # the two axes
+    # any Python seed is well defined: negative and huge ones wrap modulo 2^32
+    assert salt(1, -7) == salt(1, 2**32 - 7) and salt(2, 2**40 + 3) == salt(2, 3)
+
+
+def test_samples_are_stratified_per_pixel() -> None:
+    for spp, (nx, ny) in ((4, (2, 2)), (6, (3, 2)), (16, (4, 4))):
+        off = _offsets(3, 4, spp, seed=5)
+        for k, (ox, oy) in enumerate(off):
+            assert (k % nx) / nx <= ox < (k % nx + 1) / nx
+            assert (k // nx) / ny <= oy < (k // nx + 1) / ny
+        assert not np.array_equal(off, _offsets(4, 4, spp, seed=5))  # another pixel, other jitter
+        assert not np.array_equal(off, _offsets(3, 4, spp, seed=6))  # another seed, too
 
 
 def test_numpy_modulo_port() -> None:
@@ -46,38 +50,21 @@ def test_numpy_modulo_port() -> None:
         assert np.signbit(jt.pymod(a, 6.0)) == np.signbit(np.mod(a, 6.0))
 
 
-@pytest.mark.parametrize("name", sorted(TEXTURES))
-def test_each_texture_kernel_matches_its_numpy_twin(name: str) -> None:
-    rng = np.random.default_rng(zlib.crc32(name.encode()))
-    n = 2000
-    uv = rng.uniform(-2.0, 3.0, (n, 2))
-    local = rng.uniform(-2.0, 2.0, (n, 3))
-    tid = texture_ids()[name]
-    for scale in (1.0, 2.5):
-        ref = TEXTURES[name].fn(uv if TEXTURES[name].dims == 2 else local, scale)
-        got = np.array([jt.procedural(tid, u, v, x, y, z, scale)
-                        for (u, v), (x, y, z) in zip(uv, local, strict=True)])
-        assert got.shape == ref.shape
-        # a fused multiply-add may move a point across a cell edge, or change the escape step of a
-        # mandelbrot point on the set's chaotic boundary: a few points in a thousand may differ
-        off = np.abs(got - ref).max(axis=1) > 1e-12
-        assert off.mean() <= 0.003, f"{off.sum()} of {n} points differ"
-        assert np.ptp(ref) > 0.1  # the sample points see the pattern, not one flat colour
+def test_texture_dispatch_gives_each_name_its_own_pattern_and_refuses_unknown_ids() -> None:
+    rng = np.random.default_rng(2)
+    uv, local = rng.uniform(-2.0, 3.0, (300, 2)), rng.uniform(-2.0, 2.0, (300, 3))
+    patterns = {name: evaluate_texture(name, uv, local, 1.3) for name in TEXTURE_NAMES}
+    for i, name in enumerate(TEXTURE_NAMES):
+        one = np.array(jt.procedural(i, *uv[7], *local[7], 1.3))
+        assert np.array_equal(one, patterns[name][7])
+    for a in TEXTURE_NAMES:  # no two ids draw the same pattern (a default branch would)
+        for b in TEXTURE_NAMES:
+            assert a == b or not np.array_equal(patterns[a], patterns[b]), (a, b)
+    with pytest.raises(ValueError, match="unknown procedural texture id"):
+        jt.procedural(len(TEXTURE_NAMES), 0.1, 0.2, 0.0, 0.0, 0.0, 1.0)
 
 
-def test_picture_kernel_matches_sample_bilinear() -> None:
-    rng = np.random.default_rng(5)
-    img = rng.random((5, 7, 3))
-    uv = rng.uniform(-1.5, 2.5, (300, 2))
-    meta = np.array([[4, 5, 7]], dtype=np.int64)  # offset 4: the picture follows four other texels
-    pixels = np.concatenate([np.zeros((4, 3)), img.reshape(-1, 3)])
-    for scale in (1.0, 3.0):
-        ref = sample_bilinear(img, uv, scale)
-        got = np.array([jt.picture(pixels, meta, 0, u, v, scale) for u, v in uv])
-        assert np.abs(got - ref).max() <= 1e-12
-
-
-def test_ties_go_to_the_first_primitive_in_both_engines() -> None:
+def test_ties_go_to_the_first_primitive_in_both_variants() -> None:
     """Two coincident spheres and two coincident planes: the first of each pair is drawn."""
     def plain(rgb: tuple[float, float, float]) -> ir.SurfaceState:
         return ir.SurfaceState(0, 0, diffuse=rgb)
@@ -90,8 +77,9 @@ def test_ties_go_to_the_first_primitive_in_both_engines() -> None:
     f = hm.frame(objs, hm.camera_state((-4, -1, 2), (0, 0.3, 0.3)), ambient=(1, 1, 1))
     images = {}
     for spp in (1, 5):
-        images[spp] = render_phong(f, 40, 30, PhongOptions(spp=spp, engine="jit"))
-        assert np.array_equal(images[spp], render_phong(f, 40, 30, PhongOptions(spp=spp, engine="numpy")))
+        images[spp] = render_phong(f, 40, 30, PhongOptions(spp=spp))
+        ref = render_phong(f, 40, 30, PhongOptions(spp=spp, variant="reference"))
+        assert np.array_equal(images[spp], ref)
     seen = images[1].reshape(-1, 3)
     assert np.sum(seen[:, 0] > 0.5) > 10 and np.sum(seen[:, 1] > 0.5) > 10  # sphere a, plane p
     assert np.all(seen[:, 2] == 0.0)  # sphere b and plane q never win
@@ -99,8 +87,6 @@ def test_ties_go_to_the_first_primitive_in_both_engines() -> None:
 
 @pytest.mark.parametrize("height", [1, 2, 3, 36, 240, 480, 1080, 2160, 997])
 def test_row_stride_visits_every_row_once(height: int) -> None:
-    from fdd_engine.render.jit import row_stride
-
     s = row_stride(height)
     rows = sorted((i * s) % height for i in range(height))
     assert rows == list(range(height))

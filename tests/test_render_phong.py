@@ -1,21 +1,37 @@
-"""The Phong ray tracer: what the image must show."""
+"""The Phong ray tracer: what the image must show, analytically; every test runs on both variants
+of the kernels (fast and reference)."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
-from fdd_engine.frame import SurfaceBlend
+from fdd_engine.frame import FrameState, SurfaceBlend
 from fdd_engine.render import handmade as hm
+from fdd_engine.render import phong
 from fdd_engine.render.camera import View
+from fdd_engine.render.errors import RenderError
 from fdd_engine.render.image import read_image, write_image
-from fdd_engine.render.materials import RenderError
-from fdd_engine.render.phong import BACKGROUND, PhongOptions, render_phong
+from fdd_engine.render.phong import BACKGROUND, PhongOptions
 from fdd_engine.render.textures import DARK, LIGHT
 from fdd_lang import ir
 from fdd_lang.span import Span
 
 W, H = 64, 48
+_variant = ["fast"]
+
+
+@pytest.fixture(autouse=True, params=phong.VARIANTS)
+def variant(request: pytest.FixtureRequest) -> str:
+    _variant[0] = request.param
+    return request.param
+
+
+def render_phong(frame: FrameState, w: int, h: int, options: PhongOptions | None = None) -> np.ndarray:
+    opts = dataclasses.replace(options or PhongOptions(), variant=_variant[0])
+    return phong.render_phong(frame, w, h, opts)
 
 
 def colour(rgb, **kw) -> ir.SurfaceState:
@@ -131,13 +147,6 @@ def _scene():
             hm.state("c", ir.Cylinder(0.3, 1.2), position=(1, 1.2, 0)),
             hm.state("l", ir.Light((1, 1, 1), 0.8), position=(-2, -3, 5))]
     return hm.frame(objs, cam)
-
-
-def test_tiled_render_equals_untiled_render() -> None:
-    f = _scene()
-    whole = render_phong(f, W, H, PhongOptions(spp=2, tile=max(W, H)))
-    tiled = render_phong(f, W, H, PhongOptions(spp=2, tile=7))
-    assert np.array_equal(whole, tiled)
 
 
 def test_supersampling_is_deterministic_and_antialiases() -> None:

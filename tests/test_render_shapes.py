@@ -1,18 +1,51 @@
-"""Ray intersection of the primitives: distances, normals, Table 3.1 texture coordinates."""
+"""Ray intersection of the primitives in the kernels' own tests (jit_shapes): distances, normals,
+Table 3.1 texture coordinates; the fast and reference variants answer alike."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
+from fdd_engine.frame import ObjectState
 from fdd_engine.render import handmade as hm
-from fdd_engine.render.shapes import TUBE_RADIUS, Tracer
+from fdd_engine.render import jit_shapes
+from fdd_engine.render.camera import View
+from fdd_engine.render.jit_scene import PI_NEEDS_UV, JitScene, flatten
+from fdd_engine.render.shapes import TUBE_RADIUS, Primitive, primitives
+from fdd_engine.render.textures import PictureCache
 from fdd_engine.space import at
 from fdd_lang import ir
 
 
+@dataclass
+class Tracer:
+    prims: list[Primitive]
+    scene: JitScene
+
+    def closest(self, o: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        out = []
+        for reference in (False, True):
+            t, k, aux = np.empty(len(o)), np.empty(len(o), np.int64), np.empty(len(o), np.int64)
+            jit_shapes.closest_hits(self.scene.prim_i, self.scene.prim_f, self.scene.seg, self.scene.chunk,
+                                    o, d, reference, t, k, aux)
+            out.append((t, k, aux))
+        (t, k, aux), ref = out
+        assert np.array_equal(t, ref[0]) and np.array_equal(k, ref[1]) and np.array_equal(aux, ref[2])
+        return t, k, aux
+
+
+def _tracer(states: list[ObjectState]) -> Tracer:
+    frame = hm.frame(states, hm.camera_state((-5, 0, 0), (0, 0, 0)))
+    prims = primitives(frame.objects)
+    scene = flatten(frame, View.from_state(frame.camera, 8, 6), prims, PictureCache(), "none", (0, 0, 0))
+    scene.prim_i[:, PI_NEEDS_UV] = 1  # (u, v) everywhere, as a textured surface needs them
+    return Tracer(prims, scene)
+
+
 def _one(geometry: ir.Geometry, world: np.ndarray | None = None) -> Tracer:
-    return Tracer.from_states([hm.state("o", geometry, world)])
+    return _tracer([hm.state("o", geometry, world)])
 
 
 def _ray(o, d):
@@ -22,12 +55,13 @@ def _ray(o, d):
 
 def _hit(tr: Tracer, o, d):
     ro, rd = _ray(o, d)
-    h = tr.intersect(ro, rd)
-    if not h.mask[0]:
+    t, k, aux = tr.closest(ro, rd)
+    if k[0] < 0:
         return None
-    p = ro + h.t[:, None] * rd
-    n, local, uv = tr.primitives[h.prim[0]].surface(p, h.aux)
-    return h.t[0], n[0], local[0], uv[0]
+    p = ro + t[:, None] * rd
+    out = np.empty((1, 8))
+    jit_shapes.surfaces(tr.scene.prim_i, tr.scene.prim_f, tr.scene.seg, k, aux, p, out)
+    return t[0], out[0, :3], out[0, 3:6], out[0, 6:]
 
 
 def test_sphere_hit_distance_normal_and_uv() -> None:
@@ -98,15 +132,18 @@ def test_path_is_a_thin_tube() -> None:
 def test_objects_that_do_not_exist_or_have_no_surface_are_not_hit() -> None:
     states = [hm.state("gone", ir.Sphere(1.0), exists=False), hm.state("k", ir.Key()),
               hm.state("l", ir.Light()), hm.state("c", ir.Camera())]
-    tr = Tracer.from_states(states)
-    assert tr.primitives == []
+    assert primitives(states) == []
 
 
 def test_closest_of_several_and_occlusion() -> None:
-    tr = Tracer.from_states([hm.state("a", ir.Sphere(1.0), position=(5, 0, 0)),
-                             hm.state("b", ir.Sphere(1.0), position=(2.5, 0, 0))])
+    tr = _tracer([hm.state("a", ir.Sphere(1.0), position=(5, 0, 0)),
+                  hm.state("b", ir.Sphere(1.0), position=(2.5, 0, 0))])
     o, d = _ray((0, 0, 0), (1, 0, 0))
-    h = tr.intersect(o, d)
-    assert h.t[0] == pytest.approx(1.5) and tr.primitives[h.prim[0]].state.obj.name == "b"
-    assert tr.occluded(o, d, 10.0)[0]
-    assert not tr.occluded(o, d, 1.0)[0]
+    t, k, _ = tr.closest(o, d)
+    assert t[0] == pytest.approx(1.5) and tr.prims[k[0]].state.obj.name == "b"
+    sc = tr.scene
+    for reference in (False, True):
+        last = np.full(1, -1, dtype=np.int64)
+        blocked = [jit_shapes.occluded(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, last, 0, -1, 0.0, 0.0, 0.0,
+                                       tmax, 0.0, 0.0, 1.0, reference) for tmax in (10.0, 1.0)]
+        assert blocked == [True, False]

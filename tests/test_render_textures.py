@@ -6,19 +6,19 @@ import numpy as np
 import pytest
 
 from fdd_engine.render.image import write_image
+from fdd_engine.render.jit_textures import _CREST, _DEEP, _RUBIK
 from fdd_engine.render.textures import (
     DARK,
     LIGHT,
-    RUBIK_COLOURS,
     TEXTURE_NAMES,
-    WATER_CREST,
-    WATER_DEEP,
     PictureCache,
     TextureError,
     evaluate_texture,
     sample_bilinear,
 )
 
+RUBIK_COLOURS = _RUBIK
+WATER_CREST, WATER_DEEP = np.array(_CREST), np.array(_DEEP)
 RNG = np.random.default_rng(7)
 UV = RNG.random((500, 2))
 P = RNG.uniform(-2, 2, (500, 3))

@@ -39,8 +39,6 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
                    help=f"lowest PSNR that passes (default {DEFAULT_THRESHOLD_DB:g} dB)")
     p.add_argument("--exposure", type=float, default=None, metavar="K",
                    help="scale both linear images by K before comparing (default: chosen from the images)")
-    p.add_argument("--engine", choices=("auto", "jit", "numpy"), default="auto",
-                   help="in-engine Phong implementation (default auto)")
     p.add_argument("--variant", default=None,
                    help="Mitsuba variant (default: llvm_ad_rgb where it runs, else scalar_rgb)")
     p.set_defaults(func=run)
@@ -88,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     if scene is None:
         return 1
     import fdd_engine.time as time_layer
-    from fdd_engine.render.materials import RenderError
+    from fdd_engine.render.errors import RenderError
 
     try:
         frame = time_layer.evaluate_frame(scene, float(args.time))
@@ -96,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{src}: {exc}", file=sys.stderr)
         return 1
     options = CrosscheckOptions(size=size, spp=args.spp, threshold_db=args.threshold, exposure=args.exposure,
-                                engine=args.engine, variant=variant, base_dir=src.resolve().parent)
+                                variant=variant, base_dir=src.resolve().parent)
     try:
         result = crosscheck(frame, options)
     except RenderError as exc:

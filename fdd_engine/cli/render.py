@@ -47,8 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
 
 
 def run(args: argparse.Namespace) -> int:
+    from fdd_engine.render.errors import RenderError
     from fdd_engine.render.image import ImageError, write_image
-    from fdd_engine.render.materials import RenderError
     from fdd_engine.render.phong import PhongOptions, render_phong
     from fdd_engine.render.wireframe import WireframeOptions, render_wireframe
 

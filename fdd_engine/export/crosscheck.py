@@ -131,12 +131,12 @@ def _emission(blend: SurfaceBlend) -> bool:
 # --------------------------------------------------------------------------- the two renders
 
 
-def render_matched_engine(frame: FrameState, size: tuple[int, int], spp: int, *, engine: str = "auto",
+def render_matched_engine(frame: FrameState, size: tuple[int, int], spp: int, *,
                           base_dir: Path | None = None, seed: int = 0) -> NDArray[np.float32]:
     """The engine's half: render_phong with inverse-square falloff (frame from matched_frames)."""
     from fdd_engine.render.phong import PhongOptions, render_phong
 
-    options = PhongOptions(spp=spp, falloff="inverse-square", base_dir=base_dir, seed=seed, engine=engine)
+    options = PhongOptions(spp=spp, falloff="inverse-square", base_dir=base_dir, seed=seed)
     return render_phong(frame, size[0], size[1], options)
 
 
@@ -264,8 +264,6 @@ class CrosscheckOptions:
     threshold_db: float = DEFAULT_THRESHOLD_DB
     exposure: float | None = None
     """None: exposure_for picks it."""
-    engine: str = "auto"
-    """PhongOptions.engine of the in-engine half."""
     variant: str | None = None
     """None: mitsuba_runtime.choose_variant()."""
     base_dir: Path | None = None
@@ -320,8 +318,7 @@ def crosscheck(frame: FrameState, options: CrosscheckOptions = CrosscheckOptions
     spp = square_spp(options.spp)
     variant = options.variant or choose_variant()
     matched = matched_frames(frame)
-    ours = render_matched_engine(matched.engine, (w, h), spp, engine=options.engine,
-                                 base_dir=options.base_dir, seed=options.seed)
+    ours = render_matched_engine(matched.engine, (w, h), spp, base_dir=options.base_dir, seed=options.seed)
     theirs, export_notes = mitsuba_image(matched.mitsuba, (w, h), spp, variant, base_dir=options.base_dir,
                                          exporter=exporter, seed=options.seed)
     cmp = compare(ours, theirs, options.exposure)

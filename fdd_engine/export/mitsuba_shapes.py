@@ -24,15 +24,12 @@ from fdd_engine.export.mitsuba_nodes import File, Node, matrix, point, rgb
 from fdd_engine.export.mitsuba_resources import Resources
 from fdd_engine.export.mitsuba_surface import TEXTURE_RES, SurfaceContext, UVMap, area_emitter, surface_bsdf
 from fdd_engine.frame import ObjectState
+from fdd_engine.render.shapes import TUBE_RADIUS, TUBE_SAMPLES
 from fdd_engine.space.curves import path_for, sample
 from fdd_lang import ir
 
 Array = NDArray[np.float64]
 
-try:  # align with the in-engine renderer's tubes when it is present
-    from fdd_engine.render.shapes import TUBE_RADIUS, TUBE_SAMPLES
-except ImportError:  # pragma: no cover - the renderer is part of this distribution
-    TUBE_RADIUS, TUBE_SAMPLES = 0.02, 48
 
 MESH_SEGMENTS = 128
 """Segments around a tessellated sphere or cylinder (half as many from pole to pole)."""

@@ -97,15 +97,11 @@ class SurfaceContext:
         return self._pictures
 
 
-def _texture_colours(state: ir.SurfaceState, uv: Array, local: Array, ctx: SurfaceContext) -> Array | None:
-    """Linear RGB of a texture or picture state at the given points.
+def _texture_colours(state: ir.SurfaceState, uv: Array, local: Array, ctx: SurfaceContext) -> Array:
+    """Linear RGB of a texture or picture state at the given points; ExportError for a bad name or
+    picture."""
+    from fdd_engine.render.textures import TextureError, evaluate_texture
 
-    None (with a note) when this build has no textures; ExportError for a bad name or picture."""
-    try:
-        from fdd_engine.render.textures import TextureError, evaluate_texture
-    except ImportError:
-        ctx.note("textures are not available in this build; exported as the state's diffuse colour")
-        return None
     try:
         if state.kind == "texture":
             if not state.texture:
@@ -128,8 +124,6 @@ def _diffuse_source(state: ir.SurfaceState, uvmap: UVMap | None, ctx: SurfaceCon
     u, v = uvmap.texel_centres()
     local, ours = uvmap.to_object(u, v)
     colours = _texture_colours(state, ours, local, ctx)
-    if colours is None:
-        return np.asarray(state.diffuse, dtype=np.float64)
     if uvmap.height == 1 and uvmap.width >= 1 and uvmap.role == "curve":
         ctx.note("textures on paths are exported as their mean colour")
         return colours.mean(axis=0)

@@ -31,6 +31,7 @@ from fdd_engine.film.output import (
     remove_stale_temps,
 )
 from fdd_engine.film.progress import Progress
+from fdd_engine.render.threads import numba_threads
 
 __all__ = ["FilmError", "RenderOne", "default_workers", "render_film", "render_job", "render_jobs"]
 
@@ -64,25 +65,8 @@ def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: 
     The frames render on this thread alone (one Numba thread, restored afterwards): Dask runs one
     task per worker thread, so a renderer with a thread per core in each would oversubscribe the
     cores, as Dask's nanny already prevents for OpenMP, MKL and OpenBLAS."""
-    with _numba_threads(1):
+    with numba_threads(1):
         return [render_job(scene, t, render_one, ext) for t in times]
-
-
-@contextlib.contextmanager
-def _numba_threads(n: int) -> Iterator[None]:
-    """This thread's Numba kernels use n threads inside the block (the setting is per thread), and
-    what they used before afterwards; nothing where Numba does not import."""
-    try:
-        import numba
-    except Exception:  # not installed, or at odds with this numpy: the renderer will not use it
-        yield
-        return
-    previous = numba.get_num_threads()
-    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(previous)
 
 
 #: A Dask task renders at most this many frames; fewer when there are too few frames to give every
@@ -225,7 +209,7 @@ def _one_renderer_thread(render_one: RenderOne) -> contextlib.AbstractContextMan
     core next to them. The previous setting is restored."""
     if "numba" not in _preload_for(render_one):
         return contextlib.nullcontext()
-    return _numba_threads(1)
+    return numba_threads(1)
 
 
 def _steal(futures: dict[Future[JobResult], tuple[int, float]]) -> tuple[int, float] | None:
@@ -281,10 +265,8 @@ def _run_pool(scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, 
 
 def _run_dask(address: str, scene: Any, jobs: list[tuple[int, float]], render_one: RenderOne, ext: str,
               sink: _Sink) -> None:
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise FilmError("--scheduler needs Dask: pip install 'dask[distributed]'") from None
+    from distributed import Client, as_completed
+
     try:
         client = Client(address, timeout=DASK_CONNECT_TIMEOUT, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:

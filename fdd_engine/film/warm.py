@@ -25,12 +25,11 @@ camera cam distance 2 magnification 2 { track { at 0: p (-6, 0, 3) l ball target
 
 
 def warm_up() -> None:
-    """Render WARM_SCENE with the JIT phong kernels, parallel and serial (forced: an image this small
-    would otherwise go to the numpy path), and the wireframe renderer, and encode it as a film frame
-    is."""
+    """Render WARM_SCENE with the phong kernels, parallel and serial, and the wireframe renderer, and
+    encode it as a film frame is."""
     from fdd_engine.film.output import encode_frame
-    from fdd_engine.film.render_film import _numba_threads
     from fdd_engine.render.phong import PhongOptions, render_phong
+    from fdd_engine.render.threads import numba_threads
     from fdd_engine.render.wireframe import WireframeOptions, render_wireframe
     from fdd_engine.time import evaluate_frame
     from fdd_lang import compile_text
@@ -39,9 +38,9 @@ def warm_up() -> None:
     if not result.ok:  # pragma: no cover - the scene above is checked by the tests
         raise RuntimeError(f"the warm-up scene does not compile: {[d.message for d in result.diagnostics]}")
     frame = evaluate_frame(result.scene, 0.5)
-    encode_frame(render_phong(frame, 8, 6, PhongOptions(engine="jit")), ".png")
-    with _numba_threads(1):  # the kernel a film task runs (render_film.render_jobs)
-        render_phong(frame, 8, 6, PhongOptions(engine="jit"))
+    encode_frame(render_phong(frame, 8, 6, PhongOptions()), ".png")
+    with numba_threads(1):  # the kernel a film task runs (render_film.render_jobs)
+        render_phong(frame, 8, 6, PhongOptions())
     encode_frame(render_wireframe(frame, 8, 6, WireframeOptions()), ".png")
 
 

@@ -23,7 +23,7 @@ from fdd_lang import ir
 
 Array = NDArray[np.float64]
 
-__all__ = ["View", "orthonormalise", "sample_offsets"]
+__all__ = ["View", "orthonormalise"]
 
 
 def orthonormalise(world: Array) -> Array:
@@ -134,59 +134,3 @@ class View:
         """Continuous pixel coordinates -> (y, z) on the view plane (the inverse of `project` there)."""
         s = self.scale
         return (self.width / 2.0 - np.asarray(px)) / s, (self.height / 2.0 - np.asarray(py)) / s
-
-    def primary_rays(self, px: Array, py: Array) -> tuple[Array, Array]:
-        """World-space rays (origins (N, 3), unit directions (N, 3)) through pixel positions px, py (N,)."""
-        y, z = self.pixel_to_plane(px, py)
-        d = np.stack([np.full_like(y, self.distance), y, z], axis=-1)
-        d /= np.linalg.norm(d, axis=-1, keepdims=True)
-        dirs = at.apply_directions(self.world, d)
-        origin = self.eye_world
-        return np.broadcast_to(origin, dirs.shape).copy(), dirs
-
-
-# --------------------------------------------------------------------------- supersampling
-
-
-def _hash_u32(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
-    """A 32-bit integer mix (lowbias32): decorrelates neighbouring pixel and sample indices."""
-    mask = np.uint64(0xFFFFFFFF)
-    x = x & mask
-    x ^= x >> np.uint64(16)
-    x = (x * np.uint64(0x7FEB352D)) & mask
-    x ^= x >> np.uint64(15)
-    x = (x * np.uint64(0x846CA68B)) & mask
-    x ^= x >> np.uint64(16)
-    return x
-
-
-def _uniform(ix: Array, iy: Array, k: Array, salt: int, seed: int) -> Array:
-    key = ((np.asarray(iy, dtype=np.uint64) * np.uint64(0x9E3779B1))
-           ^ (np.asarray(ix, dtype=np.uint64) * np.uint64(0x85EBCA77))
-           ^ (np.asarray(k, dtype=np.uint64) * np.uint64(0xC2B2AE3D))
-           ^ np.uint64((salt * 0x27D4EB2F + seed) & 0xFFFFFFFF))
-    return (_hash_u32(_hash_u32(key)).astype(np.float64) + 0.5) / 4294967296.0
-
-
-def sample_offsets(ix: Array, iy: Array, spp: int, seed: int = 0) -> tuple[Array, Array]:
-    """Sub-pixel offsets in [0, 1)^2 for every (pixel, sample): arrays of shape (N, spp).
-
-    spp = 1 samples the pixel centre. Otherwise samples are stratified on an nx x ny grid
-    (nx = ceil(sqrt(spp)), ny = ceil(spp / nx)) and jittered inside their cell by a hash of
-    (pixel column, pixel row, sample index, seed): the same pixel gets the same samples whatever the
-    tiling, so renders are deterministic and tiled == untiled.
-    """
-    ix = np.asarray(ix).reshape(-1, 1)
-    iy = np.asarray(iy).reshape(-1, 1)
-    if spp < 1:
-        raise ValueError(f"spp must be >= 1, got {spp}")
-    if spp == 1:
-        half = np.full((ix.shape[0], 1), 0.5)
-        return half, half.copy()
-    nx = int(np.ceil(np.sqrt(spp)))
-    ny = int(np.ceil(spp / nx))
-    k = np.arange(spp).reshape(1, -1)
-    cx, cy = k % nx, k // nx
-    jx = _uniform(ix, iy, k, 1, seed)
-    jy = _uniform(ix, iy, k, 2, seed)
-    return (cx + jx) / nx, (cy + jy) / ny

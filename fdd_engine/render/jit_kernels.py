@@ -1,11 +1,10 @@
-"""The JIT engine's render kernel (numba): sampling, Phong shading, shadows; image rows in parallel.
+"""The render kernel (numba): sampling, Phong shading (module phong), shadows; image rows in parallel.
 
-Every function transcribes its numpy twin (camera.py, lights.py, phong.py) for a single sample:
-the same sample offsets come out of the same hash, a shadow ray uses the same offset and limits,
-the Phong sum adds the same terms in the same order. What differs is round-off (scalar code with
-fused multiply-adds against numpy's vector loops), so the engines agree to float32 precision except
-where a ray grazes a silhouette or a texture edge. Work that cannot change a pixel is skipped
-(docs/render.md, "JIT path"). Ray tests are in jit_shapes.py, array layouts in jit_scene.py.
+The only implementation of the Phong ray tracer. Every kernel takes a `reference` flag: the fast
+variant (production) skips work that cannot change a pixel (docs/render.md, "Shortcuts"), the
+reference variant (tests) does all of it, so the shortcuts are checked against the same math
+rather than against a second copy of it. Ray tests are in jit_shapes.py, array layouts in
+jit_scene.py.
 """
 
 from __future__ import annotations
@@ -49,11 +48,16 @@ _KX = np.uint64(0x85EBCA77)
 _KK = np.uint64(0xC2B2AE3D)
 
 
-# --------------------------------------------------------------------------- sampling (camera.py)
+# --------------------------------------------------------------------------- sampling
+# spp = 1 samples the pixel centre. Otherwise a pixel's samples are stratified on an nx x ny grid
+# (nx = ceil(sqrt(spp)), ny = ceil(spp / nx)), sample k in cell (k mod nx, k div nx), and jittered
+# inside their cell by a hash of (pixel column, pixel row, sample index, seed): a pixel gets the same
+# samples whatever the thread or row order, so renders are deterministic.
 
 
 @njit(**_OPTS)
 def _hash_u32(x: np.uint64) -> np.uint64:
+    """A 32-bit integer mix (lowbias32): decorrelates neighbouring pixel and sample indices."""
     x = x & _MASK
     x ^= x >> _S16
     x = (x * _M1) & _MASK
@@ -65,7 +69,7 @@ def _hash_u32(x: np.uint64) -> np.uint64:
 
 @njit(**_OPTS)
 def uniform(ix: int, iy: int, k: int, salt: np.uint64) -> float:
-    """camera._uniform for one (pixel, sample); `salt` is (salt·0x27D4EB2F + seed) mod 2^32."""
+    """The jitter in (0, 1) of sample k of pixel (ix, iy) on one axis; `salt` is phong.salt(axis, seed)."""
     key = (np.uint64(iy) * _KY) ^ (np.uint64(ix) * _KX) ^ (np.uint64(k) * _KK) ^ salt
     return (np.float64(_hash_u32(_hash_u32(key))) + 0.5) / 4294967296.0
 
@@ -102,23 +106,25 @@ def _needs_spec(sf: Array, st: int) -> bool:
 def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: Array, pixels: Array,
           meta: IntArray, lights: Array, amb: Array, shadows: bool, falloff: int, last: IntArray,
           t: float, k: int, aux: int, ox: float, oy: float, oz: float, dx: float, dy: float,
-          dz: float) -> tuple[float, float, float]:
-    """phong.shade_rays for one unit ray whose closest hit (t, primitive k >= 0, aux) is known."""
+          dz: float, reference: bool) -> tuple[float, float, float]:
+    """The Phong colour (module phong) of one unit ray whose closest hit (t, primitive k >= 0, aux) is
+    known. The reference variant evaluates every term of every light; the fast one skips terms that
+    are exactly zero (and the shadow rays they would need)."""
     px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
     nx, ny, nz, lx, ly, lz, u, v = surface(pi, pf, seg, k, aux, px, py, pz)
     vx, vy, vz = -dx, -dy, -dz
     if nx * vx + ny * vy + nz * vz < 0.0:  # two-sided: the normal faces the viewer
         nx, ny, nz = -nx, -ny, -nz
     sa, sb = pi[k, PI_STATE_A], pi[k, PI_STATE_B]
-    spec_a = _needs_spec(sf, sa)
-    spec_b = sb >= 0 and _needs_spec(sf, sb)
+    spec_a = reference or _needs_spec(sf, sa)
+    spec_b = sb >= 0 and (reference or _needs_spec(sf, sb))
     na = sf[sa, SF_N]
     nb = sf[sb, SF_N] if sb >= 0 else 0.0
     # a shadowed light adds 0·rvⁿ = 0 to the sums, except where rvⁿ is inf (n < 0, rv = 0)
-    dark_adds_nothing = na >= 0.0 and nb >= 0.0
+    dark_adds_nothing = not reference and na >= 0.0 and nb >= 0.0
     # a light behind the surface (N·L <= 0) gives max(N·L, 0) = 0 and rv = 0, so it adds nothing
     # either (no shadow ray needed) unless a state that uses its specular term has n <= 0 (0⁰ = 1)
-    back_adds_nothing = (not spec_a or na > 0.0) and (not spec_b or nb > 0.0)
+    back_adds_nothing = not reference and (not spec_a or na > 0.0) and (not spec_b or nb > 0.0)
     convex = pi[k, PI_KIND] != TUBE
     dr = dg = db = 0.0
     ar = ag = ab = 0.0
@@ -140,9 +146,9 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: A
             so = side * off
             sx, sy, sz = px + so * nx, py + so * ny, pz + so * nz
             # a ray leaving a convex primitive toward the light's side cannot meet it again
-            skip = k if (convex and ndl > 0.0) else -1
+            skip = k if (convex and ndl > 0.0 and not reference) else -1
             if occluded(pi, pf, seg, chunk, last, li, skip, sx, sy, sz, qx - sx, qy - sy, qz - sz,
-                        SHADOW_TMAX):
+                        SHADOW_TMAX, reference):
                 if dark_adds_nothing:
                     continue
                 rr = rg = rb = 0.0
@@ -179,9 +185,10 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: A
 def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: int, ny: int,
                salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array,
                si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
-               shadows: bool, falloff: int) -> None:
+               shadows: bool, falloff: int, reference: bool) -> None:
     """Fill image row `row` with the box-filter mean of `spp` samples per pixel. One compiled
-    function that both kernels below call, so a row comes out the same whichever ran it."""
+    function that both kernels below call, so a row comes out the same whichever ran it.
+    reference: no per-pixel candidate lists, no culling, every shading term (for tests)."""
     width = image.shape[1]
     ex, ey, ez = cam[0], cam[1], cam[2]
     dist, scale, hw, hh = cam[12], cam[13], cam[14], cam[15]
@@ -200,7 +207,7 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
     hit_aux = np.empty(spp, dtype=np.int64)
     for col in range(width):
         ncand = n_prim
-        if spp >= 4 and alpha < 1.0:  # worth it when several samples share the pixel's list
+        if spp >= 4 and alpha < 1.0 and not reference:  # worth it when several samples share the pixel's list
             y = (hw - (col + 0.5)) / scale
             z = (hh - (row + 0.5)) / scale
             norm = math.sqrt(dist * dist + y * y + z * z)
@@ -223,7 +230,7 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
             ray[k, 2] = cx * cam[9] + cy * cam[10] + cz * cam[11]
         for k in range(spp):
             t, prim, aux = intersect(pi, pf, seg, chunk, cand, ncand, ex, ey, ez, ray[k, 0], ray[k, 1],
-                                     ray[k, 2])
+                                     ray[k, 2], reference)
             hit_t[k] = t
             hit_k[k] = prim
             hit_aux[k] = aux
@@ -232,7 +239,7 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
             if hit_k[k] >= 0:
                 r, g, b = shade(pi, pf, seg, chunk, si, sf, pixels, meta, lights, amb, shadows, falloff,
                                 last, hit_t[k], hit_k[k], hit_aux[k], ex, ey, ez, ray[k, 0], ray[k, 1],
-                                ray[k, 2])
+                                ray[k, 2], reference)
             else:
                 r, g, b = bg[0], bg[1], bg[2]
             sr += r
@@ -247,23 +254,23 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
 def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int, salt_x: np.uint64,
                   salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray,
                   sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
-                  shadows: bool, falloff: int, stride: int) -> None:
+                  shadows: bool, falloff: int, reference: bool, stride: int) -> None:
     """Fill image (H, W, 3), rows in parallel over Numba's threads: iteration i draws row
     (i * stride) mod H, a permutation when stride and H are coprime (jit.row_stride)."""
     height = image.shape[0]
     for i in prange(height):
         row = (i * stride) % height
         render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
-                   lights, amb, bg, shadows, falloff)
+                   lights, amb, bg, shadows, falloff, reference)
 
 
 @njit(**_OPTS)
 def render_kernel_serial(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int,
                          salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array,
                          chunk: Array, si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array,
-                         amb: Array, bg: Array, shadows: bool, falloff: int) -> None:
+                         amb: Array, bg: Array, shadows: bool, falloff: int, reference: bool) -> None:
     """render_kernel on the calling thread only. A film worker renders with it: it never enters the
     OpenMP runtime, so a process forked from one that has (the film's parent) can run it safely."""
     for row in range(image.shape[0]):
         render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
-                   lights, amb, bg, shadows, falloff)
+                   lights, amb, bg, shadows, falloff, reference)

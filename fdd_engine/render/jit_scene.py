@@ -1,13 +1,11 @@
 """A frame flattened into plain numpy arrays for the JIT kernels (jit_kernels.py).
 
 Numba kernels cannot walk dataclasses, so every primitive, surface state, picture and light is
-packed into a few C-contiguous arrays of fixed layout (the column constants below). The packing
-reuses the numpy path's own objects (`Tracer.from_states`, `point_lights`, `PictureCache`), so both
-paths start from exactly the same primitive parameters and inverse world matrices.
+packed into a few C-contiguous arrays of fixed layout (the column constants below).
 
-Anything the kernels cannot express raises `JitUnsupported` with the reason; the caller then renders
-the frame with the numpy path, which also reports errors (unknown texture, unreadable picture)
-exactly as before and only where the bad surface is actually seen.
+A frame the kernels cannot draw is bad input: `flatten` raises RenderError with the reason and, for
+a surface, its source position (an unknown texture, an unreadable picture, an unknown falloff,
+non-finite camera or object parameters), whether or not a ray would have seen the bad surface.
 """
 
 from __future__ import annotations
@@ -20,15 +18,16 @@ from numpy.typing import NDArray
 
 from fdd_engine.frame import FrameState
 from fdd_engine.render.camera import View
+from fdd_engine.render.errors import RenderError, where
 from fdd_engine.render.lights import FALLOFFS, point_lights
-from fdd_engine.render.shapes import CylinderPrim, PlanePrim, Primitive, SpherePrim, Tracer, TubePrim
-from fdd_engine.render.textures import TEXTURES, PictureCache, TextureError
+from fdd_engine.render.shapes import CylinderPrim, PlanePrim, Primitive, SpherePrim, TubePrim
+from fdd_engine.render.textures import TEXTURE_DIMS, TEXTURE_NAMES, PictureCache, TextureError
 from fdd_lang import ir
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["JitScene", "JitUnsupported", "flatten", "texture_ids"]
+__all__ = ["JitScene", "flatten", "texture_ids"]
 
 # primitive kinds
 SPHERE, CYLINDER, PLANE, TUBE = 0, 1, 2, 3
@@ -49,17 +48,12 @@ ST_COLOUR, ST_TEXTURE, ST_PICTURE = 0, 1, 2
 SF_KD, SF_KS, SF_KE, SF_N, SF_SCALE = 0, 3, 6, 9, 10
 SF_COLS = 11
 #: Falloff codes the kernels know, by lights.FALLOFFS name.
-FALLOFF_CODES = {"none": 0, "inverse-square": 1}
-
-
-class JitUnsupported(Exception):
-    """The frame uses something the JIT kernels do not implement; the message says what."""
+FALLOFF_CODES = {name: i for i, name in enumerate(FALLOFFS)}
 
 
 def texture_ids() -> dict[str, int]:
-    """Kernel id of each procedural texture (jit_textures dispatches on these)."""
-    return {name: i for i, name in enumerate(("chessboard", "chessboard3d", "mandelbrot", "rainbow",
-                                              "rubik", "waves", "yinyang"))}
+    """Kernel id of each procedural texture (jit_textures.procedural dispatches on these)."""
+    return {name: i for i, name in enumerate(TEXTURE_NAMES)}
 
 
 @dataclass
@@ -97,22 +91,27 @@ def _state_index(state: ir.SurfaceState, states: list[ir.SurfaceState], rows_i: 
             return i
     ids = texture_ids()
     if state.kind == "texture":
-        if not state.texture or state.texture.lower() not in TEXTURES:
-            raise JitUnsupported(f"texture {state.texture!r} is not a known texture")
+        if not state.texture:
+            raise RenderError(f"{where(state)}texture surface without a texture name")
+        if state.texture.lower() not in ids:
+            raise RenderError(f"{where(state)}unknown texture '{state.texture}' "
+                              f"(known: {', '.join(TEXTURE_NAMES)})")
         kind, ident = ST_TEXTURE, ids[state.texture.lower()]
     elif state.kind == "picture":
         if not state.picture:
-            raise JitUnsupported("picture surface without a file name")
+            raise RenderError(f"{where(state)}picture surface without a file name")
         key = str(pictures.resolve(state.picture))
         if key not in pics:
             try:
                 images.append(pictures.get(state.picture))
             except TextureError as exc:
-                raise JitUnsupported(str(exc)) from None
+                raise RenderError(f"{where(state)}{exc}") from None
             pics[key] = len(images) - 1
         kind, ident = ST_PICTURE, pics[key]
-    else:
+    elif state.kind == "color":
         kind, ident = ST_COLOUR, 0
+    else:
+        raise RenderError(f"{where(state)}unknown surface kind '{state.kind}'")
     states.append(state)
     rows_i.append([kind, ident])
     rows_f.append([*map(float, state.diffuse), *map(float, state.specular), *map(float, state.emission),
@@ -121,8 +120,7 @@ def _state_index(state: ir.SurfaceState, states: list[ir.SurfaceState], rows_i: 
 
 
 def _needs_uv(kind: int, ident: int) -> bool:
-    ids = texture_ids()
-    return kind == ST_PICTURE or (kind == ST_TEXTURE and ident not in (ids["chessboard3d"], ids["waves"]))
+    return kind == ST_PICTURE or (kind == ST_TEXTURE and TEXTURE_DIMS[TEXTURE_NAMES[ident]] == 2)
 
 
 def _shape_row(p: Primitive) -> tuple[int, list[float]]:
@@ -134,7 +132,7 @@ def _shape_row(p: Primitive) -> tuple[int, list[float]]:
         return PLANE, [p.width, p.depth]
     if isinstance(p, TubePrim):
         return TUBE, [p.radius, 0.0]
-    raise JitUnsupported(f"primitive type {type(p).__name__} has no JIT kernel")
+    raise TypeError(f"primitive type {type(p).__name__} has no kernel")
 
 
 def _cull_sphere(p: Primitive) -> tuple[Array, float]:
@@ -162,25 +160,24 @@ def _camera_row(view: View) -> Array:
                      view.width / 2.0, view.height / 2.0], dtype=np.float64)
 
 
-def flatten(frame: FrameState, view: View, tracer: Tracer, pictures: PictureCache, falloff: str,
+def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: PictureCache, falloff: str,
             background: tuple[float, float, float]) -> JitScene:
-    """Pack a frame for the kernels; `JitUnsupported` when some part has no kernel."""
-    if falloff not in FALLOFF_CODES or falloff not in FALLOFFS:
-        raise JitUnsupported(f"light falloff {falloff!r} has no JIT kernel")
+    """Pack a frame for the kernels; RenderError for what they cannot draw."""
+    if falloff not in FALLOFF_CODES:
+        raise RenderError(f"unknown light falloff '{falloff}' (known: {', '.join(FALLOFFS)})")
     states: list[ir.SurfaceState] = []
     st_i: list[list[int]] = []
     st_f: list[list[float]] = []
     pics: dict[str, int] = {}
     images: list[Array] = []
-    prim_i = np.zeros((len(tracer.primitives), PI_COLS), dtype=np.int64)
-    prim_f = np.zeros((len(tracer.primitives), PF_COLS), dtype=np.float64)
+    prim_i = np.zeros((len(prims), PI_COLS), dtype=np.int64)
+    prim_f = np.zeros((len(prims), PF_COLS), dtype=np.float64)
     segs: list[Array] = []
     chunks: list[Array] = []
     n_seg = n_chunk = 0
     eye = view.eye_world
-    for k, p in enumerate(tracer.primitives):
-        if p.index != k:
-            raise JitUnsupported("primitive indices are not consecutive")
+    for k, p in enumerate(prims):
+        assert p.index == k, "primitives are numbered in order"
         kind, params = _shape_row(p)
         blend = p.state.surface
         a = _state_index(blend.a, states, st_i, st_f, pictures, pics, images)
@@ -219,9 +216,13 @@ def flatten(frame: FrameState, view: View, tracer: Tracer, pictures: PictureCach
     light_rows = np.array([[*lt.position, *lt.radiance] for lt in lights], dtype=np.float64).reshape(-1, 6)
     cam = _camera_row(view)
     if not np.all(np.isfinite(cam)):
-        raise JitUnsupported("camera parameters are not finite")
-    if not math.isfinite(float(np.sum(prim_f))):
-        raise JitUnsupported("a primitive has non-finite parameters")
+        raise RenderError(f"camera '{frame.camera.obj.name}': its position or parameters are not finite")
+    bad = np.flatnonzero(~np.all(np.isfinite(prim_f), axis=1))
+    if bad.size:
+        name = prims[int(bad[0])].state.obj.name
+        raise RenderError(f"object '{name}': its transform or size is not finite")
+    if not np.all(np.isfinite(light_rows)):
+        raise RenderError("a light's position, colour or intensity is not finite")
     return JitScene(
         prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f),
         seg=np.ascontiguousarray(np.concatenate(segs) if segs else np.zeros((0, 10))),

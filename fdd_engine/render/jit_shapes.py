@@ -1,10 +1,9 @@
-"""Ray-primitive tests of the JIT engine, one ray at a time (numba): shapes.py and Tracer transcribed.
+"""Ray-primitive tests of the render kernel, one ray at a time (numba).
 
-Each test is its numpy twin for a single ray, with the same comparisons in the same order, so the
-same primitive wins a tie and a miss is a miss in both engines. On top come culling steps that
-cannot change an answer (module jit_kernels and docs/render.md list them): world culling spheres
-with a margin, per-pixel candidate lists, the eye's stored local position, any-hit shadow queries
-in a cheaper order. Array layouts are those of jit_scene.py.
+Closest hits take the first primitive on a tie. The fast variant adds culling steps that cannot
+change an answer (docs/render.md, "Shortcuts"): world culling spheres with a margin, per-pixel
+candidate lists, the eye's stored local position, any-hit shadow queries in a cheaper order; the
+reference variant (reference=True) has none of them. Array layouts are those of jit_scene.py.
 """
 
 from __future__ import annotations
@@ -167,8 +166,11 @@ def _near(cx: float, cy: float, cz: float, half: float, ox: float, oy: float, oz
 
 @njit(inline="always", **_OPTS)
 def _tube(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: float, oy: float, oz: float,
-          dx: float, dy: float, dz: float, tmin: float, tmax: float, any_hit: bool) -> tuple[float, int]:
-    """TubePrim.hit for one world ray: closest (or, with any_hit, some) hit in (tmin, tmax)."""
+          dx: float, dy: float, dz: float, tmin: float, tmax: float, any_hit: bool,
+          reference: bool) -> tuple[float, int]:
+    """A path's tube along one world ray: closest (or, with any_hit, some) hit in (tmin, tmax).
+    The reference variant tests every capsule; the fast one skips those whose bounding spheres
+    (the tube's, a chunk's, a segment's) the ray misses."""
     best = _INF
     aux = 0
     cx, cy, cz, bound = pf[k, PF_BX], pf[k, PF_BX + 1], pf[k, PF_BX + 2], pf[k, PF_BR]
@@ -176,26 +178,27 @@ def _tube(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: float, 
     dd = dx * dx + dy * dy + dz * dz
     proj = (ocx * dx + ocy * dy + ocz * dz) / dd
     dist2 = ocx * ocx + ocy * ocy + ocz * ocz - proj * proj * dd
-    if not dist2 <= bound * bound:
+    if not reference and not dist2 <= bound * bound:
         return best, aux
     scale = math.sqrt(dd)
     ux, uy, uz = dx / scale, dy / scale, dz / scale
     s0, ns, c0, nc = pi[k, PI_SEG0], pi[k, PI_NSEG], pi[k, PI_CHUNK0], pi[k, PI_NCHUNK]
     r = pf[k, PF_P0]
     for c in range(nc):
-        if not _near(chunk[c0 + c, 0], chunk[c0 + c, 1], chunk[c0 + c, 2], chunk[c0 + c, 3],
-                     ox, oy, oz, ux, uy, uz):
+        if not reference and not _near(chunk[c0 + c, 0], chunk[c0 + c, 1], chunk[c0 + c, 2],
+                                       chunk[c0 + c, 3], ox, oy, oz, ux, uy, uz):
             continue
         for j in range(c * _CHUNK, min((c + 1) * _CHUNK, ns)):
             s = s0 + j
-            if not _near(seg[s, 6], seg[s, 7], seg[s, 8], seg[s, 9], ox, oy, oz, ux, uy, uz):
+            if not reference and not _near(seg[s, 6], seg[s, 7], seg[s, 8], seg[s, 9], ox, oy, oz, ux, uy,
+                                           uz):
                 continue
             t = _capsule(seg[s, 0], seg[s, 1], seg[s, 2], seg[s, 3], seg[s, 4], seg[s, 5], r, ox, oy, oz,
                          ux, uy, uz) / scale
             if t > tmin and t < best:
                 best = t
                 aux = j
-                if any_hit and t < tmax:
+                if any_hit and not reference and t < tmax:
                     return best, aux
     return best, aux
 
@@ -219,15 +222,15 @@ def _culled(pf: Array, k: int, ox: float, oy: float, oz: float, dx: float, dy: f
 @njit(inline="always", **_OPTS)
 def hit_prim(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: float, oy: float, oz: float,
              dx: float, dy: float, dz: float, tmin: float, tmax: float, any_hit: bool,
-             from_eye: bool) -> tuple[float, int]:
+             from_eye: bool, reference: bool) -> tuple[float, int]:
     """Primitive k's hit along a world ray: (t, aux), t = inf where missed. from_eye: the ray starts
-    at the eye, whose local position is stored (PF_EYE)."""
-    if _culled(pf, k, ox, oy, oz, dx, dy, dz):
+    at the eye, whose local position is stored (PF_EYE). reference: no culling, no stored eye."""
+    if not reference and _culled(pf, k, ox, oy, oz, dx, dy, dz):
         return _INF, 0
     kind = pi[k, PI_KIND]
     if kind == TUBE:
-        return _tube(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, tmin, tmax, any_hit)
-    if from_eye:
+        return _tube(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, tmin, tmax, any_hit, reference)
+    if from_eye and not reference:
         lx, ly, lz = pf[k, PF_EYE], pf[k, PF_EYE + 1], pf[k, PF_EYE + 2]
     else:
         lx, ly, lz = _to_local_point(pf, k, ox, oy, oz)
@@ -241,15 +244,16 @@ def hit_prim(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: floa
 
 @njit(inline="always", **_OPTS)
 def intersect(pi: IntArray, pf: Array, seg: Array, chunk: Array, cand: IntArray, ncand: int, ox: float,
-              oy: float, oz: float, dx: float, dy: float, dz: float) -> tuple[float, int, int]:
-    """Tracer.intersect for one ray over the candidate primitives cand[:ncand] (ascending, so the
-    first primitive still wins a tie): (t, primitive or -1, aux)."""
+              oy: float, oz: float, dx: float, dy: float, dz: float,
+              reference: bool) -> tuple[float, int, int]:
+    """Closest hit of one ray from the eye over the candidate primitives cand[:ncand] (ascending, so
+    the first primitive wins a tie): (t, primitive or -1, aux)."""
     best = _INF
     prim = -1
     aux = 0
     for j in range(ncand):
         k = cand[j]
-        t, a = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, _INF, False, True)
+        t, a = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, _INF, False, True, reference)
         if t < best:
             best = t
             prim = k
@@ -259,17 +263,24 @@ def intersect(pi: IntArray, pf: Array, seg: Array, chunk: Array, cand: IntArray,
 
 @njit(inline="always", **_OPTS)
 def occluded(pi: IntArray, pf: Array, seg: Array, chunk: Array, last: IntArray, li: int, skip: int,
-             ox: float, oy: float, oz: float, dx: float, dy: float, dz: float, tmax: float) -> bool:
-    """Tracer.occluded for a shadow ray to light li: something strictly between TMIN and tmax. The
-    answer does not depend on the order of the tests, so the primitive that blocked light li last
-    time (last[li]) goes first, and `skip` (a convex primitive the ray leaves, which it cannot meet
-    again) not at all."""
+             ox: float, oy: float, oz: float, dx: float, dy: float, dz: float, tmax: float,
+             reference: bool) -> bool:
+    """A shadow ray to light li: something strictly between TMIN and tmax. The answer does not
+    depend on the order of the tests, so the fast variant tries the primitive that blocked light li
+    last time (last[li]) first, and `skip` (a convex primitive the ray leaves, which it cannot meet
+    again) not at all; the reference variant takes every primitive's closest hit in order."""
+    if reference:
+        for k in range(pi.shape[0]):
+            t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, False, False, True)
+            if t < tmax:
+                return True
+        return False
     first = last[li]
     for j in range(-1, pi.shape[0]):
         k = first if j < 0 else j
         if k < 0 or k == skip or (j >= 0 and k == first):
             continue
-        t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False)
+        t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False, False)
         if t < tmax:
             last[li] = k
             return True
@@ -353,3 +364,34 @@ def surface(pi: IntArray, pf: Array, seg: Array, k: int, aux: int, px: float, py
     nz = mx * pf[k, 2] + my * pf[k, 6] + mz * pf[k, 10]
     norm = max(math.sqrt(nx * nx + ny * ny + nz * nz), 1e-300)
     return nx / norm, ny / norm, nz / norm, lx, ly, lz, u, v
+
+
+@njit(**_OPTS)
+def closest_hits(pi: IntArray, pf: Array, seg: Array, chunk: Array, o: Array, d: Array, reference: bool,
+                 t_out: Array, k_out: IntArray, aux_out: IntArray) -> None:
+    """Closest hit (t, primitive or -1, aux) of every world ray o[i] + t·d[i], t > TMIN, with the
+    kernels' own tests: ray queries outside a render (tests, picking)."""
+    for i in range(o.shape[0]):
+        best = _INF
+        prim = -1
+        aux = 0
+        for k in range(pi.shape[0]):
+            t, a = hit_prim(pi, pf, seg, chunk, k, o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2],
+                            TMIN, _INF, False, False, reference)
+            if t < best:
+                best = t
+                prim = k
+                aux = a
+        t_out[i] = best
+        k_out[i] = prim
+        aux_out[i] = aux
+
+
+@njit(**_OPTS)
+def surfaces(pi: IntArray, pf: Array, seg: Array, k: IntArray, aux: IntArray, p: Array, out: Array) -> None:
+    """`surface` at world hits p[i] on primitives k[i]: out[i] = unit world normal (3), object-space
+    point (3), (u, v)."""
+    for i in range(p.shape[0]):
+        r = surface(pi, pf, seg, k[i], aux[i], p[i, 0], p[i, 1], p[i, 2])
+        for c in range(8):
+            out[i, c] = r[c]

@@ -1,8 +1,12 @@
-"""The seven procedural textures and bilinear picture lookup, one hit at a time, for numba.
+"""The seven procedural textures of the thesis (B.3.6, Table D.2) and bilinear picture lookup, one
+point at a time, compiled with numba: the only implementation, called by the render kernel and (through
+textures.evaluate_texture / sample_bilinear) by the Mitsuba export's texture baking.
 
-Each function is the scalar transcription of its numpy twin in textures.py (same constants, same
-order of operations where a threshold depends on it), so the two paths agree to round-off. Texture
-ids come from jit_scene.texture_ids().
+The thesis names the textures but its Table D.2 (pictures of them) is lost, so each pattern is
+designed here and defined exactly in docs/render.md. 2D textures read the primitive's normalised
+parametrisation (u, v); 3D textures read the hit point in the object's CS, in metres. A surface's
+`scale` repeats a 2D pattern `scale` times over [0, 1] and shrinks a 3D pattern by `scale`. A
+texture's id is its index in TEXTURE_NAMES.
 """
 
 from __future__ import annotations
@@ -42,6 +46,11 @@ JIT_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH, "parall
 warnings.filterwarnings("ignore", category=NumbaPerformanceWarning,
                         message="\\nThe keyword argument 'parallel=True' was specified but no transformation")
 _OPTS = JIT_OPTS
+
+#: The procedural textures by kernel id, and the coordinates each reads (2: (u, v); 3: object point).
+TEXTURE_NAMES = ("chessboard", "chessboard3d", "mandelbrot", "rainbow", "rubik", "waves", "yinyang")
+TEXTURE_DIMS = {"chessboard": 2, "chessboard3d": 3, "mandelbrot": 2, "rainbow": 2, "rubik": 2, "waves": 3,
+                "yinyang": 2}
 
 LIGHT_V = 0.9
 DARK_V = 0.05
@@ -193,7 +202,24 @@ def procedural(tex: int, u: float, v: float, x: float, y: float, z: float,
         return rubik(u, v, scale)
     if tex == 5:
         return waves(x, y, z, scale)
-    return yinyang(u, v, scale)
+    if tex == 6:
+        return yinyang(u, v, scale)
+    raise ValueError("unknown procedural texture id")
+
+
+@njit(**_OPTS)
+def procedural_many(tex: int, uv: Array, local: Array, scale: float, out: Array) -> None:
+    """procedural at every row of uv (N, 2) / local (N, 3), into out (N, 3)."""
+    for i in range(uv.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = procedural(tex, uv[i, 0], uv[i, 1], local[i, 0], local[i, 1],
+                                                     local[i, 2], scale)
+
+
+@njit(**_OPTS)
+def picture_many(pixels: Array, meta: IntArray, uv: Array, scale: float, out: Array) -> None:
+    """picture 0 of (pixels, meta) at every row of uv (N, 2), into out (N, 3)."""
+    for i in range(uv.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = picture(pixels, meta, 0, uv[i, 0], uv[i, 1], scale)
 
 
 @njit(inline="always", **_OPTS)

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 from fdd_engine.frame import FrameState, ObjectState
 from fdd_engine.render.camera import View
 from fdd_engine.render.clip import NEAR_FACTOR, clip_segments
-from fdd_engine.render.materials import RenderError
+from fdd_engine.render.errors import RenderError
 from fdd_engine.render.raster import composite, line_coverage
 from fdd_engine.space import at
 from fdd_engine.space.curves import path_for, sample

@@ -1,28 +1,27 @@
-"""The JIT (numba) Phong engine against the numpy reference path: the same image, scene by scene."""
+"""The fast variant of the render kernels against the reference variant (the same kernels with every
+culling step and shortcut off): the same image, scene by scene."""
 
 from __future__ import annotations
-
-import logging
 
 import numpy as np
 import pytest
 
 from fdd_engine.frame import SurfaceBlend
 from fdd_engine.render import handmade as hm
+from fdd_engine.render.errors import RenderError
 from fdd_engine.render.image import write_image
-from fdd_engine.render.materials import RenderError
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import TEXTURE_NAMES
 from fdd_engine.space import at
 from fdd_lang import ir
 from fdd_lang.span import Span
 
-pytest.importorskip("numba")
-
 W, H = 48, 36
 #: Largest difference a pixel may show and still count as agreeing.
 TOL = 1e-4
-#: Share of pixels allowed to differ more (rays grazing a silhouette or a texture edge).
+#: Share of pixels allowed to differ more: the fast variant starts primary rays at the eye's stored
+#: local position, whose round-off differs from the transformed one, so a ray grazing a silhouette or
+#: a texture edge may fall on the other side.
 EDGE_SHARE = 0.005
 
 
@@ -35,9 +34,9 @@ def tex(name: str, scale: float = 1.0, **kw) -> ir.SurfaceState:
 
 
 def both(frame, w: int = W, h: int = H, **opts) -> tuple[np.ndarray, np.ndarray]:
-    jit = render_phong(frame, w, h, PhongOptions(engine="jit", **opts))
-    ref = render_phong(frame, w, h, PhongOptions(engine="numpy", **opts))
-    return jit, ref
+    fast = render_phong(frame, w, h, PhongOptions(variant="fast", **opts))
+    ref = render_phong(frame, w, h, PhongOptions(variant="reference", **opts))
+    return fast, ref
 
 
 def differing_share(a: np.ndarray, b: np.ndarray) -> float:
@@ -81,17 +80,17 @@ def every_primitive(surfaces: dict[str, ir.SurfaceState | SurfaceBlend] | None =
 @pytest.mark.parametrize("spp", [1, 4])
 @pytest.mark.parametrize("falloff", ["none", "inverse-square"])
 def test_every_primitive_with_shadows_agrees(spp: int, falloff: str) -> None:
-    jit, ref = both(every_primitive(), spp=spp, falloff=falloff)
-    assert_agree(jit, ref)
+    fast, ref = both(every_primitive(), spp=spp, falloff=falloff)
+    assert_agree(fast, ref)
     assert ref.max() > 0.1  # the scene is lit, not a black image agreeing with a black image
 
 
 def test_without_shadows_and_with_a_background_agrees() -> None:
-    jit, ref = both(every_primitive(), spp=4, shadows=False, background=(0.1, 0.2, 0.3), seed=7)
-    assert_agree(jit, ref)
-    with_shadows = render_phong(every_primitive(), W, H, PhongOptions(spp=4, seed=7, engine="jit",
+    fast, ref = both(every_primitive(), spp=4, shadows=False, background=(0.1, 0.2, 0.3), seed=7)
+    assert_agree(fast, ref)
+    with_shadows = render_phong(every_primitive(), W, H, PhongOptions(spp=4, seed=7,
                                                                       background=(0.1, 0.2, 0.3)))
-    assert differing_share(with_shadows, jit) > 0.02  # shadows=False did reach the kernel
+    assert differing_share(with_shadows, fast) > 0.02  # shadows=False did reach the kernel
 
 
 @pytest.mark.parametrize("spp", [1, 4])
@@ -100,20 +99,20 @@ def test_all_procedural_textures_agree(spp: int) -> None:
     assert len(names) == 7
     surfaces = {"ball": tex(names[0], 2.0), "can": tex(names[4], 1.5), "floor": tex(names[1], 1.3),
                 "arc": tex(names[3], 3.0), "egg": tex(names[6], 1.0)}
-    jit, ref = both(every_primitive(surfaces), spp=spp)
-    assert_agree(jit, ref)
+    fast, ref = both(every_primitive(surfaces), spp=spp)
+    assert_agree(fast, ref)
     # the others on the big surfaces
     surfaces = {"ball": tex("mandelbrot", 1.0), "floor": tex("waves", 0.7), "can": tex("rainbow", 2.0),
                 "egg": tex("chessboard", 3.0, specular=(0.3, 0.3, 0.3)), "arc": tex("waves")}
-    jit, ref = both(every_primitive(surfaces), spp=spp)
-    assert_agree(jit, ref)
+    fast, ref = both(every_primitive(surfaces), spp=spp)
+    assert_agree(fast, ref)
 
 
 def test_mandelbrot_on_a_plane_in_close_up() -> None:
     cam = hm.camera_state((0, 0, 4), (0, 0, 0), distance=2.0, magnification=1.0, up=(0, 1, 0))
     f = hm.frame([hm.state("p", ir.Plane(4, 4), surface=tex("mandelbrot", 1.0))], cam, ambient=(1, 1, 1))
-    jit, ref = both(f, 64, 64, spp=4)
-    assert_agree(jit, ref)
+    fast, ref = both(f, 64, 64, spp=4)
+    assert_agree(fast, ref)
     assert np.ptp(ref) > 0.5  # set and escape colours both visible
 
 
@@ -130,48 +129,41 @@ def test_picture_textures_and_blends_agree(tmp_path) -> None:
         "egg": SurfaceBlend(grey, tex("rubik", 2.0), 1.5),  # weights above 1 count as 1
         "arc": SurfaceBlend(tex("waves", emission=(0.1, 0.0, 0.0)), tex("chessboard3d"), 0.5),
     }
-    jit, ref = both(every_primitive(surfaces), spp=4, base_dir=tmp_path)
-    assert_agree(jit, ref)
+    fast, ref = both(every_primitive(surfaces), spp=4, base_dir=tmp_path)
+    assert_agree(fast, ref)
 
 
 def test_emission_exponent_zero_and_specular_only_surfaces_agree() -> None:
     surfaces = {"ball": colour((0.0, 0.0, 0.0), specular=(0.9, 0.9, 0.9), exponent=0.0),
                 "egg": colour((0.2, 0.2, 0.2), emission=(0.3, 0.1, 0.0), specular=(0.4, 0.4, 0.4),
                               exponent=200.0)}
-    jit, ref = both(every_primitive(surfaces), spp=1)
-    assert_agree(jit, ref)
+    fast, ref = both(every_primitive(surfaces), spp=1)
+    assert_agree(fast, ref)
 
 
 def test_empty_and_unlit_frames_agree() -> None:
     cam = hm.camera_state((-5, 0, 0), (0, 0, 0))
     empty = hm.frame([], cam)
-    jit, ref = both(empty, background=(0.2, 0.3, 0.4))
-    assert np.array_equal(jit, ref)
+    fast, ref = both(empty, background=(0.2, 0.3, 0.4))
+    assert np.array_equal(fast, ref)
     unlit = hm.frame([hm.state("s", ir.Sphere(1.0), surface=colour((0.5, 0.2, 0.1))),
                       hm.state("gone", ir.Sphere(3.0), exists=False)], cam, ambient=(0.5, 0.5, 0.5))
-    jit, ref = both(unlit, spp=4)
-    assert_agree(jit, ref)
+    fast, ref = both(unlit, spp=4)
+    assert_agree(fast, ref)
 
 
 def test_agreement_can_fail() -> None:
     """The comparison is sharp: a camera moved by a hair, or another sampling seed, breaks it."""
     f = every_primitive()
-    ref = render_phong(f, W, H, PhongOptions(spp=4, engine="numpy"))
+    ref = render_phong(f, W, H, PhongOptions(spp=4, variant="reference"))
     cam = f.camera
     moved = np.array(cam.world, copy=True)
     moved[:3, 3] += moved[:3, 1] * 0.02  # 2 cm sideways
     shifted = hm.frame(f.objects, hm.state("camera", cam.obj.geometry, moved), f.ambient)
-    jit_shifted = render_phong(shifted, W, H, PhongOptions(spp=4, engine="jit"))
-    assert differing_share(jit_shifted, ref) > 10 * EDGE_SHARE
-    reseeded = render_phong(f, W, H, PhongOptions(spp=4, seed=1, engine="jit"))
+    fast_shifted = render_phong(shifted, W, H, PhongOptions(spp=4))
+    assert differing_share(fast_shifted, ref) > 10 * EDGE_SHARE
+    reseeded = render_phong(f, W, H, PhongOptions(spp=4, seed=1))
     assert differing_share(reseeded, ref) > 10 * EDGE_SHARE
-
-
-def test_auto_engine_is_the_jit_and_tiles_do_not_matter() -> None:
-    f = every_primitive()
-    auto = render_phong(f, W, H, PhongOptions(spp=2))
-    jit = render_phong(f, W, H, PhongOptions(spp=2, engine="jit", tile=5))
-    assert np.array_equal(auto, jit)
 
 
 def test_one_thread_renders_with_the_serial_kernel_to_the_same_bytes(monkeypatch) -> None:
@@ -182,7 +174,7 @@ def test_one_thread_renders_with_the_serial_kernel_to_the_same_bytes(monkeypatch
     from fdd_engine.render import jit_kernels
 
     f = every_primitive({"floor": tex("chessboard", 2.0), "ball": tex("yinyang")})
-    opts = PhongOptions(spp=4, engine="jit")
+    opts = PhongOptions(spp=4)
     parallel = render_phong(f, W, H, opts)
     calls: list[str] = []
     serial_kernel = jit_kernels.render_kernel_serial
@@ -199,38 +191,42 @@ def test_one_thread_renders_with_the_serial_kernel_to_the_same_bytes(monkeypatch
     assert serial.max() > 0.1
 
 
-def test_unknown_engine_is_a_render_error() -> None:
-    with pytest.raises(RenderError, match="unknown Phong engine 'cuda'"):
-        render_phong(every_primitive(), 8, 6, PhongOptions(engine="cuda"))
+def test_the_reference_variant_runs_the_serial_kernel_to_the_same_bytes_too() -> None:
+    from fdd_engine.render.threads import numba_threads
+
+    f = every_primitive({"floor": tex("rubik", 2.0)})
+    opts = PhongOptions(spp=4, variant="reference")
+    parallel = render_phong(f, W, H, opts)
+    with numba_threads(1):
+        serial = render_phong(f, W, H, opts)
+    assert np.array_equal(serial, parallel)
 
 
-def test_unsupported_frames_fall_back_to_numpy_with_a_logged_reason(caplog) -> None:
+def test_unknown_variant_is_a_render_error() -> None:
+    with pytest.raises(RenderError, match="unknown Phong variant 'numpy'"):
+        render_phong(every_primitive(), 8, 6, PhongOptions(variant="numpy"))
+
+
+@pytest.mark.parametrize("variant", ["fast", "reference"])
+def test_a_bad_surface_is_an_error_even_where_no_ray_sees_it(variant: str) -> None:
+    """No fallback: the frame is refused, with the surface's position, whichever object carries it."""
     span = Span.of("scene.fdd", 4, 2, 4, 20)
     bad = ir.SurfaceState(0, 0, kind="texture", texture="marble", span=span)
-    f = every_primitive({"floor": bad})
-    with caplog.at_level(logging.INFO, logger="fdd_engine.render.jit"):
-        with pytest.raises(RenderError, match=r"scene.fdd:5:3: unknown texture 'marble'"):
-            render_phong(f, 8, 6, PhongOptions(engine="jit"))
-    assert "marble" in caplog.text and "numpy" in caplog.text
-    # a bad surface that no ray sees: the numpy path renders the frame, as it always did
-    hidden = every_primitive({"egg": bad})
-    hidden = hm.frame([o for o in hidden.objects if o.obj.name != "egg"] +
-                      [hm.state("egg", ir.Sphere(0.1), position=(50, 50, -50), surface=bad)],
+    with pytest.raises(RenderError, match=r"scene.fdd:5:3: unknown texture 'marble'"):
+        render_phong(every_primitive({"floor": bad}), 8, 6, PhongOptions(variant=variant))
+    hidden = every_primitive()
+    hidden = hm.frame([*hidden.objects, hm.state("far", ir.Sphere(0.1), position=(50, 50, -50), surface=bad)],
                       hidden.camera, hidden.ambient)
-    caplog.clear()
-    with caplog.at_level(logging.INFO, logger="fdd_engine.render.jit"):
-        img = render_phong(hidden, 8, 6, PhongOptions(engine="jit"))
-    assert "marble" in caplog.text
-    assert np.array_equal(img, render_phong(hidden, 8, 6, PhongOptions(engine="numpy")))
+    with pytest.raises(RenderError, match=r"scene.fdd:5:3: unknown texture 'marble'"):
+        render_phong(hidden, 8, 6, PhongOptions(variant=variant))
 
 
-def test_auto_engine_uses_numpy_for_small_frames_and_jit_for_large_ones():
-    from fdd_engine.render import phong
-
-    small = phong.JIT_MIN_SAMPLES - 1
-    assert phong._use_jit("auto", small) is False
-    assert phong._use_jit("numpy", 10 * phong.JIT_MIN_SAMPLES) is False
-    from fdd_engine.render.jit import numba_available
-
-    assert phong._use_jit("auto", phong.JIT_MIN_SAMPLES) is numba_available()
-    assert phong._use_jit("jit", 1) is numba_available()
+def test_non_finite_input_and_unknown_falloff_are_render_errors() -> None:
+    f = every_primitive()
+    nan_world = np.array(f.objects[0].world, copy=True)
+    nan_world[0, 3] = np.nan
+    bad = hm.frame([hm.state("ball", ir.Sphere(0.7), nan_world), *f.objects[1:]], f.camera, f.ambient)
+    with pytest.raises(RenderError, match="object 'ball'"):
+        render_phong(bad, 8, 6)
+    with pytest.raises(RenderError, match="unknown light falloff 'linear'"):
+        render_phong(f, 8, 6, PhongOptions(falloff="linear"))

@@ -63,7 +63,7 @@ def run_case(name: str, t: float, options: cc.CrosscheckOptions) -> tuple[cc.Cro
 
 def bake_study(options: cc.CrosscheckOptions) -> list[tuple[str, cc.CrosscheckResult]]:
     """A chessboard plane filling the view: the exporter's bake resolution against 2x and 4x it."""
-    from fdd_engine.export import mitsuba_shapes
+    from fdd_engine.export import mitsuba_surface
     from fdd_engine.render import handmade
     from fdd_engine.space import at
     from fdd_lang import ir
@@ -74,13 +74,13 @@ def bake_study(options: cc.CrosscheckOptions) -> list[tuple[str, cc.CrosscheckRe
     cam = handmade.camera_state((0.2, -1.2, 1.2), (0.2, 0.0, 0.0), distance=1.0, magnification=1.5)
     frame = handmade.frame([plane, lamp, cam], cam, ambient=(0, 0, 0))
     rows = []
-    base = mitsuba_shapes.TEXTURE_RES
+    base = mitsuba_surface.TEXTURE_RES
     for res in (base, 2 * base, 4 * base):
-        mitsuba_shapes.TEXTURE_RES = res
+        mitsuba_surface.TEXTURE_RES = res
         try:
             rows.append((f"chessboard close-up, bake {res}", cc.crosscheck(frame, options)))
         finally:
-            mitsuba_shapes.TEXTURE_RES = base
+            mitsuba_surface.TEXTURE_RES = base
     return rows
 
 

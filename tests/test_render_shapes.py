@@ -13,8 +13,9 @@ from fdd_engine.render import handmade as hm
 from fdd_engine.render import jit_shapes
 from fdd_engine.render.camera import View
 from fdd_engine.render.jit_scene import PI_NEEDS_UV, JitScene, flatten
-from fdd_engine.render.shapes import TUBE_RADIUS, Primitive, primitives
 from fdd_engine.render.textures import PictureCache
+from fdd_engine.shapes import Primitive, primitives
+from fdd_engine.shapes.tube import TUBE_RADIUS
 from fdd_engine.space import at
 from fdd_lang import ir
 

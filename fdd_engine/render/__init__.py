@@ -2,6 +2,7 @@
 
 One module per concept (docs/render.md): camera, clip, raster, shapes, lights, textures, errors,
 phong (the ray tracer's front; its compiled kernels in jit_*), wireframe, image; handmade builds
-frames without a scene file (tests, benchmarks). Nothing is imported here, so that a command pays
-only for the modules it uses (`fddc render --shading wireframe` never loads numba).
+frames without a scene file (tests, benchmarks). What each kind of object is (its ray test, outline,
+export) lives in fdd_engine.shapes. Nothing is imported here, so that a command pays only for the
+modules it uses.
 """

@@ -15,22 +15,11 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_scene import (
-    PF_W,
-    PI_KIND,
-    PI_STATE_A,
-    PI_STATE_B,
-    SF_KD,
-    SF_KE,
-    SF_KS,
-    SF_N,
-    SF_SCALE,
-    ST_PICTURE,
-    ST_TEXTURE,
-    TUBE,
-)
-from fdd_engine.render.jit_shapes import intersect, occluded, pixel_candidates, surface
-from fdd_engine.render.jit_textures import JIT_OPTS, picture, procedural
+from fdd_engine.render.jit_options import JIT_OPTS
+from fdd_engine.render.jit_scene import SF_KD, SF_KE, SF_KS, SF_N, SF_SCALE, ST_PICTURE, ST_TEXTURE
+from fdd_engine.render.jit_shapes import TUBE, intersect, occluded, pixel_candidates, surface
+from fdd_engine.render.jit_textures import picture, procedural
+from fdd_engine.shapes.layout import PF_W, PI_KIND, PI_STATE_A, PI_STATE_B
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -10,7 +10,6 @@ non-finite camera or object parameters), whether or not a ray would have seen th
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,8 +19,32 @@ from fdd_engine.frame import FrameState
 from fdd_engine.render.camera import View
 from fdd_engine.render.errors import RenderError, where
 from fdd_engine.render.lights import FALLOFFS, point_lights
-from fdd_engine.render.shapes import CylinderPrim, PlanePrim, Primitive, SpherePrim, TubePrim
 from fdd_engine.render.textures import TEXTURE_DIMS, TEXTURE_NAMES, PictureCache, TextureError
+from fdd_engine.shapes import Primitive, plane
+from fdd_engine.shapes.layout import (
+    CULL_ABS,
+    CULL_REL,
+    PF_BR,
+    PF_BX,
+    PF_BZ,
+    PF_COLS,
+    PF_CR2,
+    PF_CX,
+    PF_EYE,
+    PF_NRM,
+    PF_P0,
+    PF_P1,
+    PF_W,
+    PI_CHUNK0,
+    PI_COLS,
+    PI_KIND,
+    PI_NCHUNK,
+    PI_NEEDS_UV,
+    PI_NSEG,
+    PI_SEG0,
+    PI_STATE_A,
+    PI_STATE_B,
+)
 from fdd_lang import ir
 
 Array = NDArray[np.float64]
@@ -29,20 +52,6 @@ IntArray = NDArray[np.int64]
 
 __all__ = ["JitScene", "flatten", "texture_ids"]
 
-# primitive kinds
-SPHERE, CYLINDER, PLANE, TUBE = 0, 1, 2, 3
-# prim_i columns
-PI_KIND, PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV = range(8)
-PI_COLS = 8
-# prim_f columns: 0..11 inverse world matrix rows 0-2 (row-major 3 x 4), then shape parameters
-PF_P0, PF_P1, PF_W, PF_BX, PF_BY, PF_BZ, PF_BR = 12, 13, 14, 15, 16, 17, 18
-# a world-space sphere enclosing the primitive (with a safety margin): rays that miss it skip the test
-PF_CX, PF_CR2 = 19, 22
-# the eye in the primitive's CS (every primary ray starts there), a plane's constant world normal
-PF_EYE, PF_NRM = 23, 26
-PF_COLS = 29
-#: Relative and absolute margins on the culling spheres, far above the round-off of any hit test.
-CULL_REL, CULL_ABS = 1e-6, 1e-9
 # surface state kinds and float columns
 ST_COLOUR, ST_TEXTURE, ST_PICTURE = 0, 1, 2
 SF_KD, SF_KS, SF_KE, SF_N, SF_SCALE = 0, 3, 6, 9, 10
@@ -123,30 +132,12 @@ def _needs_uv(kind: int, ident: int) -> bool:
     return kind == ST_PICTURE or (kind == ST_TEXTURE and TEXTURE_DIMS[TEXTURE_NAMES[ident]] == 2)
 
 
-def _shape_row(p: Primitive) -> tuple[int, list[float]]:
-    if isinstance(p, SpherePrim):
-        return SPHERE, [p.radius, 0.0]
-    if isinstance(p, CylinderPrim):
-        return CYLINDER, [p.radius, p.height]
-    if isinstance(p, PlanePrim):
-        return PLANE, [p.width, p.depth]
-    if isinstance(p, TubePrim):
-        return TUBE, [p.radius, 0.0]
-    raise TypeError(f"primitive type {type(p).__name__} has no kernel")
-
-
 def _cull_sphere(p: Primitive) -> tuple[Array, float]:
     """Centre and squared radius of a world sphere that certainly contains every hit on p."""
-    if isinstance(p, TubePrim):
-        centre, radius = np.asarray(p.centre, dtype=np.float64), float(p.bound)
+    if p.tube is not None:
+        centre, radius = np.asarray(p.tube.centre, dtype=np.float64), float(p.tube.bound)
     else:
-        if isinstance(p, SpherePrim):
-            local, r = np.zeros(3), abs(p.radius)
-        elif isinstance(p, CylinderPrim):
-            local, r = np.array([0.0, 0.0, p.height / 2]), math.hypot(p.radius, p.height / 2)
-        else:
-            assert isinstance(p, PlanePrim)
-            local, r = np.zeros(3), math.hypot(p.width / 2, p.depth / 2)
+        local, r = p.shape.local_bound(p.state.obj.geometry)
         world = np.asarray(p.world, dtype=np.float64)
         centre = world[:3, :3] @ local + world[:3, 3]
         radius = r * float(np.linalg.norm(world[:3, :3], 2))
@@ -178,7 +169,7 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
     eye = view.eye_world
     for k, p in enumerate(prims):
         assert p.index == k, "primitives are numbered in order"
-        kind, params = _shape_row(p)
+        kind = p.shape.KERNEL_ID
         blend = p.state.surface
         a = _state_index(blend.a, states, st_i, st_f, pictures, pics, images)
         b, w = -1, 0.0
@@ -188,23 +179,27 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
         needs = _needs_uv(*st_i[a]) or (b >= 0 and _needs_uv(*st_i[b]))
         prim_i[k, [PI_KIND, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV]] = kind, a, b, int(needs)
         prim_f[k, :12] = np.asarray(p.inverse, dtype=np.float64)[:3, :4].reshape(-1)
-        prim_f[k, PF_P0], prim_f[k, PF_P1], prim_f[k, PF_W] = params[0], params[1], w
+        prim_f[k, PF_W] = w
         centre, r2 = _cull_sphere(p)
         prim_f[k, PF_CX:PF_CX + 3] = centre
         prim_f[k, PF_CR2] = r2
         inv = np.asarray(p.inverse, dtype=np.float64)
         prim_f[k, PF_EYE:PF_EYE + 3] = inv[:3, :3] @ eye + inv[:3, 3]
-        if kind == PLANE:
-            n = inv[2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3], as Primitive.surface computes it
+        if p.tube is not None:
+            t = p.tube
+            prim_f[k, PF_P0] = t.radius
+            prim_i[k, [PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK]] = n_seg, len(t.a), n_chunk, len(t.chunk_mid)
+            prim_f[k, PF_BX:PF_BZ + 1] = t.centre
+            prim_f[k, PF_BR] = t.bound
+            segs.append(np.column_stack([t.a, t.b, t.seg_mid, t.seg_half]))
+            chunks.append(np.column_stack([t.chunk_mid, t.chunk_half]))
+            n_seg += len(t.a)
+            n_chunk += len(t.chunk_mid)
+        else:
+            prim_f[k, PF_P0], prim_f[k, PF_P1] = p.shape.params(p.state.obj.geometry)
+        if p.shape is plane:
+            n = inv[2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3]: the plane's normal by the inverse transpose
             prim_f[k, PF_NRM:PF_NRM + 3] = n / max(float(np.linalg.norm(n)), 1e-300)
-        if isinstance(p, TubePrim):
-            prim_i[k, [PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK]] = n_seg, len(p.a), n_chunk, len(p.chunk_mid)
-            prim_f[k, PF_BX:PF_BZ + 1] = p.centre
-            prim_f[k, PF_BR] = p.bound
-            segs.append(np.column_stack([p.a, p.b, p.seg_mid, p.seg_half]))
-            chunks.append(np.column_stack([p.chunk_mid, p.chunk_half]))
-            n_seg += len(p.a)
-            n_chunk += len(p.chunk_mid)
     meta = np.zeros((len(images), 3), dtype=np.int64)
     offset = 0
     for q, img in enumerate(images):

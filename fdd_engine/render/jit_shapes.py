@@ -14,36 +14,18 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_scene import (
-    CYLINDER,
-    PF_BR,
-    PF_BX,
-    PF_CR2,
-    PF_CX,
-    PF_EYE,
-    PF_NRM,
-    PF_P0,
-    PF_P1,
-    PI_CHUNK0,
-    PI_KIND,
-    PI_NCHUNK,
-    PI_NEEDS_UV,
-    PI_NSEG,
-    PI_SEG0,
-    SPHERE,
-    TUBE,
-)
-from fdd_engine.render.jit_textures import JIT_OPTS, pymod
+from fdd_engine.render.jit_options import JIT_OPTS
+from fdd_engine.shapes import cylinder, plane, sphere, tube
+from fdd_engine.shapes.layout import PF_CR2, PF_CX, PF_EYE, PF_NRM, PF_P0, PF_P1, PI_KIND, PI_NEEDS_UV
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 _OPTS = JIT_OPTS
 _INF = np.inf
-_TWO_PI = 2.0 * np.pi
-_CHUNK = 8
-"""Segments per chunk of a tube's first culling level (shapes._CHUNK)."""
 TMIN = 1e-9
+# kernel ids of the shapes (fdd_engine.shapes: each module's KERNEL_ID)
+SPHERE, CYLINDER, PLANE, TUBE = sphere.KERNEL_ID, cylinder.KERNEL_ID, plane.KERNEL_ID, tube.KERNEL_ID
 
 
 @njit(inline="always", **_OPTS)
@@ -58,149 +40,6 @@ def _to_local_dir(pf: Array, k: int, x: float, y: float, z: float) -> tuple[floa
     return (x * pf[k, 0] + y * pf[k, 1] + z * pf[k, 2],
             x * pf[k, 4] + y * pf[k, 5] + z * pf[k, 6],
             x * pf[k, 8] + y * pf[k, 9] + z * pf[k, 10])
-
-
-@njit(**_OPTS)
-def _sphere(r: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-            tmin: float) -> float:
-    a = dx * dx + dy * dy + dz * dz
-    b = ox * dx + oy * dy + oz * dz
-    c = ox * ox + oy * oy + oz * oz - r * r
-    disc = b * b - a * c
-    if not (disc >= 0.0 and a > 0.0):
-        return _INF
-    sq = math.sqrt(disc)
-    t1 = (-b - sq) / a
-    if t1 > tmin:
-        return t1
-    t2 = (-b + sq) / a
-    if t2 > tmin:
-        return t2
-    return _INF
-
-
-@njit(**_OPTS)
-def _cylinder(r: float, h: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-              tmin: float) -> tuple[float, int]:
-    """Closest hit of the capped cylinder: (t, 0 side | 1 bottom cap | 2 top cap)."""
-    best = _INF
-    aux = 0
-    a = dx * dx + dy * dy
-    b = ox * dx + oy * dy
-    c = ox * ox + oy * oy - r * r
-    disc = b * b - a * c
-    if disc >= 0.0 and a > 0.0:
-        sq = math.sqrt(disc)
-        for sgn in (-1.0, 1.0):
-            t = (-b + sgn * sq) / a
-            z = oz + t * dz
-            if t > tmin and z >= 0.0 and z <= h and t < best:
-                best = t
-                aux = 0
-    rr = r * r
-    for cap in (1, 2):
-        zc = 0.0 if cap == 1 else h
-        t = (zc - oz) / dz
-        x = ox + t * dx
-        y = oy + t * dy
-        if math.isfinite(t) and t > tmin and x * x + y * y <= rr and t < best:
-            best = t
-            aux = cap
-    return best, aux
-
-
-@njit(**_OPTS)
-def _plane(w: float, d: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-           tmin: float) -> float:
-    t = -oz / dz
-    x = ox + t * dx
-    y = oy + t * dy
-    if math.isfinite(t) and t > tmin and abs(x) <= w / 2 and abs(y) <= d / 2:
-        return t
-    return _INF
-
-
-@njit(**_OPTS)
-def _capsule(ax: float, ay: float, az: float, bx: float, by: float, bz: float, r: float, ox: float,
-             oy: float, oz: float, dx: float, dy: float, dz: float) -> float:
-    """shapes._capsule for one unit ray and the capsule a-b: entry distance or inf."""
-    r2 = r * r
-    bax, bay, baz = bx - ax, by - ay, bz - az
-    oax, oay, oaz = ox - ax, oy - ay, oz - az
-    baba = bax * bax + bay * bay + baz * baz
-    bard = bax * dx + bay * dy + baz * dz
-    baoa = bax * oax + bay * oay + baz * oaz
-    rdoa = dx * oax + dy * oay + dz * oaz
-    oaoa = oax * oax + oay * oay + oaz * oaz
-    qa = baba - bard * bard
-    qb = baba * rdoa - baoa * bard
-    qc = baba * oaoa - baoa * baoa - r2 * baba
-    h = qb * qb - qa * qc
-    t = _INF
-    if h >= 0.0 and qa > 1e-300:
-        tb = (-qb - math.sqrt(h)) / qa
-        y = baoa + tb * bard
-        if y > 0.0 and y < baba:
-            t = tb
-    for end in range(2):
-        cx, cy, cz = (ax, ay, az) if end == 0 else (bx, by, bz)
-        ocx, ocy, ocz = ox - cx, oy - cy, oz - cz
-        bb = dx * ocx + dy * ocy + dz * ocz
-        cc = ocx * ocx + ocy * ocy + ocz * ocz - r2
-        hh = bb * bb - cc
-        if hh >= 0.0:
-            tc = -bb - math.sqrt(hh)
-            if tc < t:
-                t = tc
-    return t
-
-
-@njit(**_OPTS)
-def _near(cx: float, cy: float, cz: float, half: float, ox: float, oy: float, oz: float, dx: float,
-          dy: float, dz: float) -> bool:
-    """Unit ray passes within `half` of the centre, not entirely behind it (culling)."""
-    vx, vy, vz = cx - ox, cy - oy, cz - oz
-    along = vx * dx + vy * dy + vz * dz
-    return vx * vx + vy * vy + vz * vz - along * along <= half * half and along > -half
-
-
-@njit(inline="always", **_OPTS)
-def _tube(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: float, oy: float, oz: float,
-          dx: float, dy: float, dz: float, tmin: float, tmax: float, any_hit: bool,
-          reference: bool) -> tuple[float, int]:
-    """A path's tube along one world ray: closest (or, with any_hit, some) hit in (tmin, tmax).
-    The reference variant tests every capsule; the fast one skips those whose bounding spheres
-    (the tube's, a chunk's, a segment's) the ray misses."""
-    best = _INF
-    aux = 0
-    cx, cy, cz, bound = pf[k, PF_BX], pf[k, PF_BX + 1], pf[k, PF_BX + 2], pf[k, PF_BR]
-    ocx, ocy, ocz = ox - cx, oy - cy, oz - cz
-    dd = dx * dx + dy * dy + dz * dz
-    proj = (ocx * dx + ocy * dy + ocz * dz) / dd
-    dist2 = ocx * ocx + ocy * ocy + ocz * ocz - proj * proj * dd
-    if not reference and not dist2 <= bound * bound:
-        return best, aux
-    scale = math.sqrt(dd)
-    ux, uy, uz = dx / scale, dy / scale, dz / scale
-    s0, ns, c0, nc = pi[k, PI_SEG0], pi[k, PI_NSEG], pi[k, PI_CHUNK0], pi[k, PI_NCHUNK]
-    r = pf[k, PF_P0]
-    for c in range(nc):
-        if not reference and not _near(chunk[c0 + c, 0], chunk[c0 + c, 1], chunk[c0 + c, 2],
-                                       chunk[c0 + c, 3], ox, oy, oz, ux, uy, uz):
-            continue
-        for j in range(c * _CHUNK, min((c + 1) * _CHUNK, ns)):
-            s = s0 + j
-            if not reference and not _near(seg[s, 6], seg[s, 7], seg[s, 8], seg[s, 9], ox, oy, oz, ux, uy,
-                                           uz):
-                continue
-            t = _capsule(seg[s, 0], seg[s, 1], seg[s, 2], seg[s, 3], seg[s, 4], seg[s, 5], r, ox, oy, oz,
-                         ux, uy, uz) / scale
-            if t > tmin and t < best:
-                best = t
-                aux = j
-                if any_hit and not reference and t < tmax:
-                    return best, aux
-    return best, aux
 
 
 @njit(inline="always", **_OPTS)
@@ -229,17 +68,20 @@ def hit_prim(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: floa
         return _INF, 0
     kind = pi[k, PI_KIND]
     if kind == TUBE:
-        return _tube(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, tmin, tmax, any_hit, reference)
+        return tube.hit(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, tmin, tmax, any_hit, reference)
     if from_eye and not reference:
         lx, ly, lz = pf[k, PF_EYE], pf[k, PF_EYE + 1], pf[k, PF_EYE + 2]
     else:
         lx, ly, lz = _to_local_point(pf, k, ox, oy, oz)
     ex, ey, ez = _to_local_dir(pf, k, dx, dy, dz)
+    p0, p1 = pf[k, PF_P0], pf[k, PF_P1]
     if kind == SPHERE:
-        return _sphere(pf[k, PF_P0], lx, ly, lz, ex, ey, ez, tmin), 0
+        return sphere.intersect(p0, p1, lx, ly, lz, ex, ey, ez, tmin)
     if kind == CYLINDER:
-        return _cylinder(pf[k, PF_P0], pf[k, PF_P1], lx, ly, lz, ex, ey, ez, tmin)
-    return _plane(pf[k, PF_P0], pf[k, PF_P1], lx, ly, lz, ex, ey, ez, tmin), 0
+        return cylinder.intersect(p0, p1, lx, ly, lz, ex, ey, ez, tmin)
+    if kind == PLANE:
+        return plane.intersect(p0, p1, lx, ly, lz, ex, ey, ez, tmin)
+    raise ValueError("unknown primitive kernel id (fdd_engine.shapes)")
 
 
 @njit(inline="always", **_OPTS)
@@ -310,54 +152,27 @@ def pixel_candidates(pf: Array, cand: IntArray, ex: float, ey: float, ez: float,
     return n
 
 
-@njit(**_OPTS)
-def _phi(x: float, y: float) -> float:
-    return pymod(math.atan2(y, x), _TWO_PI)
-
-
 @njit(inline="always", **_OPTS)
 def surface(pi: IntArray, pf: Array, seg: Array, k: int, aux: int, px: float, py: float,
             pz: float) -> tuple[float, float, float, float, float, float, float, float]:
-    """Primitive.surface at a world hit: unit world normal, object-space point, (u, v)."""
+    """At a world hit on primitive k: unit world normal, object-space point, (u, v)."""
     kind = pi[k, PI_KIND]
     need_uv = pi[k, PI_NEEDS_UV] != 0
     lx, ly, lz = _to_local_point(pf, k, px, py, pz)
-    u = 0.0
-    v = 0.0
     if kind == TUBE:
-        s = pi[k, PI_SEG0] + aux
-        ax, ay, az = seg[s, 0], seg[s, 1], seg[s, 2]
-        abx, aby, abz = seg[s, 3] - ax, seg[s, 4] - ay, seg[s, 5] - az
-        len2 = max(abx * abx + aby * aby + abz * abz, 1e-300)
-        f = ((px - ax) * abx + (py - ay) * aby + (pz - az) * abz) / len2
-        f = min(max(f, 0.0), 1.0)
-        nx, ny, nz = px - (ax + f * abx), py - (ay + f * aby), pz - (az + f * abz)
-        norm = max(math.sqrt(nx * nx + ny * ny + nz * nz), 1e-300)
-        u = (aux + f) / pi[k, PI_NSEG]
-        return nx / norm, ny / norm, nz / norm, lx, ly, lz, u, 0.5
+        nx, ny, nz, u, v = tube.surface(pi, seg, k, aux, px, py, pz)
+        return nx, ny, nz, lx, ly, lz, u, v
     p0, p1 = pf[k, PF_P0], pf[k, PF_P1]
     if kind == SPHERE:
-        mx, my, mz = lx / p0, ly / p0, lz / p0
-        if need_uv:
-            theta = math.asin(min(max(lz / p0, -1.0), 1.0))
-            u = _phi(lx, ly) / _TWO_PI
-            v = (theta + np.pi / 2) / np.pi
+        mx, my, mz, u, v = sphere.surface(p0, p1, aux, lx, ly, lz, need_uv)
     elif kind == CYLINDER:
-        if aux == 0:
-            mx, my, mz = lx / p0, ly / p0, 0.0
-        else:
-            mx, my, mz = 0.0, 0.0, (-1.0 if aux == 1 else 1.0)
-        if need_uv:
-            u = _phi(lx, ly) / _TWO_PI
-            if aux == 0:
-                v = lz / p1 if p1 > 0 else 0.0
-            else:
-                v = math.sqrt(lx * lx + ly * ly) / p0
-    else:
-        if need_uv:
-            u = lx / p0 + 0.5
-            v = ly / p1 + 0.5
+        mx, my, mz, u, v = cylinder.surface(p0, p1, aux, lx, ly, lz, need_uv)
+    elif kind == PLANE:
+        _, _, _, u, v = plane.surface(p0, p1, aux, lx, ly, lz, need_uv)
+        # a plane's world normal is constant: stored once (jit_scene.flatten)
         return pf[k, PF_NRM], pf[k, PF_NRM + 1], pf[k, PF_NRM + 2], lx, ly, lz, u, v
+    else:
+        raise ValueError("unknown primitive kernel id (fdd_engine.shapes)")
     # inverse transpose: n_world = n_local @ inverse[:3, :3]
     nx = mx * pf[k, 0] + my * pf[k, 4] + mz * pf[k, 8]
     ny = mx * pf[k, 1] + my * pf[k, 5] + mz * pf[k, 9]

@@ -12,39 +12,16 @@ texture's id is its index in TEXTURE_NAMES.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 from numba import njit
-from numba.core.cpu_options import ParallelOptions
-from numba.core.errors import NumbaPerformanceWarning
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_cache import ensure_fresh
-
-# before the first function of the JIT modules loads from Numba's cache (this module is the first
-# of them any other imports): cached code must match all of their sources
-ensure_fresh()
+from fdd_engine.render.jit_options import JIT_OPTS
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-#: LLVM fast-math flags of every kernel (docs/render.md, "JIT path", explains the choice).
-FASTMATH = {"arcp", "contract"}
-#: Numba's parallel pipeline with every parallel transform off: nothing becomes a parallel loop, so
-#: code built with it never enters OpenMP, yet Numba generates it several times faster than with its
-#: plain pipeline, for the same results (measured: the row function drew a 320x240 spp 16 frame on
-#: one thread in 0.056 s against 0.41 s; docs/render.md, "Compilation pipeline").
-NO_PARALLEL_TRANSFORMS = ParallelOptions({"comprehension": False, "prange": False, "setitem": False,
-                                          "reduction": False, "numpy": False, "stencil": False,
-                                          "fusion": False, "inplace_binop": False})
-"""An options object, not a dict: Numba empties a dict of parallel options as it reads it, so one dict
-shared by several functions would turn every transform on for all but the first (it did)."""
-#: Compile options shared by every JIT function (cached to disk; numpy semantics for division).
-JIT_OPTS = {"cache": True, "error_model": "numpy", "fastmath": FASTMATH, "parallel": NO_PARALLEL_TRANSFORMS}
-# what Numba says of each function built so, once per compilation
-warnings.filterwarnings("ignore", category=NumbaPerformanceWarning,
-                        message="\\nThe keyword argument 'parallel=True' was specified but no transformation")
 _OPTS = JIT_OPTS
 
 #: The procedural textures by kernel id, and the coordinates each reads (2: (u, v); 3: object point).

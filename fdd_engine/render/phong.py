@@ -29,8 +29,9 @@ from fdd_engine.frame import FrameState
 from fdd_engine.render.camera import View
 from fdd_engine.render.errors import RenderError
 from fdd_engine.render.jit_scene import flatten
-from fdd_engine.render.shapes import TUBE_RADIUS, primitives
 from fdd_engine.render.textures import PictureCache
+from fdd_engine.shapes import primitives
+from fdd_engine.shapes.tube import TUBE_RADIUS
 
 __all__ = ["BACKGROUND", "VARIANTS", "PhongOptions", "render_phong", "row_stride"]
 

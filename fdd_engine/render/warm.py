@@ -17,21 +17,20 @@ __all__ = ["warm_kernels"]
 
 
 def _frame():  # type: ignore[no-untyped-def]
-    """One of every drawable kind, a textured and a blended surface, two lights."""
+    """One of every drawable kind (fdd_engine.shapes), a textured and a blended surface, two lights."""
     from fdd_engine.frame import SurfaceBlend
     from fdd_engine.render import handmade as hm
+    from fdd_engine.shapes import MODULES
     from fdd_lang import ir
 
     tex = ir.SurfaceState(0.0, 0.0, kind="texture", texture="chessboard", specular=(0.3, 0.3, 0.3))
     plain = ir.SurfaceState(0.0, 0.0, diffuse=(0.7, 0.2, 0.1))
-    objs = [hm.state("ball", ir.Sphere(0.7), position=(0, 0, 0.9), surface=SurfaceBlend(tex, plain, 0.4)),
-            hm.state("can", ir.Cylinder(0.4, 1.1), position=(1.3, 1.0, 0.0), surface=plain),
-            hm.state("floor", ir.Plane(6, 5), surface=tex),
-            hm.state("arc", ir.BSplineCurve(((0, -2, 0.2), (1, -1.5, 1.8), (2, -0.5, 0.4), (2, 0.5, 1.4))),
-                     surface=plain),
-            hm.state("key", ir.Light((1.0, 0.95, 0.9), 0.9), position=(-3, -4, 6)),
-            hm.state("fill", ir.Light((0.5, 0.6, 1.0), 0.5), position=(4, -2, 3))]
-    cam = hm.camera_state((-5.0, -4.0, 3.5), (0.2, 0.0, 0.5), distance=1.2, magnification=1.0)
+    examples = [g for m in MODULES for g in m.EXAMPLES]
+    objs = [hm.state(f"{g.kind}{i}", g, position=(0.0, 1.5 * i - 3.0, 0.0),
+                     surface=SurfaceBlend(tex, plain, 0.4) if i % 2 else tex) for i, g in enumerate(examples)]
+    objs += [hm.state("key", ir.Light((1.0, 0.95, 0.9), 0.9), position=(-3, -4, 6)),
+             hm.state("fill", ir.Light((0.5, 0.6, 1.0), 0.5), position=(4, -2, 3))]
+    cam = hm.camera_state((-7.0, -2.0, 3.5), (0.0, 0.0, 0.5), distance=1.2, magnification=0.6)
     return hm.frame(objs, cam, ambient=(0.1, 0.1, 0.12))
 
 

@@ -15,7 +15,7 @@ Optional: the floor grid (1 m spacing, D.1.1) and traces (an object's origin ove
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,22 +26,16 @@ from fdd_engine.render.camera import View
 from fdd_engine.render.clip import NEAR_FACTOR, clip_segments
 from fdd_engine.render.errors import RenderError
 from fdd_engine.render.raster import composite, line_coverage
+from fdd_engine.shapes import shape_of
+from fdd_engine.shapes.segments import Segments, concat, polyline
 from fdd_engine.space import at
-from fdd_engine.space.curves import path_for, sample
 from fdd_lang import ir
 
 Array = NDArray[np.float64]
-Segments = tuple[Array, Array]
 Colour = tuple[float, float, float]
 
 __all__ = ["WireframeOptions", "object_segments", "render_wireframe", "draw_segments"]
 
-SPHERE_MERIDIANS = 12
-SPHERE_PARALLELS = 7
-RING_SEGMENTS = 48
-CYLINDER_LINES = 12
-PLANE_DIVISIONS = 4
-CURVE_SEGMENTS = 64
 KEY_AXIS = 0.5
 KEY_CROSS = 0.06
 CAMERA_SIZE = 0.5
@@ -76,56 +70,6 @@ class WireframeOptions:
 # --------------------------------------------------------------------------- sampling
 
 
-def _polyline(pts: Array) -> Segments:
-    return pts[:-1], pts[1:]
-
-
-def _closed(pts: Array) -> Segments:
-    return pts, np.roll(pts, -1, axis=0)
-
-
-def _cat(parts: Sequence[Segments]) -> Segments:
-    if not parts:
-        return np.zeros((0, 3)), np.zeros((0, 3))
-    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
-
-
-def sphere_segments(r: float) -> Segments:
-    parts = []
-    theta = np.linspace(-np.pi / 2, np.pi / 2, 25)
-    for k in range(SPHERE_MERIDIANS):
-        phi = 2 * np.pi * k / SPHERE_MERIDIANS
-        pts = r * np.stack([np.cos(phi) * np.cos(theta), np.sin(phi) * np.cos(theta), np.sin(theta)], -1)
-        parts.append(_polyline(pts))
-    phi = np.linspace(0, 2 * np.pi, RING_SEGMENTS, endpoint=False)
-    for j in range(1, SPHERE_PARALLELS + 1):
-        th = -np.pi / 2 + np.pi * j / (SPHERE_PARALLELS + 1)
-        ring = [np.cos(phi) * np.cos(th), np.sin(phi) * np.cos(th), np.full_like(phi, np.sin(th))]
-        pts = r * np.stack(ring, -1)
-        parts.append(_closed(pts))
-    return _cat(parts)
-
-
-def cylinder_segments(r: float, h: float) -> Segments:
-    phi = np.linspace(0, 2 * np.pi, RING_SEGMENTS, endpoint=False)
-    ring = np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros_like(phi)], -1)
-    parts = [_closed(ring), _closed(ring + (0.0, 0.0, h))]
-    phl = 2 * np.pi * np.arange(CYLINDER_LINES) / CYLINDER_LINES
-    base = np.stack([r * np.cos(phl), r * np.sin(phl), np.zeros_like(phl)], -1)
-    parts.append((base, base + (0.0, 0.0, h)))
-    return _cat(parts)
-
-
-def plane_segments(w: float, d: float) -> Segments:
-    xs = np.linspace(-w / 2, w / 2, PLANE_DIVISIONS + 1)
-    ys = np.linspace(-d / 2, d / 2, PLANE_DIVISIONS + 1)
-    a = [np.stack([xs, np.full_like(xs, -d / 2), np.zeros_like(xs)], -1),
-         np.stack([np.full_like(ys, -w / 2), ys, np.zeros_like(ys)], -1)]
-    b = [np.stack([xs, np.full_like(xs, d / 2), np.zeros_like(xs)], -1),
-         np.stack([np.full_like(ys, w / 2), ys, np.zeros_like(ys)], -1)]
-    return np.concatenate(a), np.concatenate(b)
-
-
 def key_segments() -> Segments:
     """The CS axes (unit basis vectors scaled to KEY_AXIS) with a small cross at each tip, in the key's CS."""
     e = np.eye(3)
@@ -154,24 +98,18 @@ def camera_segments(cam: ir.Camera, aspect: float) -> Segments:
 
 
 def object_segments(s: ObjectState, frame: FrameState | None = None, aspect: float = 4 / 3) -> Segments:
-    """World-space segments of one object (empty for lights, drawn in screen space instead)."""
+    """World-space segments of one object (empty for lights, drawn in screen space instead); the
+    outline of a drawable kind comes from its shape module (fdd_engine.shapes)."""
     g = s.obj.geometry
     local: Segments
-    if isinstance(g, ir.Sphere):
-        local = sphere_segments(g.radius)
-    elif isinstance(g, ir.Cylinder):
-        local = cylinder_segments(g.radius, g.height)
-    elif isinstance(g, ir.Plane):
-        local = plane_segments(g.width, g.depth)
-    elif isinstance(g, ir.Key):
+    if isinstance(g, ir.Key):
         local = key_segments()
     elif isinstance(g, ir.Camera):
         local = camera_segments(g, aspect)
+    elif isinstance(g, ir.Light):
+        return concat([])
     else:
-        path = path_for(g)
-        if path is None:
-            return _cat([])
-        local = _polyline(sample(path, CURVE_SEGMENTS + 1))
+        local = shape_of(g.kind).outline(g)
     w = np.asarray(s.world, dtype=np.float64)
     a, b = at.apply_points(w, local[0]), at.apply_points(w, local[1])
     if isinstance(g, ir.Key):
@@ -273,7 +211,7 @@ def render_wireframe(frame: FrameState, width: int, height: int,
     for tr in options.traces.values():
         pts = _trace_points(tr, frame, options)
         if pts.ndim == 2 and pts.shape[0] >= 2 and pts.shape[1] == 3:
-            draw_segments(image, view, _polyline(pts), TRACE_COLOUR)
+            draw_segments(image, view, polyline(pts), TRACE_COLOUR)
     active = frame.camera.obj.name
     for s in frame.objects:
         if not s.exists:

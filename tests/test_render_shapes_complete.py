@@ -1,0 +1,164 @@
+"""Every IR geometry class has its place in every engine table that needs one: a drawable kind a shape
+module (fdd_engine.shapes) with everything in it, a kernel branch, a wireframe outline and a Mitsuba
+export; the others their own handling. An unknown kind raises everywhere, never becomes a default.
+Each failure names the missing piece."""
+
+from __future__ import annotations
+
+import typing
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+from fdd_engine.export.mitsuba import frame_to_dict
+from fdd_engine.render import handmade as hm
+from fdd_engine.render import jit_cache, jit_shapes
+from fdd_engine.render.camera import View
+from fdd_engine.render.jit_scene import flatten
+from fdd_engine.render.lights import point_lights
+from fdd_engine.render.phong import PhongOptions, render_phong
+from fdd_engine.render.textures import PictureCache
+from fdd_engine.render.wireframe import object_segments
+from fdd_engine.shapes import MODULES, NOT_DRAWN, SHAPES, UnknownKind, primitives, shape_of
+from fdd_engine.shapes.layout import PI_KIND
+from fdd_lang import ir
+
+ANALYTIC = ("params", "local_bound", "intersect", "surface")
+IN_WORLD = ("build", "hit", "surface")
+COMMON = ("IR", "KINDS", "KERNEL_ID", "EXAMPLES", "outline", "mitsuba_nodes")
+
+
+def geometry_classes() -> dict[str, type]:
+    """kind -> class of every IR geometry: a dataclass of fdd_lang.ir whose `kind` is one literal."""
+    out = {}
+    for obj in vars(ir).values():
+        fields = getattr(obj, "__dataclass_fields__", {}) if isinstance(obj, type) else {}
+        if "kind" in fields:
+            args = typing.get_args(typing.get_type_hints(obj).get("kind"))
+            if len(args) == 1:
+                out[args[0]] = obj
+    return out
+
+
+KINDS = geometry_classes()
+
+
+def test_the_ir_geometry_union_and_the_scan_agree() -> None:
+    assert set(KINDS.values()) == set(typing.get_args(ir.Geometry)), "ir.Geometry and the IR classes differ"
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_every_ir_geometry_is_drawn_by_a_shape_module_or_handled_elsewhere(kind: str) -> None:
+    drawn, other = kind in SHAPES, kind in NOT_DRAWN
+    assert drawn or other, (f"IR geometry {KINDS[kind].__name__} (kind '{kind}') has no shape module in "
+                            f"fdd_engine.shapes (MODULES) and is not listed in fdd_engine.shapes.NOT_DRAWN")
+    assert not (drawn and other), f"kind '{kind}' is both in SHAPES and NOT_DRAWN"
+
+
+def _drawables() -> list[tuple[str, ModuleType]]:
+    return sorted((k, m) for k, m in SHAPES.items())
+
+
+@pytest.mark.parametrize(("kind", "module"), _drawables())
+def test_each_shape_module_is_complete(kind: str, module: ModuleType) -> None:
+    name = module.__name__
+    missing = [a for a in COMMON if not hasattr(module, a)]
+    assert not missing, f"{name} lacks {', '.join(missing)}"
+    kernel = ANALYTIC if hasattr(module, "params") else IN_WORLD
+    missing = [a for a in kernel if not hasattr(module, a)]
+    assert not missing, f"{name} lacks {', '.join(missing)} (the kernel's functions)"
+    classes = module.IR if isinstance(module.IR, tuple) else (module.IR,)
+    assert KINDS[kind] in classes, f"{name}.IR does not include {KINDS[kind].__name__}"
+    assert any(g.kind == kind for g in module.EXAMPLES), f"{name}.EXAMPLES has no '{kind}' geometry"
+    stem = "shapes/" + name.rsplit(".", 1)[1]
+    assert stem in jit_cache.JIT_MODULES, f"'{stem}' is missing from render/jit_cache.JIT_MODULES"
+
+
+def test_kernel_ids_are_distinct() -> None:
+    ids = [m.KERNEL_ID for m in MODULES]
+    assert len(set(ids)) == len(ids)
+
+
+@dataclass
+class Scene:
+    frame: object
+    packed: object
+
+
+def _one(g: ir.Geometry) -> Scene:
+    frame = hm.frame([hm.state("o", g), hm.state("l", ir.Light(), position=(0, 0, 5))],
+                     hm.camera_state((-6, -1, 2), (0, 0, 0.3)))
+    prims = primitives(frame.objects)
+    assert len(prims) == 1, f"{g.kind}: primitives() made {len(prims)} primitives"
+    view = View.from_state(frame.camera, 8, 6)
+    return Scene(frame, flatten(frame, view, prims, PictureCache(), "none", (0, 0, 0)))
+
+
+@pytest.mark.parametrize("g", [g for m in MODULES for g in m.EXAMPLES], ids=lambda g: g.kind)
+def test_every_drawable_reaches_every_consumer(g: ir.Geometry) -> None:
+    sc = _one(g)
+    p = sc.packed
+    # the kernel dispatch: rays toward the outline's points hit it, alike in both variants
+    a, _ = object_segments(sc.frame.objects[0], sc.frame)
+    assert len(a) > 0, f"{g.kind}: empty wireframe outline"
+    o = np.repeat(np.array([[-6.0, -1.0, 2.0]]), len(a), axis=0)
+    d = np.ascontiguousarray((a - o) / np.linalg.norm(a - o, axis=1, keepdims=True))
+    hits = []
+    for reference in (False, True):
+        t, k, aux = np.empty(len(a)), np.empty(len(a), np.int64), np.empty(len(a), np.int64)
+        jit_shapes.closest_hits(p.prim_i, p.prim_f, p.seg, p.chunk, o, d, reference, t, k, aux)
+        seen = k >= 0
+        out = np.empty((int(seen.sum()), 8))
+        at_hit = np.ascontiguousarray(o[seen] + t[seen, None] * d[seen])
+        jit_shapes.surfaces(p.prim_i, p.prim_f, p.seg, k[seen], aux[seen], at_hit, out)
+        assert np.allclose(np.linalg.norm(out[:, :3], axis=1), 1.0), f"{g.kind}: normals not unit"
+        hits.append(k)
+    assert np.array_equal(hits[0], hits[1]), f"{g.kind}: the variants disagree on which rays hit"
+    assert hits[0].max() == 0, f"{g.kind}: no ray toward its outline hit it"
+    # the whole render, and the Mitsuba export
+    assert render_phong(sc.frame, 160, 120, PhongOptions(spp=4)).max() > 0.0, f"{g.kind}: nothing rendered"
+    tree = frame_to_dict(sc.frame, size=(16, 12), spp=1)
+    assert any(isinstance(v, dict) and "bsdf" in v for v in tree.values()), f"{g.kind}: no Mitsuba shape"
+
+
+def test_an_unknown_kernel_id_raises_in_the_kernel() -> None:
+    p = _one(ir.Sphere(1.0)).packed
+    p.prim_i[:, PI_KIND] = 1 + max(m.KERNEL_ID for m in MODULES)
+    t, k, aux = np.empty(1), np.empty(1, np.int64), np.empty(1, np.int64)
+    with pytest.raises(ValueError, match="unknown primitive kernel id"):
+        jit_shapes.closest_hits(p.prim_i, p.prim_f, p.seg, p.chunk, np.array([[-6.0, 0, 0]]),
+                                np.array([[1.0, 0, 0]]), True, t, k, aux)
+
+
+def test_the_kinds_not_drawn_have_their_own_handling() -> None:
+    light = hm.state("l", ir.Light((1, 0.5, 0.2), 2.0), position=(1, 2, 3))
+    key = hm.state("k", ir.Key())
+    cam = hm.camera_state((-6, -1, 2), (0, 0, 0.3))
+    frame = hm.frame([light, key], cam)
+    assert primitives(frame.objects) == []
+    assert [lt.name for lt in point_lights(frame)] == ["l"]
+    assert len(object_segments(key, frame)[0]) > 0
+    View.from_state(cam, 8, 6)
+    for kind in NOT_DRAWN:
+        with pytest.raises(UnknownKind, match=f"'{kind}' is not drawn"):
+            shape_of(kind)
+
+
+@dataclass(frozen=True)
+class Torus:
+    """A geometry the engine does not know."""
+
+    kind: str = "torus"
+
+
+def test_an_unknown_kind_raises_everywhere_and_never_becomes_a_default() -> None:
+    s = hm.state("t", Torus())  # type: ignore[arg-type]
+    frame = hm.frame([s], hm.camera_state((-6, -1, 2), (0, 0, 0.3)))
+    with pytest.raises(UnknownKind, match="'torus' has no shape module"):
+        primitives(frame.objects)
+    with pytest.raises(UnknownKind, match="'torus'"):
+        object_segments(s, frame)
+    with pytest.raises(UnknownKind, match="'torus'"):
+        frame_to_dict(frame, size=(16, 12), spp=1)

@@ -75,3 +75,44 @@ def test_a_failed_write_keeps_the_old_image_and_cleans_up(tmp_path, monkeypatch)
     assert seen and seen[0] > 0
     assert target.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.exr"]
+
+
+def test_srgb8_thresholds_are_exactly_where_the_float64_formula_changes_code() -> None:
+    """Each threshold T[v-1] has code v by the float64 formula and the float32 just below it code v-1,
+    so (the code being monotone) the table gives every float32 the formula's code."""
+    from fdd_engine.render.image import linear_to_srgb, srgb8, srgb8_thresholds
+
+    def formula(x: np.ndarray) -> np.ndarray:
+        return np.round(linear_to_srgb(x.astype(np.float64)) * 255.0).astype(np.int64)
+
+    t = srgb8_thresholds()
+    below = np.nextafter(t, np.float32(0.0))
+    assert np.array_equal(formula(t), np.arange(1, 256))
+    assert np.array_equal(formula(below), np.arange(0, 255))
+    assert np.array_equal(srgb8(t), np.arange(1, 256)) and np.array_equal(srgb8(below), np.arange(0, 255))
+    rng = np.random.default_rng(4)
+    x = np.concatenate([rng.uniform(-0.5, 1.5, 200_000), rng.uniform(0, 0.01, 100_000)]).astype(np.float32)
+    assert np.array_equal(srgb8(x), formula(x))
+    odd = np.array([np.nan, -np.nan, np.inf, -np.inf, -0.0, 1e-45, 1.0, 2.0], dtype=np.float32)
+    assert srgb8(odd).tolist() == [0, 0, 255, 0, 0, 0, 255, 255]
+
+
+def test_png_is_written_without_a_row_filter_and_reads_back_the_same_codes(tmp_path) -> None:
+    import OpenImageIO as oiio
+
+    from fdd_engine.render.image import file_data
+
+    rng = np.random.default_rng(8)
+    img = rng.uniform(0, 1, (30, 40, 3)).astype(np.float32)
+    write_image(tmp_path / "a.png", img)
+    back = oiio.ImageInput.open(str(tmp_path / "a.png"))
+    codes = back.read_image(0, 0, 0, 3, oiio.UINT8)
+    back.close()
+    assert np.array_equal(codes, file_data(img, ".png"))
+    raw = (tmp_path / "a.png").read_bytes()
+    import zlib
+
+    start = raw.index(b"IDAT") + 4
+    length = int.from_bytes(raw[start - 8:start - 4], "big")
+    rows = zlib.decompress(raw[start:start + length])
+    assert {rows[r * (1 + 40 * 3)] for r in range(30)} == {0}  # every row's filter byte: None

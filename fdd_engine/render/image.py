@@ -7,6 +7,7 @@ crashed render) never sees a half-written image.
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 
@@ -18,10 +19,12 @@ from fdd_engine.atomic import atomic_target
 
 Image = NDArray[np.float32]
 
-__all__ = ["ImageError", "file_data", "linear_to_srgb", "read_image", "srgb_to_linear", "store_image",
-           "write_image"]
+__all__ = ["ImageError", "file_data", "linear_to_srgb", "read_image", "srgb8", "srgb8_thresholds",
+           "srgb_to_linear", "store_image", "write_image"]
 
 _FLOAT_EXTS = {".exr", ".hdr", ".tif", ".tiff"}
+#: libpng's PNG_FILTER_NONE (OIIO's "png:filter" attribute takes libpng's filter flags).
+PNG_FILTER_NONE = 0x08
 
 
 class ImageError(OSError):
@@ -39,8 +42,10 @@ def srgb_to_linear(x: NDArray[np.floating]) -> NDArray[np.float64]:
     return np.where(c <= 0.04045, c / 12.92, np.power((c + 0.055) / 1.055, 2.4))
 
 
-def _as_hwc(pixels: NDArray[np.floating]) -> NDArray[np.float64]:
-    a = np.asarray(pixels, dtype=np.float64)
+def _as_hwc(pixels: NDArray[np.floating]) -> NDArray[np.float32]:
+    a = np.asarray(pixels)
+    if a.dtype != np.float32:
+        a = a.astype(np.float32)
     if a.ndim == 2:
         a = a[:, :, None]
     if a.ndim != 3 or a.shape[2] not in (1, 3, 4) or a.shape[0] == 0 or a.shape[1] == 0:
@@ -48,14 +53,73 @@ def _as_hwc(pixels: NDArray[np.floating]) -> NDArray[np.float64]:
     return a
 
 
+def _srgb8_of(bits: NDArray[np.int32]) -> NDArray[np.int64]:
+    """round(255·sRGB(x)) for the non-negative float32 values with these bit patterns (float64 math)."""
+    return np.round(linear_to_srgb(bits.view(np.float32).astype(np.float64)) * 255.0).astype(np.int64)
+
+
+@functools.cache
+def srgb8_thresholds() -> NDArray[np.float32]:
+    """T (255,) float32: T[v-1] is the smallest float32 x whose 8-bit sRGB code round(255·sRGB(x)) is
+    at least v, found by bisection over the bit patterns of [0, 1] (non-negative float32 values are
+    ordered as their bits, and the code is monotone in x). So the code of any float32 x is the number
+    of thresholds <= x, exactly what the float64 formula gives, at a fraction of its time and memory."""
+    lo = np.zeros(255, dtype=np.int64)  # code(lo) < v
+    hi = np.full(255, np.float32(1.0).view(np.int32), dtype=np.int64)  # code(hi) >= v
+    v = np.arange(1, 256)
+    while np.any(hi - lo > 1):
+        mid = (lo + hi) // 2
+        ok = _srgb8_of(mid.astype(np.int32)) >= v
+        hi = np.where(ok, mid, hi)
+        lo = np.where(ok, lo, mid)
+    return hi.astype(np.int32).view(np.float32)
+
+
+_ONE_BITS = int(np.float32(1.0).view(np.int32))
+_INF_BITS = int(np.float32(np.inf).view(np.int32))
+_SHIFT = 16
+"""Buckets of 2^16 consecutive float32 bit patterns; no bucket holds two thresholds (checked)."""
+
+
+@functools.cache
+def _bucket_table() -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
+    """(code at the start of each bucket of [0, 1], thresholds padded at index 255 with NaN, which no
+    value reaches: code 255 stays 255, for +inf too)."""
+    t = srgb8_thresholds()
+    starts = (np.arange((_ONE_BITS >> _SHIFT) + 1, dtype=np.int64) << _SHIFT).astype(np.int32)
+    base = np.searchsorted(t, starts.view(np.float32), side="right")
+    ends = np.append(starts[1:], np.int32(_ONE_BITS + 1)).view(np.float32)
+    inside = np.searchsorted(t, ends, side="left") - base
+    if inside.max() > 1:  # pragma: no cover - a property of the sRGB curve and _SHIFT
+        raise RuntimeError("an sRGB bucket holds two thresholds: lower _SHIFT")
+    return base.astype(np.uint8), np.append(t, np.float32(np.nan))
+
+
+def srgb8(a: NDArray[np.float32]) -> NDArray[np.uint8]:
+    """8-bit sRGB codes of linear float32 values, clamped to [0, 1] (NaN gives 0): the bucket of a
+    value's bit pattern gives its code up to one threshold, one comparison the rest."""
+    a = np.ascontiguousarray(a, dtype=np.float32)
+    base, thresholds = _bucket_table()
+    bits = a.view(np.int32)
+    idx = np.clip(bits, 0, _ONE_BITS)
+    idx >>= _SHIFT
+    codes = base[idx]
+    codes += a >= thresholds[codes]
+    nan = bits > _INF_BITS  # NaN with the sign bit clear; with it set, bits < 0 already gave 0
+    if nan.any():
+        codes[nan] = 0
+    return codes
+
+
 def file_data(pixels: NDArray[np.floating], ext: str) -> NDArray:
-    """What a file with extension `ext` stores for linear RGB `pixels` (H, W, C): linear float32 for
-    the float formats (NaN as 0), sRGB 8-bit otherwise. Shared by write_image and the film encoder,
-    so a frame of a film and a single `fddc render` image hold the same pixels."""
+    """What a file with extension `ext` stores for linear RGB `pixels` (H, W, C), taken as float32:
+    linear float32 for the float formats (NaN as 0), sRGB 8-bit otherwise (srgb8). Shared by
+    write_image and the film encoder, so a frame of a film and a single `fddc render` image hold the
+    same pixels."""
     a = _as_hwc(pixels)
     if ext.lower() in _FLOAT_EXTS:
-        return np.ascontiguousarray(np.nan_to_num(a, nan=0.0), dtype=np.float32)
-    return np.ascontiguousarray(np.round(linear_to_srgb(a) * 255.0).astype(np.uint8))
+        return np.ascontiguousarray(np.nan_to_num(a, nan=0.0, posinf=np.inf, neginf=-np.inf))
+    return np.ascontiguousarray(srgb8(a))
 
 
 def store_image(path: str | os.PathLike[str], data: NDArray, name: str | None = None) -> None:
@@ -72,6 +136,10 @@ def store_image(path: str | os.PathLike[str], data: NDArray, name: str | None = 
     # no creation date (OpenEXR's capDate): the file is then a function of the pixels alone, and a
     # film's frames come out byte-identical however and whenever they were rendered
     spec.attribute("DateTime", "")
+    if Path(file).suffix.lower() == ".png":
+        # no row filter: libpng's adaptive choice costs ~2x the encoding time (0.29 s against 0.14 s
+        # for a 1600x1200 render, the file about as large); the pixels are the same either way
+        spec.attribute("png:filter", PNG_FILTER_NONE)
     if not out.open(file, spec):
         raise ImageError(f"{label}: cannot open for writing ({out.geterror()})")
     ok = out.write_image(np.ascontiguousarray(data))

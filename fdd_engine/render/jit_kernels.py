@@ -204,12 +204,29 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
             ncand = pixel_candidates(pf, cand, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
                                      cx * cam[6] + cy * cam[7] + cz * cam[8],
                                      cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a)
+            if ncand == 0:  # no sample ray can hit anything: every sample is the background
+                sr = sg = sb = 0.0
+                for _ in range(spp):  # the same sum as below, without generating the rays
+                    sr += bg[0]
+                    sg += bg[1]
+                    sb += bg[2]
+                image[row, col, 0] = sr / spp
+                image[row, col, 1] = sg / spp
+                image[row, col, 2] = sb / spp
+                continue
+        # the sample's stratum (k mod nx, k div nx), counted instead of divided
+        sx = 0
+        sy = 0
         for k in range(spp):
             if spp == 1:
                 fx = fy = 0.5
             else:
-                fx = ((k % nx) + uniform(col, row, k, salt_x)) / nx
-                fy = ((k // nx) + uniform(col, row, k, salt_y)) / ny
+                fx = (sx + uniform(col, row, k, salt_x)) / nx
+                fy = (sy + uniform(col, row, k, salt_y)) / ny
+                sx += 1
+                if sx == nx:
+                    sx = 0
+                    sy += 1
             y = (hw - (col + fx)) / scale
             z = (hh - (row + fy)) / scale
             norm = math.sqrt(dist * dist + y * y + z * z)

@@ -2,6 +2,8 @@
 
 Run: .venv/bin/python -m benchmarks.bench_render [--size 640x480] [--spp 64] [--numpy-spp 4]
      [--repeat 3] [--variants scalar_rgb,llvm_ad_rgb] [--no-mitsuba]
+     .venv/bin/python -m benchmarks.bench_render --whole-process [-- bench_render_process options]
+     (whole processes, `fddc render` against the `mitsuba` command: benchmarks/bench_render_process.py)
 
 Target (issue): JIT pixel-samples/s >= 1x Mitsuba llvm_ad_rgb and >= 5x scalar_rgb, same scene, size
 and spp, Mitsuba's `direct` integrator. The frame is built by hand (no parsing, no time layer): 5
@@ -153,7 +155,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
     ap.add_argument("--no-mitsuba", action="store_true")
     ap.add_argument("--mitsuba-child", default=None, help=argparse.SUPPRESS)
-    args = ap.parse_args(argv)
+    ap.add_argument("--whole-process", action="store_true",
+                    help="time `fddc render` against the `mitsuba` command as a user runs them "
+                         "(benchmarks.bench_render_process; the options after -- go to it)")
+    args, rest = ap.parse_known_args(argv)
+    if args.whole_process:
+        from benchmarks import bench_render_process
+
+        return bench_render_process.main([a for a in rest if a != "--"])
+    if rest:
+        ap.error(f"unrecognized arguments: {' '.join(rest)}")
     w, h = (int(v) for v in args.size.lower().split("x"))
     if args.mitsuba_child:
         _mitsuba_child(args.mitsuba_child, w, h, args.spp, args.repeat)

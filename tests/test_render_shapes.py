@@ -145,6 +145,8 @@ def test_closest_of_several_and_occlusion() -> None:
     sc = tr.scene
     for reference in (False, True):
         last = np.full(1, -1, dtype=np.int64)
-        blocked = [jit_shapes.occluded(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, last, 0, -1, 0.0, 0.0, 0.0,
-                                       tmax, 0.0, 0.0, 1.0, reference) for tmax in (10.0, 1.0)]
+        stack = np.empty(64, dtype=np.int64)
+        blocked = [jit_shapes.occluded(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, sc.node_f, sc.node_i, sc.order,
+                                       stack, last, 0, -1, 0.0, 0.0, 0.0, tmax, 0.0, 0.0, 1.0, reference)
+                   for tmax in (10.0, 1.0)]
         assert blocked == [True, False]

@@ -15,9 +15,10 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from fdd_engine.render.jit_bvh import STACK, cone_candidates
 from fdd_engine.render.jit_options import JIT_OPTS
 from fdd_engine.render.jit_scene import SF_KD, SF_KE, SF_KS, SF_N, SF_SCALE, ST_PICTURE, ST_TEXTURE
-from fdd_engine.render.jit_shapes import TUBE, intersect, occluded, pixel_candidates, surface
+from fdd_engine.render.jit_shapes import TUBE, closest_bvh, intersect, occluded, surface
 from fdd_engine.render.jit_textures import picture, procedural
 from fdd_engine.shapes.layout import PF_W, PI_KIND, PI_STATE_A, PI_STATE_B
 
@@ -92,7 +93,8 @@ def _needs_spec(sf: Array, st: int) -> bool:
 
 
 @njit(inline="always", **_OPTS)
-def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: Array, pixels: Array,
+def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, node_i: IntArray,
+          order: IntArray, stack: IntArray, si: IntArray, sf: Array, pixels: Array,
           meta: IntArray, lights: Array, amb: Array, shadows: bool, falloff: int, last: IntArray,
           t: float, k: int, aux: int, ox: float, oy: float, oz: float, dx: float, dy: float,
           dz: float, reference: bool) -> tuple[float, float, float]:
@@ -136,8 +138,8 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: A
             sx, sy, sz = px + so * nx, py + so * ny, pz + so * nz
             # a ray leaving a convex primitive toward the light's side cannot meet it again
             skip = k if (convex and ndl > 0.0 and not reference) else -1
-            if occluded(pi, pf, seg, chunk, last, li, skip, sx, sy, sz, qx - sx, qy - sy, qz - sz,
-                        SHADOW_TMAX, reference):
+            if occluded(pi, pf, seg, chunk, node_f, node_i, order, stack, last, li, skip, sx, sy, sz,
+                        qx - sx, qy - sy, qz - sz, SHADOW_TMAX, reference):
                 if dark_adds_nothing:
                     continue
                 rr = rg = rb = 0.0
@@ -173,11 +175,12 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray, sf: A
 @njit(**_OPTS)
 def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: int, ny: int,
                salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array,
-               si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
-               shadows: bool, falloff: int, reference: bool) -> None:
+               node_f: Array, node_i: IntArray, order: IntArray, si: IntArray, sf: Array, pixels: Array,
+               meta: IntArray, lights: Array, amb: Array, bg: Array, shadows: bool, falloff: int,
+               reference: bool) -> None:
     """Fill image row `row` with the box-filter mean of `spp` samples per pixel. One compiled
     function that both kernels below call, so a row comes out the same whichever ran it.
-    reference: no per-pixel candidate lists, no culling, every shading term (for tests)."""
+    reference: no per-pixel candidate lists, no hierarchy, no culling, every shading term (tests)."""
     width = image.shape[1]
     ex, ey, ez = cam[0], cam[1], cam[2]
     dist, scale, hw, hh = cam[12], cam[13], cam[14], cam[15]
@@ -188,6 +191,7 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
     n_prim = pi.shape[0]
     cand = np.arange(n_prim)
     last = np.full(lights.shape[0], -1, dtype=np.int64)
+    stack = np.empty(STACK, dtype=np.int64)
     # a pixel's samples go through three short loops (directions, hits, shading) rather than one
     # long one: independent iterations of a short loop overlap in the CPU, long chains do not
     ray = np.empty((spp, 3))
@@ -196,14 +200,16 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
     hit_aux = np.empty(spp, dtype=np.int64)
     for col in range(width):
         ncand = n_prim
-        if spp >= 4 and alpha < 1.0 and not reference:  # worth it when several samples share the pixel's list
+        listed = spp >= 4 and alpha < 1.0 and not reference  # several samples share the pixel's list
+        if listed:
             y = (hw - (col + 0.5)) / scale
             z = (hh - (row + 0.5)) / scale
             norm = math.sqrt(dist * dist + y * y + z * z)
             cx, cy, cz = dist / norm, y / norm, z / norm
-            ncand = pixel_candidates(pf, cand, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
-                                     cx * cam[6] + cy * cam[7] + cz * cam[8],
-                                     cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a)
+            ncand = cone_candidates(node_f, node_i, order, pf, cand, stack, ex, ey, ez,
+                                    cx * cam[3] + cy * cam[4] + cz * cam[5],
+                                    cx * cam[6] + cy * cam[7] + cz * cam[8],
+                                    cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a)
             if ncand == 0:  # no sample ray can hit anything: every sample is the background
                 sr = sg = sb = 0.0
                 for _ in range(spp):  # the same sum as below, without generating the rays
@@ -235,15 +241,20 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
             ray[k, 1] = cx * cam[6] + cy * cam[7] + cz * cam[8]
             ray[k, 2] = cx * cam[9] + cy * cam[10] + cz * cam[11]
         for k in range(spp):
-            t, prim, aux = intersect(pi, pf, seg, chunk, cand, ncand, ex, ey, ez, ray[k, 0], ray[k, 1],
-                                     ray[k, 2], reference)
+            if listed or reference:
+                t, prim, aux = intersect(pi, pf, seg, chunk, cand, ncand, ex, ey, ez, ray[k, 0], ray[k, 1],
+                                         ray[k, 2], reference)
+            else:
+                t, prim, aux = closest_bvh(pi, pf, seg, chunk, node_f, node_i, order, stack, ex, ey, ez,
+                                           ray[k, 0], ray[k, 1], ray[k, 2])
             hit_t[k] = t
             hit_k[k] = prim
             hit_aux[k] = aux
         sr = sg = sb = 0.0
         for k in range(spp):
             if hit_k[k] >= 0:
-                r, g, b = shade(pi, pf, seg, chunk, si, sf, pixels, meta, lights, amb, shadows, falloff,
+                r, g, b = shade(pi, pf, seg, chunk, node_f, node_i, order, stack, si, sf, pixels, meta,
+                                lights, amb, shadows, falloff,
                                 last, hit_t[k], hit_k[k], hit_aux[k], ex, ey, ez, ray[k, 0], ray[k, 1],
                                 ray[k, 2], reference)
             else:
@@ -258,25 +269,29 @@ def render_row(image: NDArray[np.float32], row: int, cam: Array, spp: int, nx: i
 
 @njit(**{**_OPTS, "parallel": True})
 def render_kernel(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int, salt_x: np.uint64,
-                  salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, si: IntArray,
-                  sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
-                  shadows: bool, falloff: int, reference: bool, stride: int) -> None:
+                  salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array,
+                  node_i: IntArray, order: IntArray, si: IntArray, sf: Array, pixels: Array, meta: IntArray,
+                  lights: Array, amb: Array, bg: Array, shadows: bool, falloff: int, reference: bool,
+                  stride: int) -> None:
     """Fill image (H, W, 3), rows in parallel over Numba's threads: iteration i draws row
     (i * stride) mod H, a permutation when stride and H are coprime (jit.row_stride)."""
     height = image.shape[0]
     for i in prange(height):
         row = (i * stride) % height
-        render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
+        render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, node_f, node_i, order,
+                   si, sf, pixels, meta,
                    lights, amb, bg, shadows, falloff, reference)
 
 
 @njit(**_OPTS)
 def render_kernel_serial(image: NDArray[np.float32], cam: Array, spp: int, nx: int, ny: int,
                          salt_x: np.uint64, salt_y: np.uint64, pi: IntArray, pf: Array, seg: Array,
-                         chunk: Array, si: IntArray, sf: Array, pixels: Array, meta: IntArray, lights: Array,
-                         amb: Array, bg: Array, shadows: bool, falloff: int, reference: bool) -> None:
+                         chunk: Array, node_f: Array, node_i: IntArray, order: IntArray, si: IntArray,
+                         sf: Array, pixels: Array, meta: IntArray, lights: Array, amb: Array, bg: Array,
+                         shadows: bool, falloff: int, reference: bool) -> None:
     """render_kernel on the calling thread only. A film worker renders with it: it never enters the
     OpenMP runtime, so a process forked from one that has (the film's parent) can run it safely."""
     for row in range(image.shape[0]):
-        render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, si, sf, pixels, meta,
+        render_row(image, row, cam, spp, nx, ny, salt_x, salt_y, pi, pf, seg, chunk, node_f, node_i, order,
+                   si, sf, pixels, meta,
                    lights, amb, bg, shadows, falloff, reference)

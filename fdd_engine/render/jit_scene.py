@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.frame import FrameState
+from fdd_engine.render import jit_bvh
 from fdd_engine.render.camera import View
 from fdd_engine.render.errors import RenderError, where
 from fdd_engine.render.lights import FALLOFFS, point_lights
@@ -75,6 +76,12 @@ class JitScene:
     """(S, 10): tube segment start (3), end (3), bounding-sphere centre (3) and radius."""
     chunk: Array
     """(C, 4): bounding spheres of groups of tube segments: centre (3), radius."""
+    node_f: Array
+    """The culling spheres' hierarchy (jit_bvh): node spheres (M, 4)."""
+    node_i: IntArray
+    """(M, 4): first, count, left, right."""
+    order: IntArray
+    """(N,): primitive indices of the leaves."""
     state_i: IntArray
     """(M, 2): kind, texture or picture id."""
     state_f: Array
@@ -218,8 +225,10 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
         raise RenderError(f"object '{name}': its transform or size is not finite")
     if not np.all(np.isfinite(light_rows)):
         raise RenderError("a light's position, colour or intensity is not finite")
+    node_f, node_i, order = jit_bvh.build(prim_f[:, PF_CX:PF_CX + 3], prim_f[:, PF_CR2])
     return JitScene(
-        prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f),
+        prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f), node_f=node_f,
+        node_i=node_i, order=order,
         seg=np.ascontiguousarray(np.concatenate(segs) if segs else np.zeros((0, 10))),
         chunk=np.ascontiguousarray(np.concatenate(chunks) if chunks else np.zeros((0, 4))),
         state_i=np.ascontiguousarray(np.array(st_i, dtype=np.int64).reshape(-1, 2)),

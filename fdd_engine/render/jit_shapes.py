@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from fdd_engine.render.jit_bvh import sphere_meets_ray
 from fdd_engine.render.jit_options import JIT_OPTS
 from fdd_engine.shapes import cylinder, plane, sphere, tube
 from fdd_engine.shapes.layout import PF_CR2, PF_CX, PF_EYE, PF_NRM, PF_P0, PF_P1, PI_KIND, PI_NEEDS_UV
@@ -104,13 +105,14 @@ def intersect(pi: IntArray, pf: Array, seg: Array, chunk: Array, cand: IntArray,
 
 
 @njit(inline="always", **_OPTS)
-def occluded(pi: IntArray, pf: Array, seg: Array, chunk: Array, last: IntArray, li: int, skip: int,
-             ox: float, oy: float, oz: float, dx: float, dy: float, dz: float, tmax: float,
-             reference: bool) -> bool:
+def occluded(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, node_i: IntArray,
+             order: IntArray, stack: IntArray, last: IntArray, li: int, skip: int, ox: float, oy: float,
+             oz: float, dx: float, dy: float, dz: float, tmax: float, reference: bool) -> bool:
     """A shadow ray to light li: something strictly between TMIN and tmax. The answer does not
     depend on the order of the tests, so the fast variant tries the primitive that blocked light li
-    last time (last[li]) first, and `skip` (a convex primitive the ray leaves, which it cannot meet
-    again) not at all; the reference variant takes every primitive's closest hit in order."""
+    last time (last[li]) first, then the others through the hierarchy (jit_bvh), and `skip` (a convex
+    primitive the ray leaves, which it cannot meet again) not at all; the reference variant takes
+    every primitive's closest hit in order."""
     if reference:
         for k in range(pi.shape[0]):
             t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, False, False, True)
@@ -118,38 +120,67 @@ def occluded(pi: IntArray, pf: Array, seg: Array, chunk: Array, last: IntArray, 
                 return True
         return False
     first = last[li]
-    for j in range(-1, pi.shape[0]):
-        k = first if j < 0 else j
-        if k < 0 or k == skip or (j >= 0 and k == first):
-            continue
-        t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False, False)
+    if first >= 0 and first != skip:
+        t, _ = hit_prim(pi, pf, seg, chunk, first, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False, False)
         if t < tmax:
-            last[li] = k
             return True
+    # the others through the hierarchy: a subtree whose sphere the ray misses holds no blocker
+    top = 0
+    stack[0] = 0
+    while top >= 0:
+        m = stack[top]
+        top -= 1
+        if not sphere_meets_ray(node_f[m, 0], node_f[m, 1], node_f[m, 2], node_f[m, 3], ox, oy, oz, dx, dy,
+                                dz):
+            continue
+        count = node_i[m, 1]
+        if count > 0 or node_i[m, 2] < 0:
+            for j in range(node_i[m, 0], node_i[m, 0] + count):
+                k = order[j]
+                if k == skip or k == first:
+                    continue
+                t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False, False)
+                if t < tmax:
+                    last[li] = k
+                    return True
+            continue
+        stack[top + 1] = node_i[m, 3]
+        stack[top + 2] = node_i[m, 2]
+        top += 2
     return False
 
 
 @njit(inline="always", **_OPTS)
-def pixel_candidates(pf: Array, cand: IntArray, ex: float, ey: float, ez: float, ax: float, ay: float,
-                     az: float, cos_a: float, sin_a: float) -> int:
-    """Primitives whose culling sphere meets the cone of half-angle α (cos_a, sin_a; α < π/2) around
-    unit direction a from the eye: the only ones a sample ray of the pixel can hit. A sphere seen
-    under half-angle β at angle θ from a meets the cone when θ <= α + β, that is cos θ >= cos(α + β)
-    (a slack of 1e-12 covers round-off). Writes them, ascending, to cand; returns how many."""
-    n = 0
-    for k in range(pf.shape[0]):
-        cx, cy, cz = pf[k, PF_CX] - ex, pf[k, PF_CX + 1] - ey, pf[k, PF_CX + 2] - ez
-        r2 = pf[k, PF_CR2]
-        oc2 = cx * cx + cy * cy + cz * cz
-        keep = oc2 <= r2
-        if not keep:
-            s2 = r2 / oc2
-            cos_ab = cos_a * math.sqrt(1.0 - s2) - sin_a * math.sqrt(s2)
-            keep = cx * ax + cy * ay + cz * az >= math.sqrt(oc2) * (cos_ab - 1e-12)
-        if keep:
-            cand[n] = k
-            n += 1
-    return n
+def closest_bvh(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, node_i: IntArray,
+                order: IntArray, stack: IntArray, ox: float, oy: float, oz: float, dx: float, dy: float,
+                dz: float) -> tuple[float, int, int]:
+    """`intersect` over every primitive from the eye, through the hierarchy (the fast variant where a
+    pixel has no candidate list): the same hit, ties to the lower primitive index as in the loop."""
+    best = _INF
+    prim = -1
+    aux = 0
+    top = 0
+    stack[0] = 0
+    while top >= 0:
+        m = stack[top]
+        top -= 1
+        if not sphere_meets_ray(node_f[m, 0], node_f[m, 1], node_f[m, 2], node_f[m, 3], ox, oy, oz, dx, dy,
+                                dz):
+            continue
+        count = node_i[m, 1]
+        if count > 0 or node_i[m, 2] < 0:
+            for j in range(node_i[m, 0], node_i[m, 0] + count):
+                k = order[j]
+                t, a = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, _INF, False, True, False)
+                if t < best or (t == best and prim >= 0 and k < prim):
+                    best = t
+                    prim = k
+                    aux = a
+            continue
+        stack[top + 1] = node_i[m, 3]
+        stack[top + 2] = node_i[m, 2]
+        top += 2
+    return best, prim, aux
 
 
 @njit(inline="always", **_OPTS)

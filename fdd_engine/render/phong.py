@@ -96,7 +96,8 @@ def render_phong(frame: FrameState, width: int, height: int, options: PhongOptio
     ny = int(math.ceil(spp / nx))
     image = np.empty((height, width, 3), dtype=np.float32)
     args = (image, scene.camera, spp, nx, ny, salt(1, options.seed), salt(2, options.seed), scene.prim_i,
-            scene.prim_f, scene.seg, scene.chunk, scene.state_i, scene.state_f, scene.pixels, scene.pic_meta,
+            scene.prim_f, scene.seg, scene.chunk, scene.node_f, scene.node_i, scene.order, scene.state_i,
+            scene.state_f, scene.pixels, scene.pic_meta,
             scene.lights, scene.ambient, scene.background, bool(options.shadows), scene.falloff,
             options.variant == "reference")
     if numba.get_num_threads() == 1:  # a film worker: no OpenMP at all (jit_kernels.render_kernel_serial)

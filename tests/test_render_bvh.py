@@ -1,0 +1,65 @@
+"""The culling spheres' hierarchy (jit_bvh): every primitive in one leaf, every node's sphere around its
+contents, and the fast variant's answers through it exactly the reference loops' on crowded scenes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fdd_engine.render import handmade as hm
+from fdd_engine.render import jit_bvh
+from fdd_engine.render.phong import PhongOptions, render_phong
+from fdd_lang import ir
+
+
+def test_every_primitive_is_in_one_leaf_inside_every_sphere_above_it() -> None:
+    rng = np.random.default_rng(1)
+    centres = rng.normal(size=(333, 3)) * [5.0, 3.0, 0.5]
+    radii = rng.uniform(0.01, 0.6, 333)
+    node_f, node_i, order = jit_bvh.build(centres, radii**2)
+    assert sorted(order.tolist()) == list(range(333))
+
+    def check(m: int, ancestors: list[int]) -> None:
+        first, count, left, right = node_i[m]
+        if count > 0:
+            assert left == right == -1 and count <= jit_bvh.LEAF_SIZE
+            for k in order[first:first + count]:
+                for a in [*ancestors, m]:
+                    gap = np.linalg.norm(centres[k] - node_f[a, :3]) + radii[k]
+                    assert gap <= math.sqrt(node_f[a, 3]), (k, a)
+            return
+        check(left, [*ancestors, m])
+        check(right, [*ancestors, m])
+
+    check(0, [])
+    empty_f, empty_i, empty_order = jit_bvh.build(np.zeros((0, 3)), np.zeros(0))
+    assert empty_i.tolist() == [[0, 0, -1, -1]] and empty_order.size == 0
+
+
+def crowd(n: int, seed: int = 0):
+    """n spheres of mixed sizes, overlapping, over a plane, with a cylinder and a path among them."""
+    rng = np.random.default_rng(seed)
+    objs = [hm.state("floor", ir.Plane(10, 10)),
+            hm.state("can", ir.Cylinder(0.3, 1.5), position=(0.5, 0.5, 0.0)),
+            hm.state("arc", ir.BSplineCurve(((-3, -2, 0.2), (0, -1, 1.8), (2, 1, 0.4), (3, 2, 1.4))))]
+    for i in range(n):
+        x, y = rng.uniform(-4, 4, 2)
+        r = float(rng.uniform(0.05, 0.5))
+        surf = ir.SurfaceState(0, 0, diffuse=tuple(rng.uniform(0.1, 0.9, 3)), specular=(0.3, 0.3, 0.3))
+        objs.append(hm.state(f"s{i}", ir.Sphere(r), position=(x, y, r * rng.uniform(0.5, 2.0)), surface=surf))
+    objs += [hm.state("l1", ir.Light((1, 1, 1), 0.8), position=(-3, -4, 6)),
+             hm.state("l2", ir.Light((0.6, 0.6, 1), 0.4), position=(3, -4, 4))]
+    return hm.frame(objs, hm.camera_state((-7, -5, 5), (0, 0, 0), distance=1.5))
+
+
+@pytest.mark.parametrize("spp", [1, 4])
+def test_fast_variant_through_the_hierarchy_gives_the_reference_image(spp: int) -> None:
+    f = crowd(300)
+    fast = render_phong(f, 96, 72, PhongOptions(spp=spp))
+    ref = render_phong(f, 96, 72, PhongOptions(spp=spp, variant="reference"))
+    d = np.abs(fast - ref).max(axis=2)
+    assert np.mean(d > 1e-4) < 0.002, f"{np.mean(d > 1e-4):.3%} of pixels differ"
+    unshadowed = render_phong(f, 96, 72, PhongOptions(spp=spp, shadows=False))
+    assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.05  # the shadow rays matter here

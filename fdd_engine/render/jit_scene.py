@@ -98,13 +98,14 @@ class JitScene:
     falloff: int
 
 
-def _state_index(state: ir.SurfaceState, states: list[ir.SurfaceState], rows_i: list[list[int]],
+def _state_index(state: ir.SurfaceState, states: dict[int, int], rows_i: list[list[int]],
                  rows_f: list[list[float]], pictures: PictureCache, pics: dict[str, int],
                  images: list[Array]) -> int:
-    """Index of `state` in the packed state table, appending it (and its picture) when new."""
-    for i, s in enumerate(states):
-        if s is state:
-            return i
+    """Index of `state` in the packed state table, appending it (and its picture) when new. States
+    are told apart by identity (id: the frame keeps them alive while it is packed), in O(1)."""
+    known = states.get(id(state))
+    if known is not None:
+        return known
     ids = texture_ids()
     if state.kind == "texture":
         if not state.texture:
@@ -128,11 +129,11 @@ def _state_index(state: ir.SurfaceState, states: list[ir.SurfaceState], rows_i: 
         kind, ident = ST_COLOUR, 0
     else:
         raise RenderError(f"{where(state)}unknown surface kind '{state.kind}'")
-    states.append(state)
+    states[id(state)] = len(rows_i)
     rows_i.append([kind, ident])
     rows_f.append([*map(float, state.diffuse), *map(float, state.specular), *map(float, state.emission),
                    float(state.exponent), float(state.scale)])
-    return len(states) - 1
+    return len(rows_i) - 1
 
 
 def _needs_uv(kind: int, ident: int) -> bool:
@@ -163,7 +164,7 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
     """Pack a frame for the kernels; RenderError for what they cannot draw."""
     if falloff not in FALLOFF_CODES:
         raise RenderError(f"unknown light falloff '{falloff}' (known: {', '.join(FALLOFFS)})")
-    states: list[ir.SurfaceState] = []
+    states: dict[int, int] = {}
     st_i: list[list[int]] = []
     st_f: list[list[float]] = []
     pics: dict[str, int] = {}

@@ -311,10 +311,7 @@ def _assert_matches_engine(mi, fr: FrameState, tmp_path: Path, base_dir: Path | 
     lights): both show kd, so away from silhouettes they agree up to noise and texture borders."""
     w, h = fr.settings.width, fr.settings.height
     img, _ = render_both(mi, fr, tmp_path, ambient=True, base_dir=base_dir)
-    try:  # the numpy reference engine: no JIT compilation inside this test
-        opts = phong.PhongOptions(spp=16, shadows=False, engine="numpy", base_dir=base_dir)
-    except TypeError:
-        opts = phong.PhongOptions(spp=16, shadows=False, base_dir=base_dir)
+    opts = phong.PhongOptions(spp=16, shadows=False, base_dir=base_dir)
     ref = phong.render_phong(fr, w, h, opts)
     covered = lum(ref) > 0
     inner = covered.copy()  # away from the silhouette, where Mitsuba's sky and our black differ

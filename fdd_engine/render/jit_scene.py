@@ -1,65 +1,69 @@
 """A frame flattened into plain numpy arrays for the JIT kernels (jit_kernels.py).
 
 Numba kernels cannot walk dataclasses, so every primitive, surface state, picture and light is
-packed into a few C-contiguous arrays of fixed layout (the column constants below). The packing
-reuses the numpy path's own objects (`Tracer.from_states`, `point_lights`, `PictureCache`), so both
-paths start from exactly the same primitive parameters and inverse world matrices.
+packed into a few C-contiguous arrays of fixed layout (the column constants below).
 
-Anything the kernels cannot express raises `JitUnsupported` with the reason; the caller then renders
-the frame with the numpy path, which also reports errors (unknown texture, unreadable picture)
-exactly as before and only where the bad surface is actually seen.
+A frame the kernels cannot draw is bad input: `flatten` raises RenderError with the reason and, for
+a surface, its source position (an unknown texture, an unreadable picture, an unknown falloff,
+non-finite camera or object parameters), whether or not a ray would have seen the bad surface.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.frame import FrameState
+from fdd_engine.render import jit_bvh
 from fdd_engine.render.camera import View
+from fdd_engine.render.errors import RenderError, where
 from fdd_engine.render.lights import FALLOFFS, point_lights
-from fdd_engine.render.shapes import CylinderPrim, PlanePrim, Primitive, SpherePrim, Tracer, TubePrim
-from fdd_engine.render.textures import TEXTURES, PictureCache, TextureError
+from fdd_engine.render.textures import TEXTURE_DIMS, TEXTURE_NAMES, PictureCache, TextureError
+from fdd_engine.shapes import Primitive, plane
+from fdd_engine.shapes.layout import (
+    CULL_ABS,
+    CULL_REL,
+    PF_BR,
+    PF_BX,
+    PF_BZ,
+    PF_COLS,
+    PF_CR2,
+    PF_CX,
+    PF_EYE,
+    PF_NRM,
+    PF_P0,
+    PF_P1,
+    PF_W,
+    PI_CHUNK0,
+    PI_COLS,
+    PI_KIND,
+    PI_NCHUNK,
+    PI_NEEDS_UV,
+    PI_NSEG,
+    PI_SEG0,
+    PI_STATE_A,
+    PI_STATE_B,
+)
 from fdd_lang import ir
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["JitScene", "JitUnsupported", "flatten", "texture_ids"]
+__all__ = ["JitScene", "flatten", "texture_ids"]
 
-# primitive kinds
-SPHERE, CYLINDER, PLANE, TUBE = 0, 1, 2, 3
-# prim_i columns
-PI_KIND, PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV = range(8)
-PI_COLS = 8
-# prim_f columns: 0..11 inverse world matrix rows 0-2 (row-major 3 x 4), then shape parameters
-PF_P0, PF_P1, PF_W, PF_BX, PF_BY, PF_BZ, PF_BR = 12, 13, 14, 15, 16, 17, 18
-# a world-space sphere enclosing the primitive (with a safety margin): rays that miss it skip the test
-PF_CX, PF_CR2 = 19, 22
-# the eye in the primitive's CS (every primary ray starts there), a plane's constant world normal
-PF_EYE, PF_NRM = 23, 26
-PF_COLS = 29
-#: Relative and absolute margins on the culling spheres, far above the round-off of any hit test.
-CULL_REL, CULL_ABS = 1e-6, 1e-9
 # surface state kinds and float columns
 ST_COLOUR, ST_TEXTURE, ST_PICTURE = 0, 1, 2
 SF_KD, SF_KS, SF_KE, SF_N, SF_SCALE = 0, 3, 6, 9, 10
 SF_COLS = 11
 #: Falloff codes the kernels know, by lights.FALLOFFS name.
-FALLOFF_CODES = {"none": 0, "inverse-square": 1}
-
-
-class JitUnsupported(Exception):
-    """The frame uses something the JIT kernels do not implement; the message says what."""
+FALLOFF_CODES = {name: i for i, name in enumerate(FALLOFFS)}
 
 
 def texture_ids() -> dict[str, int]:
-    """Kernel id of each procedural texture (jit_textures dispatches on these)."""
-    return {name: i for i, name in enumerate(("chessboard", "chessboard3d", "mandelbrot", "rainbow",
-                                              "rubik", "waves", "yinyang"))}
+    """Kernel id of each procedural texture (jit_textures.procedural dispatches on these)."""
+    return {name: i for i, name in enumerate(TEXTURE_NAMES)}
 
 
 @dataclass
@@ -72,6 +76,12 @@ class JitScene:
     """(S, 10): tube segment start (3), end (3), bounding-sphere centre (3) and radius."""
     chunk: Array
     """(C, 4): bounding spheres of groups of tube segments: centre (3), radius."""
+    node_f: Array
+    """The culling spheres' hierarchy (jit_bvh): node spheres (M, 4)."""
+    node_i: IntArray
+    """(M, 4): first, count, left, right."""
+    order: IntArray
+    """(N,): primitive indices of the leaves."""
     state_i: IntArray
     """(M, 2): kind, texture or picture id."""
     state_f: Array
@@ -88,67 +98,54 @@ class JitScene:
     falloff: int
 
 
-def _state_index(state: ir.SurfaceState, states: list[ir.SurfaceState], rows_i: list[list[int]],
+def _state_index(state: ir.SurfaceState, states: dict[int, int], rows_i: list[list[int]],
                  rows_f: list[list[float]], pictures: PictureCache, pics: dict[str, int],
                  images: list[Array]) -> int:
-    """Index of `state` in the packed state table, appending it (and its picture) when new."""
-    for i, s in enumerate(states):
-        if s is state:
-            return i
+    """Index of `state` in the packed state table, appending it (and its picture) when new. States
+    are told apart by identity (id: the frame keeps them alive while it is packed), in O(1)."""
+    known = states.get(id(state))
+    if known is not None:
+        return known
     ids = texture_ids()
     if state.kind == "texture":
-        if not state.texture or state.texture.lower() not in TEXTURES:
-            raise JitUnsupported(f"texture {state.texture!r} is not a known texture")
+        if not state.texture:
+            raise RenderError(f"{where(state)}texture surface without a texture name")
+        if state.texture.lower() not in ids:
+            raise RenderError(f"{where(state)}unknown texture '{state.texture}' "
+                              f"(known: {', '.join(TEXTURE_NAMES)})")
         kind, ident = ST_TEXTURE, ids[state.texture.lower()]
     elif state.kind == "picture":
         if not state.picture:
-            raise JitUnsupported("picture surface without a file name")
+            raise RenderError(f"{where(state)}picture surface without a file name")
         key = str(pictures.resolve(state.picture))
         if key not in pics:
             try:
                 images.append(pictures.get(state.picture))
             except TextureError as exc:
-                raise JitUnsupported(str(exc)) from None
+                raise RenderError(f"{where(state)}{exc}") from None
             pics[key] = len(images) - 1
         kind, ident = ST_PICTURE, pics[key]
-    else:
+    elif state.kind == "color":
         kind, ident = ST_COLOUR, 0
-    states.append(state)
+    else:
+        raise RenderError(f"{where(state)}unknown surface kind '{state.kind}'")
+    states[id(state)] = len(rows_i)
     rows_i.append([kind, ident])
     rows_f.append([*map(float, state.diffuse), *map(float, state.specular), *map(float, state.emission),
                    float(state.exponent), float(state.scale)])
-    return len(states) - 1
+    return len(rows_i) - 1
 
 
 def _needs_uv(kind: int, ident: int) -> bool:
-    ids = texture_ids()
-    return kind == ST_PICTURE or (kind == ST_TEXTURE and ident not in (ids["chessboard3d"], ids["waves"]))
-
-
-def _shape_row(p: Primitive) -> tuple[int, list[float]]:
-    if isinstance(p, SpherePrim):
-        return SPHERE, [p.radius, 0.0]
-    if isinstance(p, CylinderPrim):
-        return CYLINDER, [p.radius, p.height]
-    if isinstance(p, PlanePrim):
-        return PLANE, [p.width, p.depth]
-    if isinstance(p, TubePrim):
-        return TUBE, [p.radius, 0.0]
-    raise JitUnsupported(f"primitive type {type(p).__name__} has no JIT kernel")
+    return kind == ST_PICTURE or (kind == ST_TEXTURE and TEXTURE_DIMS[TEXTURE_NAMES[ident]] == 2)
 
 
 def _cull_sphere(p: Primitive) -> tuple[Array, float]:
     """Centre and squared radius of a world sphere that certainly contains every hit on p."""
-    if isinstance(p, TubePrim):
-        centre, radius = np.asarray(p.centre, dtype=np.float64), float(p.bound)
+    if p.tube is not None:
+        centre, radius = np.asarray(p.tube.centre, dtype=np.float64), float(p.tube.bound)
     else:
-        if isinstance(p, SpherePrim):
-            local, r = np.zeros(3), abs(p.radius)
-        elif isinstance(p, CylinderPrim):
-            local, r = np.array([0.0, 0.0, p.height / 2]), math.hypot(p.radius, p.height / 2)
-        else:
-            assert isinstance(p, PlanePrim)
-            local, r = np.zeros(3), math.hypot(p.width / 2, p.depth / 2)
+        local, r = p.shape.local_bound(p.state.obj.geometry)
         world = np.asarray(p.world, dtype=np.float64)
         centre = world[:3, :3] @ local + world[:3, 3]
         radius = r * float(np.linalg.norm(world[:3, :3], 2))
@@ -162,26 +159,25 @@ def _camera_row(view: View) -> Array:
                      view.width / 2.0, view.height / 2.0], dtype=np.float64)
 
 
-def flatten(frame: FrameState, view: View, tracer: Tracer, pictures: PictureCache, falloff: str,
+def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: PictureCache, falloff: str,
             background: tuple[float, float, float]) -> JitScene:
-    """Pack a frame for the kernels; `JitUnsupported` when some part has no kernel."""
-    if falloff not in FALLOFF_CODES or falloff not in FALLOFFS:
-        raise JitUnsupported(f"light falloff {falloff!r} has no JIT kernel")
-    states: list[ir.SurfaceState] = []
+    """Pack a frame for the kernels; RenderError for what they cannot draw."""
+    if falloff not in FALLOFF_CODES:
+        raise RenderError(f"unknown light falloff '{falloff}' (known: {', '.join(FALLOFFS)})")
+    states: dict[int, int] = {}
     st_i: list[list[int]] = []
     st_f: list[list[float]] = []
     pics: dict[str, int] = {}
     images: list[Array] = []
-    prim_i = np.zeros((len(tracer.primitives), PI_COLS), dtype=np.int64)
-    prim_f = np.zeros((len(tracer.primitives), PF_COLS), dtype=np.float64)
+    prim_i = np.zeros((len(prims), PI_COLS), dtype=np.int64)
+    prim_f = np.zeros((len(prims), PF_COLS), dtype=np.float64)
     segs: list[Array] = []
     chunks: list[Array] = []
     n_seg = n_chunk = 0
     eye = view.eye_world
-    for k, p in enumerate(tracer.primitives):
-        if p.index != k:
-            raise JitUnsupported("primitive indices are not consecutive")
-        kind, params = _shape_row(p)
+    for k, p in enumerate(prims):
+        assert p.index == k, "primitives are numbered in order"
+        kind = p.shape.KERNEL_ID
         blend = p.state.surface
         a = _state_index(blend.a, states, st_i, st_f, pictures, pics, images)
         b, w = -1, 0.0
@@ -191,23 +187,27 @@ def flatten(frame: FrameState, view: View, tracer: Tracer, pictures: PictureCach
         needs = _needs_uv(*st_i[a]) or (b >= 0 and _needs_uv(*st_i[b]))
         prim_i[k, [PI_KIND, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV]] = kind, a, b, int(needs)
         prim_f[k, :12] = np.asarray(p.inverse, dtype=np.float64)[:3, :4].reshape(-1)
-        prim_f[k, PF_P0], prim_f[k, PF_P1], prim_f[k, PF_W] = params[0], params[1], w
+        prim_f[k, PF_W] = w
         centre, r2 = _cull_sphere(p)
         prim_f[k, PF_CX:PF_CX + 3] = centre
         prim_f[k, PF_CR2] = r2
         inv = np.asarray(p.inverse, dtype=np.float64)
         prim_f[k, PF_EYE:PF_EYE + 3] = inv[:3, :3] @ eye + inv[:3, 3]
-        if kind == PLANE:
-            n = inv[2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3], as Primitive.surface computes it
+        if p.tube is not None:
+            t = p.tube
+            prim_f[k, PF_P0] = t.radius
+            prim_i[k, [PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK]] = n_seg, len(t.a), n_chunk, len(t.chunk_mid)
+            prim_f[k, PF_BX:PF_BZ + 1] = t.centre
+            prim_f[k, PF_BR] = t.bound
+            segs.append(np.column_stack([t.a, t.b, t.seg_mid, t.seg_half]))
+            chunks.append(np.column_stack([t.chunk_mid, t.chunk_half]))
+            n_seg += len(t.a)
+            n_chunk += len(t.chunk_mid)
+        else:
+            prim_f[k, PF_P0], prim_f[k, PF_P1] = p.shape.params(p.state.obj.geometry)
+        if p.shape is plane:
+            n = inv[2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3]: the plane's normal by the inverse transpose
             prim_f[k, PF_NRM:PF_NRM + 3] = n / max(float(np.linalg.norm(n)), 1e-300)
-        if isinstance(p, TubePrim):
-            prim_i[k, [PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK]] = n_seg, len(p.a), n_chunk, len(p.chunk_mid)
-            prim_f[k, PF_BX:PF_BZ + 1] = p.centre
-            prim_f[k, PF_BR] = p.bound
-            segs.append(np.column_stack([p.a, p.b, p.seg_mid, p.seg_half]))
-            chunks.append(np.column_stack([p.chunk_mid, p.chunk_half]))
-            n_seg += len(p.a)
-            n_chunk += len(p.chunk_mid)
     meta = np.zeros((len(images), 3), dtype=np.int64)
     offset = 0
     for q, img in enumerate(images):
@@ -219,11 +219,17 @@ def flatten(frame: FrameState, view: View, tracer: Tracer, pictures: PictureCach
     light_rows = np.array([[*lt.position, *lt.radiance] for lt in lights], dtype=np.float64).reshape(-1, 6)
     cam = _camera_row(view)
     if not np.all(np.isfinite(cam)):
-        raise JitUnsupported("camera parameters are not finite")
-    if not math.isfinite(float(np.sum(prim_f))):
-        raise JitUnsupported("a primitive has non-finite parameters")
+        raise RenderError(f"camera '{frame.camera.obj.name}': its position or parameters are not finite")
+    bad = np.flatnonzero(~np.all(np.isfinite(prim_f), axis=1))
+    if bad.size:
+        name = prims[int(bad[0])].state.obj.name
+        raise RenderError(f"object '{name}': its transform or size is not finite")
+    if not np.all(np.isfinite(light_rows)):
+        raise RenderError("a light's position, colour or intensity is not finite")
+    node_f, node_i, order = jit_bvh.build(prim_f[:, PF_CX:PF_CX + 3], prim_f[:, PF_CR2])
     return JitScene(
-        prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f),
+        prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f), node_f=node_f,
+        node_i=node_i, order=order,
         seg=np.ascontiguousarray(np.concatenate(segs) if segs else np.zeros((0, 10))),
         chunk=np.ascontiguousarray(np.concatenate(chunks) if chunks else np.zeros((0, 4))),
         state_i=np.ascontiguousarray(np.array(st_i, dtype=np.int64).reshape(-1, 2)),

@@ -2,6 +2,10 @@
 
 Exit codes (DESIGN.md): 0 success, 1 errors in the input (or a failed cross-check), 2 usage or I/O
 error. No input makes `fddc` print a traceback; set FDD_DEBUG=1 to see one for an internal error.
+
+Start-up: only the module of the subcommand being run is imported (`fddc check` never loads numba,
+Mitsuba, Dask or OpenImageIO); the other subcommands appear in `fddc --help` through the one-line
+help of `_COMMANDS`, which tests/test_cli_startup.py keeps equal to what the modules register.
 """
 
 from __future__ import annotations
@@ -11,31 +15,57 @@ import importlib
 import os
 import sys
 
-# Subcommand modules; each defines register(subparsers) and sets `func` on its parser.
-_COMMANDS = ("check", "eval", "render", "film", "mitsuba", "crosscheck")
+# Subcommand -> (its module in fdd_engine.cli, its one-line help). A module that registers several
+# subcommands (check: check, compile, fmt) lists them consecutively, in the order it registers them.
+_COMMANDS: dict[str, tuple[str, str]] = {
+    "check": ("check", "parse and check scene files"),
+    "compile": ("check", "print or write the typed IR of a scene as JSON"),
+    "fmt": ("check", "rewrite scene files in the canonical layout"),
+    "eval": ("eval", "world transform of every object at a time or over frames"),
+    "render": ("render", "render one image of a scene"),
+    "film": ("film", "pack, unpack and inspect .fddfilm films"),
+    "mitsuba": ("mitsuba", "export a frame or a film as Mitsuba 3 scenes"),
+    "crosscheck": ("crosscheck", "compare the in-engine render of a frame with Mitsuba 3"),
+}
 
 
 class UsageError(Exception):
     """Bad command-line use or unreadable input: exit 2 with the message."""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _chosen(argv: list[str]) -> str | None:
+    """The subcommand argparse will pick: the first argument that is not an option (the top level
+    has no option taking a value)."""
+    for a in argv:
+        if not a.startswith("-"):
+            return a
+    return None
+
+
+def build_parser(argv: list[str] | None = None, *, full: bool = False) -> argparse.ArgumentParser:
+    """The `fddc` parser. The module of the subcommand named in `argv` registers its real parsers; the
+    others get a one-line stand-in (a name and a help line) unless `full` registers every module."""
+    chosen = _COMMANDS.get(_chosen(sys.argv[1:] if argv is None else argv) or "", ("", ""))[0]
     parser = argparse.ArgumentParser(prog="fddc", description="Four Dimensional Dreams scene compiler")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in _COMMANDS:
-        try:
-            module = importlib.import_module(f"fdd_engine.cli.{name}")
-        except ModuleNotFoundError as exc:  # a command whose module is not built yet
-            if exc.name != f"fdd_engine.cli.{name}":
-                raise
-            continue
-        module.register(sub)
+    registered: set[str] = set()
+    for name, (module, help_line) in _COMMANDS.items():
+        if full or module == chosen:
+            if module not in registered:
+                importlib.import_module(f"fdd_engine.cli.{module}").register(sub)
+                registered.add(module)
+        else:
+            p = sub.add_parser(name, help=help_line, add_help=False)
+            p.add_argument("rest", nargs=argparse.REMAINDER)
+            p.set_defaults(func=None)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(argv).parse_args(argv)
+    if args.func is None:  # argparse chose a stand-in after all: parse again with every module
+        args = build_parser(argv, full=True).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except UsageError as exc:

@@ -4,6 +4,11 @@ The pipeline per file: lexer.scan_line per line (cached by line text) -> stateme
 per statement: cache lookup by (start column, text) -> on a miss, the fast path for well-formed
 classic `NEW` statements, else Lark -> lowering (fdd_lang.lower) -> semantic checks.
 
+Lark runs in two ways over its one compiled table. First a plain pass (`_parse_plain`: Lark's LALR
+table and tree-less callbacks in one loop, no recovery, no per-token calls into Lark); only a
+statement that this pass rejects goes through Lark's interactive parser, token by token, with the
+recovery below. Both build the same nodes: they run the same reductions and callbacks.
+
 Recovery inside a statement: when exactly one terminal could follow, a synthetic one is inserted
 (if the real token is then accepted); otherwise the parser skips to a synchronising token (a
 keyword, a brace, or `)` in classic states) and pops its stack until that token fits. At the end
@@ -471,6 +476,83 @@ def lark_parser() -> Lark:
     return _LARK
 
 
+# --------------------------------------------------------------------------- the plain LALR pass
+
+# Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
+# nonterminal name to the next state (a shift or goto) or a reduction (size, callback, expand1).
+# `expand1` marks a `?rule` whose outermost Lark wrapper is ExpandSingleChild, applied inline here.
+_Table = tuple[list[dict[str, Any]], int, int]
+_TABLE: _Table | None = None
+
+
+def _table() -> _Table:
+    global _TABLE
+    if _TABLE is None:
+        from lark.parse_tree_builder import ExpandSingleChild
+        from lark.parsers.lalr_analysis import Shift
+
+        inner = lark_parser().parser.parser.parser  # ParsingFrontend -> LALR_Parser -> _Parser
+        table, callbacks = inner.parse_table, inner.callbacks
+        ops: dict[Any, tuple] = {}
+        for rule, cb in callbacks.items():
+            if isinstance(cb, ExpandSingleChild):
+                ops[rule] = (len(rule.expansion), cb.node_builder, True, rule.origin.name)
+            else:
+                ops[rule] = (len(rule.expansion), cb, False, rule.origin.name)
+        states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
+        for state, acts in table.states.items():
+            states[state] = {
+                name: (arg if action is Shift else ops[arg]) for name, (action, arg) in acts.items()
+            }
+        _TABLE = (states, table.start_states["start"], table.end_states["start"])
+    return _TABLE
+
+
+def _parse_plain(tokens: list[Token]) -> Any:
+    """Lark's LALR parse of a statement without recovery (the same reductions and callbacks as Lark's
+    parser, in one loop); `_MISS` at the first token the table rejects."""
+    states, state, end = _table()
+    ss = [state]
+    vs: list[Any] = []
+    for tok in tokens:
+        ttype = tok.type
+        while True:
+            act = states[ss[-1]].get(ttype)
+            if act is None:
+                return _MISS
+            if act.__class__ is int:
+                ss.append(act)
+                vs.append(tok)
+                break
+            size, cb, expand1, lhs = act
+            if size:
+                c = vs[-size:]
+                del ss[-size:]
+                del vs[-size:]
+            else:
+                c = []
+            vs.append(c[0] if expand1 and size == 1 else cb(c))
+            ss.append(states[ss[-1]][lhs])
+    while True:  # the end of the statement: reduce until the start symbol is shifted
+        act = states[ss[-1]].get("$END")
+        if act is None or act.__class__ is int:
+            return _MISS
+        size, cb, expand1, lhs = act
+        if size:
+            c = vs[-size:]
+            del ss[-size:]
+            del vs[-size:]
+        else:
+            c = []
+        vs.append(c[0] if expand1 and size == 1 else cb(c))
+        ss.append(states[ss[-1]][lhs])
+        if ss[-1] == end:
+            return vs[-1]
+
+
+_MISS = object()
+
+
 # --------------------------------------------------------------------------- recovery
 
 
@@ -819,7 +901,10 @@ class _FastClassic:
 
 
 def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True) -> ParsedStatement:
-    """Parse a statement given its (relative line, token) pairs; never raises."""
+    """Parse a statement given its (relative line, token) pairs; never raises.
+
+    `fast=False` sends every statement through Lark's interactive parser token by token, the
+    reference that the fast paths (the classic ones and the plain LALR pass) are tested against."""
     first = next((t for _, t in rel_tokens if t.kind is not COMMENT), None)
     classic = first is not None and first.kind is WORD and first.text == "NEW"
     if classic and fast:
@@ -830,6 +915,10 @@ def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True)
     if not tokens:
         return ParsedStatement(None, tuple(lex_diags), None, None)
     try:
+        if fast:  # a well-formed statement needs no recovery: one plain pass, else the careful one
+            node = _parse_plain(tokens)
+            if node is not _MISS:
+                return ParsedStatement(node, tuple(lex_diags), None, None)
         return parse_tokens(tokens, classic, lex_diags, tainted)
     except Exception as exc:  # noqa: BLE001 - the parser never raises to its callers
         t = tokens[0]

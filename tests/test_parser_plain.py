@@ -1,0 +1,117 @@
+"""The plain LALR pass (no recovery) builds exactly what Lark's interactive parser builds.
+
+Every statement goes first through `_parse_plain`; only the ones it rejects reach the interactive
+parser with recovery. Here both run on the same statements: well-formed ones must give equal nodes
+(spans included: syntax nodes are tuples holding their spans), and the plain pass may reject only
+statements in which the interactive parser finds a syntax error.
+"""
+
+from __future__ import annotations
+
+import glob
+import importlib.util
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fdd_lang import compile_text
+from fdd_lang.compiler import IncrementalParser
+from fdd_lang.lexer import normalize, scan_line
+from fdd_lang.parser import _MISS, _parse_plain, convert, parse_tokens
+from fdd_lang.statements import split, statement_tokens
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+EXAMPLES = sorted(glob.glob(os.path.join(ROOT, "examples", "*.fdd")))
+
+# the benchmark's scene generators (benchmarks/ is not a package on the test path)
+_spec = importlib.util.spec_from_file_location(
+    "bench_frontend", os.path.join(ROOT, "benchmarks", "bench_frontend.py")
+)
+_bench = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_bench)
+classic_scene, extended_scene = _bench.classic_scene, _bench.extended_scene
+
+
+def _statements(text: str):
+    lines = normalize(text).split("\n")
+    scans = []
+    in_comment = False
+    for line in lines:
+        s = scan_line(line, in_comment)
+        scans.append(s)
+        in_comment = s.in_comment_after
+    return [statement_tokens(scans, st) for st in split(scans).statements if not st.junk]
+
+
+def _compare(text: str) -> tuple[int, int]:
+    """(statements the plain pass parsed, statements it left to recovery); asserts they agree."""
+    plain = rejected = 0
+    for rel in _statements(text):
+        first = next((t for _, t in rel if t.kind != "COMMENT"), None)
+        classic = first is not None and first.text == "NEW"
+        tokens, lex, tainted = convert(rel, classic)
+        if not tokens:
+            continue
+        ref = parse_tokens(tokens, classic, lex, tainted)
+        node = _parse_plain(tokens)
+        if node is _MISS:
+            rejected += 1
+            assert len(ref.diags) > len(lex) or ref.end_error is not None, rel
+        else:
+            plain += 1
+            assert len(ref.diags) == len(lex) and ref.end_error is None and ref.damage is None
+            assert node == ref.node
+    return plain, rejected
+
+
+@pytest.mark.parametrize("path", EXAMPLES)
+def test_plain_pass_equals_lark_on_examples(path):
+    with open(path, encoding="utf-8") as f:
+        plain, rejected = _compare(f.read())
+    assert plain > 0 and rejected == 0
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        extended_scene(30),
+        extended_scene(30, hierarchy=True),
+        extended_scene(30, displacements=False),
+        classic_scene(30),
+    ],
+    ids=["extended", "hierarchy", "no-displacements", "classic"],
+)
+def test_plain_pass_equals_lark_on_benchmark_scenes(text):
+    plain, rejected = _compare(text)
+    assert plain > 30 and rejected == 0
+    assert compile_text(text).ok
+
+
+def test_plain_pass_rejects_a_broken_statement_and_recovery_reports_it():
+    text = "sphere s radius 1 { track { at 0 p (1, 2, 3) } }\n"
+    plain, rejected = _compare(text)
+    assert (plain, rejected) == (0, 1)
+    r = compile_text(text)
+    assert [(d.code, d.message) for d in r.diagnostics if d.code[0] == "E"] == [
+        ("E101", "expected ':' before 'p'")
+    ]
+
+
+_WORDS = [
+    "sphere", "s", "radius", "1", "2.5", "{", "}", "(", ")", ",", ":", "..", "track", "surface", "at", "p",
+    "d", "l", "rotate", "wheel", "C0", "C1", "va", "in", "let", "=", "x", "+", "-", "*", "^", "color",
+    "diffuse", "curve", "hermite", "tangent", "chain", "parabola", "times", "displacement", "cut", "scene",
+    "fps", "size", "title", '"t"', "NEW", '"FDDObj.ReadSphere"', "t(", "0", "#c\n", "\n", "@",
+]
+
+
+@settings(max_examples=int(os.environ.get("FDD_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.sampled_from(_WORDS), max_size=50).map(" ".join))
+def test_plain_pass_equals_lark_on_any_text(text):
+    _compare(text)
+    a = IncrementalParser(fast=True).update(text)
+    b = IncrementalParser(fast=False).update(text)
+    assert a.scene == b.scene and a.diagnostics == b.diagnostics

@@ -22,9 +22,11 @@ PUNCT = "PUNCT"
 COMMENT = "COMMENT"  # line comment or a block comment (or the part of one on this line)
 BAD = "BAD"  # a character no token starts with (E102)
 
+# One match per token: leading white space is eaten (possessively) by the same match, so a line is
+# walked by one finditer. Trailing white space matches nothing, which finditer skips.
 _TOKEN_RE = re.compile(
-    r"""(?P<ws>[ \t\f\v\x1c-\x1f\x85\xa0\u2028\u2029\ufeff]+)
-      |(?P<lc>\#[^\n]*)
+    r"""[ \t\f\v\x1c-\x1f\x85\xa0\u2028\u2029\ufeff]*+
+      (?:(?P<lc>\#[^\n]*)
       |(?P<bc>\(\*)
       |(?P<str>"[^"\n]*")
       |(?P<ustr>"[^"\n]*)
@@ -33,7 +35,7 @@ _TOKEN_RE = re.compile(
       |(?P<num>[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?)
       |(?P<dotdot>\.\.)
       |(?P<punct>[(){},:=+\-*/^~])
-      |(?P<bad>.)""",
+      |(?P<bad>.))""",
     re.VERBOSE,
 )
 _KIND = {
@@ -76,34 +78,34 @@ def normalize(text: str) -> str:
 def scan_line(line: str, in_comment: bool) -> LineScan:
     """Tokens of one line given whether it starts inside a block comment."""
     out: list[LineTok] = []
+    append = out.append
+    new = tuple.__new__  # LineTok(...) without the Python-level __new__ of a NamedTuple
+    kinds = _KIND
     pos = 0
     n = len(line)
     if in_comment:
         m = _COMMENT_END.search(line)
         if m is None:
             return LineScan((LineTok(COMMENT, line, 0, n),) if n else (), True, -1)
-        out.append(LineTok(COMMENT, line[: m.end()], 0, m.end()))
+        append(LineTok(COMMENT, line[: m.end()], 0, m.end()))
         pos = m.end()
-    match = _TOKEN_RE.match
-    while pos < n:
-        m = match(line, pos)
-        assert m is not None  # the `bad` alternative matches any character
-        group = m.lastgroup
-        end = m.end()
-        if group == "ws":
-            pos = end
-            continue
-        if group == "bc":
-            close = _COMMENT_END.search(line, end)
-            if close is None:
-                out.append(LineTok(COMMENT, line[pos:], pos, n))
-                return LineScan(tuple(out), True, pos)
-            out.append(LineTok(COMMENT, line[pos : close.end()], pos, close.end()))
-            pos = close.end()
-            continue
-        out.append(LineTok(_KIND[group], m.group(), pos, end))  # type: ignore[index]
-        pos = end
-    return LineScan(tuple(out), False, -1)
+    while True:
+        for m in _TOKEN_RE.finditer(line, pos):
+            group = m.lastgroup
+            text = m[group]  # type: ignore[index]
+            end = m.end()
+            if group == "bc":
+                col = end - 2
+                close = _COMMENT_END.search(line, end)
+                if close is None:
+                    append(LineTok(COMMENT, line[col:], col, n))
+                    return LineScan(tuple(out), True, col)
+                pos = close.end()
+                append(LineTok(COMMENT, line[col:pos], col, pos))
+                break  # go on after the comment
+            append(new(LineTok, (kinds[group], text, end - len(text), end)))
+        else:
+            return LineScan(tuple(out), False, -1)
 
 
 class LineCache:

@@ -125,63 +125,61 @@ class ParsedStatement(NamedTuple):
 def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[Token], list[Diag], set[int]]:
     """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here."""
     types = _CLASSIC_TYPES if classic else _EXTENDED_TYPES
+    punct_types = _PUNCT_TYPES
+    interp = _INTERP_RE.match
+    new_token = _new_token
     out: list[Token] = []
+    append = out.append
     diags: list[Diag] = []
     tainted: set[int] = set()
     n = len(rel_tokens)
     i = 0
     last_bad: tuple[int, int] | None = None
     while i < n:
-        line, tok = rel_tokens[i]
+        line, (kind, text, col, end) = rel_tokens[i]
         i += 1
-        kind = tok.kind
-        if kind is COMMENT:
-            continue
-        if kind is BAD:
-            diags.append(("E102", f"unexpected character {tok.text!r}", (line, tok.col, line, tok.end)))
-            if out and out[-1].line == line and out[-1].end_column == tok.col:
-                tainted.add(len(out) - 1)
-            last_bad = (line, tok.end)
-            continue
-        start_col = tok.col
         if kind is NUMBER:
-            ttype, value = "NUMBER", tok.text
+            ttype = "NUMBER"
+        elif kind is PUNCT:
+            ttype = punct_types[text]
+            if classic and (text == "-" or text == "+") and i < n:
+                nline, ntok = rel_tokens[i]
+                if ntok.kind is NUMBER and nline == line and ntok.col == end:
+                    i += 1
+                    ttype, text, end = "NUMBER", (text + ntok.text if text == "-" else ntok.text), ntok.end
         elif kind is WORD:
-            t = types.get(tok.text)
-            if t is not None:
-                ttype = t
-            elif _INTERP_RE.match(tok.text):
-                ttype = "INTERP"
-            else:
-                ttype = "NAME"
-            value = tok.text
+            ttype = types.get(text) or ("INTERP" if interp(text) else "NAME")
+        elif kind is COMMENT:
+            continue
+        elif kind is BAD:
+            diags.append(("E102", f"unexpected character {text!r}", (line, col, line, end)))
+            if out and out[-1].line == line and out[-1].end_column == col:
+                tainted.add(len(out) - 1)
+            last_bad = (line, end)
+            continue
         elif kind is STRING:
-            ttype, value = "STRING", tok.text[1:-1]
+            ttype, text = "STRING", text[1:-1]
         elif kind is USTRING:
-            diags.append(
-                ("E104", "unterminated string: missing closing '\"'", (line, tok.col, line, tok.end))
-            )
-            ttype, value = "STRING", tok.text[1:]
+            diags.append(("E104", "unterminated string: missing closing '\"'", (line, col, line, end)))
+            ttype, text = "STRING", text[1:]
             tainted.add(len(out))
         elif kind is DOTTED:
-            ttype = "HEADER" if tok.text.startswith(HEADER_PREFIX) else "DOTTED"
-            value = tok.text
+            ttype = "HEADER" if text.startswith(HEADER_PREFIX) else "DOTTED"
         elif kind is DOTDOT:
-            ttype, value = "DOTDOT", tok.text
-        else:  # PUNCT
-            value = tok.text
-            ttype = _PUNCT_TYPES[value]
-            if classic and value in "+-" and i < n:
-                nline, ntok = rel_tokens[i]
-                if ntok.kind is NUMBER and nline == line and ntok.col == tok.end:
-                    i += 1
-                    ttype, value = "NUMBER", (value + ntok.text if value == "-" else ntok.text)
-                    tok = LineTok(NUMBER, value, tok.col, ntok.end)
-        out.append(Token(ttype, value, None, line, start_col, line, tok.end))
-        if last_bad is not None and last_bad == (line, start_col):
-            tainted.add(len(out) - 1)
-        last_bad = None
+            ttype = "DOTDOT"
+        else:
+            raise ValueError(f"unknown token kind {kind!r}")
+        append(new_token(ttype, text, None, line, col, line, end))
+        if last_bad is not None:
+            if last_bad == (line, col):
+                tainted.add(len(out) - 1)
+            last_bad = None
     return out, diags, tainted
+
+
+# Token(type, value, start_pos, line, column, end_line, end_column) without the argument shuffling
+# of Token.__new__ (which only maps the deprecated `type_` keyword, unused here, onto this).
+_new_token = Token._future_new
 
 
 # --------------------------------------------------------------------------- tree building
@@ -479,8 +477,12 @@ def lark_parser() -> Lark:
 # --------------------------------------------------------------------------- the plain LALR pass
 
 # Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
-# nonterminal name to the next state (a shift or goto) or a reduction (size, callback, expand1).
-# `expand1` marks a `?rule` whose outermost Lark wrapper is ExpandSingleChild, applied inline here.
+# nonterminal name to the next state (int: a shift or goto), a reduction (tuple: size, callback,
+# expand1, left-hand side) or a folded run of unit reductions (dict, below). `expand1` marks a `?rule`
+# whose outermost Lark wrapper is ExpandSingleChild, applied inline here. A `?rule` with one symbol
+# on its right (`?sum: product`, the expression ladder) passes its child through unchanged and only
+# moves the top state: with the state below it fixed, a run of them ends in a state that depends on
+# nothing else, so the run is looked up once per (state, lookahead, state below) instead of walked.
 _Table = tuple[list[dict[str, Any]], int, int]
 _TABLE: _Table | None = None
 
@@ -500,10 +502,31 @@ def _table() -> _Table:
             else:
                 ops[rule] = (len(rule.expansion), cb, False, rule.origin.name)
         states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
+        below: list[set[int]] = [set() for _ in states]
         for state, acts in table.states.items():
             states[state] = {
                 name: (arg if action is Shift else ops[arg]) for name, (action, arg) in acts.items()
             }
+            for action, arg in acts.values():
+                if action is Shift:
+                    below[arg].add(state)
+
+        def unit(act: Any) -> bool:
+            return act.__class__ is tuple and act[0] == 1 and act[2]
+
+        folds: list[tuple[int, str, dict[int, int]]] = []
+        for state, acts in enumerate(states):
+            for name, act in acts.items():
+                if unit(act):
+                    folded = {}
+                    for b in below[state]:
+                        top = states[b][act[3]]
+                        while unit(a := states[top].get(name)):
+                            top = states[b][a[3]]
+                        folded[b] = top
+                    folds.append((state, name, folded))
+        for state, name, folded in folds:
+            states[state][name] = folded
         _TABLE = (states, table.start_states["start"], table.end_states["start"])
     return _TABLE
 
@@ -518,12 +541,16 @@ def _parse_plain(tokens: list[Token]) -> Any:
         ttype = tok.type
         while True:
             act = states[ss[-1]].get(ttype)
-            if act is None:
-                return _MISS
-            if act.__class__ is int:
+            cls = act.__class__
+            if cls is int:
                 ss.append(act)
                 vs.append(tok)
                 break
+            if cls is dict:
+                ss[-1] = act[ss[-2]]
+                continue
+            if act is None:
+                return _MISS
             size, cb, expand1, lhs = act
             if size:
                 c = vs[-size:]
@@ -535,7 +562,11 @@ def _parse_plain(tokens: list[Token]) -> Any:
             ss.append(states[ss[-1]][lhs])
     while True:  # the end of the statement: reduce until the start symbol is shifted
         act = states[ss[-1]].get("$END")
-        if act is None or act.__class__ is int:
+        cls = act.__class__
+        if cls is dict:
+            ss[-1] = act[ss[-2]]
+            continue
+        if act is None or cls is int:
             return _MISS
         size, cb, expand1, lhs = act
         if size:

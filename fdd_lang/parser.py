@@ -21,8 +21,10 @@ from __future__ import annotations
 import gc
 import os
 import re
+import sys
 from typing import Any, NamedTuple
 
+import lark
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedInput
 
@@ -462,16 +464,28 @@ _LARK: Lark | None = None
 
 
 def lark_parser() -> Lark:
-    """The compiled LALR parser, built once per process (and cached on disk by Lark)."""
+    """The compiled LALR parser, built once per process and cached on disk between processes.
+
+    The cache is Lark's own (`cache=`: the file holds a hash of grammar, options and versions, and a
+    stale or damaged one is rebuilt), kept in the user's cache folder rather than the shared temporary
+    one. A folder that cannot be created or written (a read-only home) only costs the 0.1 s rebuild."""
     global _LARK
     if _LARK is None:
         with open(_GRAMMAR, encoding="utf-8") as f:
             grammar = f.read()
-        try:
-            _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=True)
-        except OSError:  # an unwritable cache directory is no reason to fail
-            _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build())
+        _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=_cache_file())
     return _LARK
+
+
+def _cache_file() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "fdd")
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError:
+        pass  # Lark then fails to write the cache, quietly, and builds the parser each time
+    py = "".join(map(str, sys.version_info[:2]))
+    return os.path.join(folder, f"grammar-py{py}-lark{lark.__version__}.lark-cache")
 
 
 # --------------------------------------------------------------------------- the plain LALR pass

@@ -11,6 +11,8 @@ from __future__ import annotations
 import glob
 import importlib.util
 import os
+import subprocess
+import sys
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -115,3 +117,32 @@ def test_plain_pass_equals_lark_on_any_text(text):
     a = IncrementalParser(fast=True).update(text)
     b = IncrementalParser(fast=False).update(text)
     assert a.scene == b.scene and a.diagnostics == b.diagnostics
+
+
+_COMPILE = "from fdd_lang import compile_text; print(compile_text('sphere s radius 1').ok)"
+
+
+def test_the_compiled_grammar_is_cached_in_the_user_cache_folder(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    for _ in range(2):  # the first run writes the cache, the second reads it
+        p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
+        assert (p.stdout, p.stderr) == ("True\n", "")
+    assert [f.name.endswith(".lark-cache") for f in (tmp_path / "fdd").iterdir()] == [True]
+
+
+def test_an_unusable_cache_folder_costs_nothing_but_time(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    env = {**os.environ, "XDG_CACHE_HOME": str(blocker / "below-a-file")}
+    p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
+    assert (p.stdout, p.stderr) == ("True\n", "")
+
+
+def test_a_damaged_cache_file_is_rebuilt(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    subprocess.run([sys.executable, "-c", _COMPILE], env=env, check=True, capture_output=True)
+    (cache,) = (tmp_path / "fdd").iterdir()
+    cache.write_bytes(cache.read_bytes()[:200])
+    p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
+    assert (p.stdout, p.stderr) == ("True\n", "")
+    assert cache.stat().st_size > 200

@@ -11,6 +11,7 @@ import os
 from dataclasses import dataclass
 
 from fdd_lang import ir
+from fdd_lang.checks import check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.lexer import BAD, LineCache, normalize
 from fdd_lang.lower import Lowering, SourceFile, Unit
@@ -175,10 +176,6 @@ def _sorted(diags: list[Diagnostic]) -> tuple[Diagnostic, ...]:
 
 
 def _semantic(scene: ir.Scene) -> list[Diagnostic]:
-    try:
-        from fdd_lang.checks import check_scene
-    except ImportError:  # the checker is optional while it is being built
-        return []
     return list(check_scene(scene))
 
 

@@ -11,6 +11,9 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
+from fdd_lang.fastpath import scan_fast
+from fdd_lang.keywords import STATEMENT_WORDS
+
 # Token kinds produced here (raw kinds; the parser maps them to grammar terminals).
 WORD = "WORD"
 DOTTED = "DOTTED"
@@ -51,6 +54,8 @@ _KIND = {
 }
 _COMMENT_END = re.compile(r"\*\)")
 
+HEADER_PREFIX = "FDDScript."  # `FDDScript.Name`, the classic header: one token, a statement of its own
+
 
 class LineTok(NamedTuple):
     """A token of one line: its raw kind, its text and its code-point columns [col, end)."""
@@ -66,6 +71,14 @@ class LineScan(NamedTuple):
     in_comment_after: bool  # the line ends inside an unterminated (* block comment
     open_comment_col: int  # column of the `(*` that is still open at the line's end, or -1
     fast: tuple | None = None  # fdd_lang.fastpath's form of a standalone classic statement (no tokens kept)
+
+
+def is_statement_start(tok: LineTok) -> bool:
+    """A statement keyword or a classic header: where fdd_lang.statements may cut."""
+    kind = tok.kind
+    return (kind is WORD and tok.text in STATEMENT_WORDS) or (
+        kind is DOTTED and tok.text.startswith(HEADER_PREFIX)
+    )
 
 
 def normalize(text: str) -> str:
@@ -123,8 +136,6 @@ class LineCache:
         self.fresh_fast = 0  # fast lines scanned by the last call
 
     def scan(self, lines: list[str]) -> list[LineScan]:
-        from fdd_lang.fastpath import scan_fast
-
         old = self._cache
         new: dict[tuple[str, bool], LineScan] = {}
         out: list[LineScan] = []
@@ -157,8 +168,6 @@ class LineCache:
 
     def unfast(self, lines: list[str], scans: list[LineScan]) -> None:
         """Rescan, as tokens, fast lines whose statement goes on in the next line."""
-        from fdd_lang.statements import is_statement_start
-
         n = len(scans)
         slow_old, self._slow = self._slow, {}
         for i in range(n):

@@ -31,8 +31,19 @@ from lark.exceptions import UnexpectedInput
 from fdd_lang import syntax as S
 from fdd_lang.expr import hint
 from fdd_lang.keywords import CLASSIC_KEYWORDS, EXTENDED_KEYWORDS, STATEMENT_WORDS
-from fdd_lang.lexer import BAD, COMMENT, DOTDOT, DOTTED, NUMBER, PUNCT, STRING, USTRING, WORD, LineTok
-from fdd_lang.statements import HEADER_PREFIX
+from fdd_lang.lexer import (
+    BAD,
+    COMMENT,
+    DOTDOT,
+    DOTTED,
+    HEADER_PREFIX,
+    NUMBER,
+    PUNCT,
+    STRING,
+    USTRING,
+    WORD,
+    LineTok,
+)
 from fdd_lang.syntax import RSpan
 
 # --------------------------------------------------------------------------- token classification
@@ -995,12 +1006,3 @@ class _GcPause:
     def __exit__(self, *exc: object) -> None:
         if self.was:
             gc.enable()
-
-
-def __getattr__(name: str):
-    """`fdd_lang.parser.IncrementalParser` (defined in fdd_lang.compiler, which imports this module)."""
-    if name in ("IncrementalParser", "DocumentParser", "ParseStats"):
-        from fdd_lang import compiler
-
-        return getattr(compiler, name)
-    raise AttributeError(name)

@@ -12,9 +12,20 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from fdd_lang.keywords import STATEMENT_WORDS
-from fdd_lang.lexer import COMMENT, DOTTED, PUNCT, WORD, LineScan, LineTok
+from fdd_lang.lexer import (
+    COMMENT,
+    DOTTED,
+    HEADER_PREFIX,
+    PUNCT,
+    WORD,
+    LineScan,
+    LineTok,
+    is_statement_start,
+)
 
-HEADER_PREFIX = "FDDScript."
+__all__ = [
+    "HEADER_PREFIX", "Split", "Stmt", "is_statement_start", "split", "statement_text", "statement_tokens",
+]
 
 
 class Stmt(NamedTuple):
@@ -32,13 +43,6 @@ class Split(NamedTuple):
     statements: list[Stmt]
     tilde: tuple[int, int] | None  # (line, col) of the terminating `~`
     open_comment: tuple[int, int, int] | None  # (line, col, end) of a `(*` never closed
-
-
-def is_statement_start(tok: LineTok) -> bool:
-    kind = tok.kind
-    return (kind is WORD and tok.text in STATEMENT_WORDS) or (
-        kind is DOTTED and tok.text.startswith(HEADER_PREFIX)
-    )
 
 
 def split(scans: list[LineScan]) -> Split:

@@ -156,56 +156,82 @@ def have_usd() -> bool:
 
 
 class Run:
-    """One measured run: wall seconds, the child's CPU seconds, its peak RSS in bytes."""
+    """One measured run: wall seconds and the child's CPU seconds."""
 
-    __slots__ = ("wall", "cpu", "rss")
+    __slots__ = ("wall", "cpu")
 
-    def __init__(self, wall: float, cpu: float, rss: int) -> None:
-        self.wall, self.cpu, self.rss = wall, cpu, rss
+    def __init__(self, wall: float, cpu: float) -> None:
+        self.wall, self.cpu = wall, cpu
 
 
 def run_process(cmd: list[str]) -> Run:
-    """Run a command to its end; its own resource use (os.wait4), not that of earlier children."""
-    t = time.perf_counter()
-    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, ru = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - t
-    err = p.stderr.read().decode(errors="replace") if p.stderr else ""
-    if p.stderr:
-        p.stderr.close()
-    p.returncode = os.waitstatus_to_exitcode(status)
-    if p.returncode not in (0, 1) or "Traceback" in err:
-        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {err[-2000:]}")
-    return Run(wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss * 1024)
+    """Run a command to its end; its own wall and CPU time (os.wait4), not that of earlier children."""
+    with tempfile.TemporaryFile() as err, open(os.devnull, "wb") as null:
+        t = time.perf_counter()
+        pid = os.posix_spawn(
+            cmd[0], cmd, os.environ, file_actions=[(os.POSIX_SPAWN_DUP2, null.fileno(), 1),
+                                                   (os.POSIX_SPAWN_DUP2, err.fileno(), 2)]
+        )
+        _, status, ru = os.wait4(pid, 0)
+        wall = time.perf_counter() - t
+        err.seek(0)
+        text = err.read().decode(errors="replace")
+    code = os.waitstatus_to_exitcode(status)
+    if code not in (0, 1) or "Traceback" in text:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({code}): {text[-2000:]}")
+    return Run(wall, ru.ru_utime + ru.ru_stime)
+
+
+# `fddc ARGS` in this interpreter, then its peak resident memory (VmHWM belongs to the memory map made
+# at exec, unlike ru_maxrss, which keeps the spawning parent's pages counted during the spawn).
+_PEAK_PROBE = """
+import sys
+from fdd_engine.cli import main
+rc = main(sys.argv[1:])
+with open("/proc/self/status") as f:
+    hwm = next(line for line in f if line.startswith("VmHWM:"))
+sys.stderr.write("\\n" + hwm)
+sys.exit(rc)
+"""
+
+
+def peak_rss(*args: str) -> int | None:
+    """Peak RSS in bytes of `fddc ARGS` (Linux only; None elsewhere)."""
+    if not os.path.exists("/proc/self/status"):
+        return None
+    p = subprocess.run([sys.executable, "-c", _PEAK_PROBE, *args], capture_output=True, text=True)
+    return int(p.stderr.strip().splitlines()[-1].split()[1]) * 1024
 
 
 def fddc(*args: str) -> list[str]:
     return [_FDDC, *args] if os.path.exists(_FDDC) else [sys.executable, "-m", "fdd_engine.cli", *args]
 
 
-def in_process_fdd(path: str) -> float:
+def in_process_fdd(path: str) -> tuple[float, float]:
+    """(wall, CPU) seconds of fdd_lang.compile_file: parse, lower and check."""
     from fdd_lang import compile_file
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     r = compile_file(path)
-    dt = time.perf_counter() - t
-    if not r.ok:
-        raise RuntimeError(f"{path}: the generated scene has errors: {r.diagnostics[:3]}")
-    return dt
+    dt, dc = time.perf_counter() - t, time.process_time() - c
+    if not r.ok or r.diagnostics:
+        raise RuntimeError(f"{path}: the generated scene has diagnostics: {r.diagnostics[:3]}")
+    return dt, dc
 
 
 _usd_read: Callable[[str], tuple[int, int]] | None = None
 
 
-def in_process_usd(path: str) -> float:
+def in_process_usd(path: str) -> tuple[float, float]:
+    """(wall, CPU) seconds of Stage.Open and the traversal."""
     global _usd_read
     if _usd_read is None:
         ns: dict = {"__name__": "bench_usd"}
         exec(_USD_READER, ns)  # the same reader the subprocess runs
         _usd_read = ns["read"]
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     _usd_read(path)
-    return time.perf_counter() - t
+    return time.perf_counter() - t, time.process_time() - c
 
 
 # ----------------------------------------------------------------------------------------- report
@@ -236,21 +262,22 @@ VARIANTS: dict[str, tuple[str, dict]] = {
 def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> None:
     usd = have_usd()
     print(f"USD reader: {'usd-core ' + _usd_version() if usd else 'not installed (pip install -e .[bench])'}")
-    base = run_process(fddc("--help"))  # warms the file cache; a baseline RSS below
     one = os.path.join(folder, "one.fdd")
     with open(one, "w", encoding="utf-8") as f:
         f.write("sphere s radius 1\n")
-    floor = min(run_process(fddc("check", one)).rss for _ in range(2))
-    del base
+    floor = peak_rss("check", one)  # the interpreter and the modules a check loads
+    print(
+        "times in s, medians; 'x USD' = USD's time / ours (>= 1: at least as fast as USD), by wall clock"
+        " and by CPU time; RSS/obj = (peak RSS - that of a one-line check) / objects"
+    )
     header = (
-        f"{'scene':<12} {'objects':>7} {'lines':>7} | {'fddc s':>7} {'cpu s':>6} {'lines/s':>9} {'obj/s':>8} "
-        f"{'USD s':>6} {'USD/us':>6} | {'in-proc s':>9} {'obj/s':>8} {'USD s':>6} {'USD/us':>6} | "
-        f"{'RSS/obj':>8}"
+        f"{'scene':<12} {'objects':>7} {'lines':>7} | whole: {'fddc':>6} {'cpu':>6} {'lines/s':>8} "
+        f"{'obj/s':>7} {'USD':>6} {'cpu':>5} {'x USD':>5} {'cpu':>5} | in-proc: {'ours':>6} {'cpu':>6} "
+        f"{'obj/s':>7} {'USD':>6} {'x USD':>5} {'cpu':>5} | {'RSS/obj':>8}"
     )
     for name in variants:
         dialect, kw = VARIANTS[name]
-        whole_ours: list[float] = []
-        inproc_ours: list[float] = []
+        series: dict[str, list[float]] = {"whole": [], "cpu": [], "in": []}
         print()
         print(header)
         for n in sizes:
@@ -260,42 +287,49 @@ def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> No
                 f.write(text)
             lines = text.count("\n")
             upath = os.path.join(folder, f"{name}-{n}.usda")
-            if usd and dialect == "extended":
+            with_usd = usd and dialect == "extended"
+            if with_usd:
                 with open(upath, "w", encoding="utf-8") as f:
                     f.write(usda_scene(n, **kw))
             runs: dict[str, list[Run]] = {"ours": [], "usd": []}
-            ins: dict[str, list[float]] = {"ours": [], "usd": []}
+            ins: dict[str, list[tuple[float, float]]] = {"ours": [], "usd": []}
             for r in range(repeat):  # interleaved, alternating which goes first
-                order = ["ours", "usd"] if r % 2 == 0 else ["usd", "ours"]
-                for who in order:
+                for who in (["ours", "usd"] if r % 2 == 0 else ["usd", "ours"]):
                     if who == "ours":
                         runs["ours"].append(run_process(fddc("check", path)))
                         ins["ours"].append(in_process_fdd(path))
-                    elif usd and dialect == "extended":
+                    elif with_usd:
                         runs["usd"].append(run_process([sys.executable, "-c", _USD_READER, upath]))
                         ins["usd"].append(in_process_usd(upath))
             w = _med([x.wall for x in runs["ours"]])
             c = _med([x.cpu for x in runs["ours"]])
-            rss = max(x.rss for x in runs["ours"])
-            i = _med(ins["ours"])
-            whole_ours.append(w)
-            inproc_ours.append(i)
-            if runs["usd"]:
+            iw = _med([x[0] for x in ins["ours"]])
+            ic = _med([x[1] for x in ins["ours"]])
+            rss = peak_rss("check", path)
+            per_object = "-" if rss is None or floor is None else f"{(rss - floor) / n / 1024:6.1f}KB"
+            series["whole"].append(w)
+            series["cpu"].append(c)
+            series["in"].append(ic)
+            if with_usd:
                 uw = _med([x.wall for x in runs["usd"]])
-                ui = _med(ins["usd"])
-                usd_cols = (f"{uw:6.2f} {uw / w:6.2f}", f"{ui:6.2f} {ui / i:6.2f}")
+                uc = _med([x.cpu for x in runs["usd"]])
+                uiw = _med([x[0] for x in ins["usd"]])
+                uic = _med([x[1] for x in ins["usd"]])
+                whole_usd = f"{uw:6.2f} {uc:5.2f} {uw / w:5.2f} {uc / c:5.2f}"
+                in_usd = f"{uiw:6.3f} {uiw / iw:5.2f} {uic / ic:5.2f}"
             else:
-                usd_cols = (f"{'-':>6} {'-':>6}", f"{'-':>6} {'-':>6}")
+                whole_usd = f"{'-':>6} {'-':>5} {'-':>5} {'-':>5}"
+                in_usd = f"{'-':>6} {'-':>5} {'-':>5}"
             print(
-                f"{name:<12} {n:>7} {lines:>7} | {w:7.2f} {c:6.2f} {lines / w:9,.0f} {n / w:8,.0f} "
-                f"{usd_cols[0]} | {i:9.3f} {n / i:8,.0f} {usd_cols[1]} | "
-                f"{max(rss - floor, 0) / n / 1024:6.1f}KB",
+                f"{name:<12} {n:>7} {lines:>7} | whole: {w:6.2f} {c:6.2f} {lines / w:8,.0f} {n / w:7,.0f} "
+                f"{whole_usd} | in-proc: {iw:6.3f} {ic:6.3f} {n / iw:7,.0f} {in_usd} | {per_object}",
                 flush=True,
             )
         if len(sizes) > 1:
             print(
-                f"{name}: log-log slope of time over size: whole process {_slope(sizes, whole_ours):.2f}, "
-                f"in process {_slope(sizes, inproc_ours):.2f}"
+                f"{name}: log-log slope of time over size: whole process "
+                f"{_slope(sizes, series['whole']):.2f} (CPU {_slope(sizes, series['cpu']):.2f}), "
+                f"in process CPU {_slope(sizes, series['in']):.2f}"
             )
 
 

@@ -209,8 +209,11 @@ def _j(a: Any, b: Any) -> RSpan:
     return (sa[0], sa[1], sb[2], sb[3])
 
 
+_tuple = tuple.__new__  # a syntax node (a NamedTuple) without its Python-level __new__, in hot callbacks
+
+
 def _num(t: Token) -> S.Num:
-    return S.Num(float(t), (t.line, t.column, t.end_line, t.end_column))
+    return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
 
 
 class _Parent(NamedTuple):
@@ -398,7 +401,9 @@ class _Build(Transformer):
     surf_state = at_state
 
     def pos_expr(self, c):
-        return S.PosItem(c[1], _j(c[0], c[1]))
+        p, v = c[0], c[1]
+        end = v.span if v.__class__ is not Token else (0, 0, v.end_line, v.end_column)
+        return _tuple(S.PosItem, (v, (p.line, p.column, end[2], end[3])))
 
     def dis_ref(self, c):
         name = c[-1]
@@ -451,10 +456,12 @@ class _Build(Transformer):
         return S.UnOp(str(c[0]), c[1], _j(c[0], c[1]))
 
     def num(self, c):
-        return _num(c[0])
+        t = c[0]
+        return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
 
     def var(self, c):
-        return S.Var(str(c[0]), _sp(c[0]))
+        t = c[0]
+        return _tuple(S.Var, (str(t), (t.line, t.column, t.end_line, t.end_column)))
 
     def call(self, c):
         args = c[2] if len(c) == 4 else ()
@@ -464,7 +471,8 @@ class _Build(Transformer):
         return c[1]
 
     def vector(self, c):
-        return S.Vector((c[1], c[3], c[5]), _j(c[0], c[6]))
+        a, b = c[0], c[6]  # the parentheses
+        return _tuple(S.Vector, ((c[1], c[3], c[5]), (a.line, a.column, b.end_line, b.end_column)))
 
     def args(self, c):
         return tuple(x for x in c if not isinstance(x, Token) or x.type != "COMMA")
@@ -503,29 +511,85 @@ def _cache_file() -> str:
 
 # Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
 # nonterminal name to the next state (int: a shift or goto), a reduction (tuple: size, callback,
-# expand1, left-hand side) or a folded run of unit reductions (dict, below). `expand1` marks a `?rule`
-# whose outermost Lark wrapper is ExpandSingleChild, applied inline here. A `?rule` with one symbol
-# on its right (`?sum: product`, the expression ladder) passes its child through unchanged and only
-# moves the top state: with the state below it fixed, a run of them ends in a state that depends on
-# nothing else, so the run is looked up once per (state, lookahead, state below) instead of walked.
+# left-hand side) or a folded run of unit reductions (dict, below).
+#
+# The callbacks do what Lark's tree builder does for an LALR parser without placeholders (lark's
+# parse_tree_builder: ChildFilterLALR_NoPlaceholders, ExpandSingleChild, the transformer's method),
+# without the layers of wrapper objects: a rule whose name starts with `_` (`_dis_name`, and the
+# `__x_star_n` rules Lark makes for `x*`) yields the plain list of its children, which the rule
+# using it splices in where Lark would splice the children of a Tree.
+#
+# A `?rule` with one symbol on its right (`?sum: product`, the expression ladder) passes its child
+# through unchanged and only moves the top state: with the state below it fixed, a run of them ends in
+# a state that depends on nothing else, so the run is looked up once per (state, lookahead, state
+# below) instead of walked.
 _Table = tuple[list[dict[str, Any]], int, int]
 _TABLE: _Table | None = None
+
+
+def _callback(cb: Any, size: int) -> Any:
+    """Lark's callback for one rule as one function of the (fresh) list of its children; None for a
+    `?rule` of one symbol, which passes its child through."""
+    from functools import partial
+
+    from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
+
+    to_include = None
+    if isinstance(cb, ChildFilterLALR_NoPlaceholders):
+        to_include, cb = cb.to_include, cb.node_builder
+    expand1 = isinstance(cb, ExpandSingleChild)
+    if expand1:
+        cb = cb.node_builder
+    if isinstance(cb, partial) and cb.args[0].startswith("_"):
+        build = None  # an inlined rule: its children, to be spliced into the rule that uses it
+    elif callable(cb):  # the transformer's method, or Lark's Tree for a rule without one
+        build = cb
+    else:
+        raise TypeError(f"unexpected Lark callback {cb!r}")
+    if to_include is None:
+        if expand1 and size == 1:
+            return None
+        if build is None:
+            return list  # already a fresh list: a copy keeps that promise for the caller that splices it
+        if expand1:
+            return lambda c: c[0] if len(c) == 1 else build(c)
+        return build
+    if to_include == [(0, True), (1, False)] and build is None:  # `x*` growing on the left
+
+        def grow(c: list) -> list:
+            items = c[0]
+            items.append(c[1])
+            return items
+
+        return grow
+    expanded = [i for i, x in to_include if x][::-1]  # right to left, so earlier indices stay put
+    if [i for i, _ in to_include] != list(range(size)):
+        raise ValueError("a filtered-out token in the grammar: the plain pass does not drop tokens")
+
+    def splice(c: list) -> Any:
+        for k in expanded:
+            c[k : k + 1] = c[k]
+        if build is None:
+            return c
+        if expand1 and len(c) == 1:
+            return c[0]
+        return build(c)
+
+    return splice
 
 
 def _table() -> _Table:
     global _TABLE
     if _TABLE is None:
-        from lark.parse_tree_builder import ExpandSingleChild
         from lark.parsers.lalr_analysis import Shift
 
         inner = lark_parser().parser.parser.parser  # ParsingFrontend -> LALR_Parser -> _Parser
         table, callbacks = inner.parse_table, inner.callbacks
-        ops: dict[Any, tuple] = {}
+        ops: dict[Any, Any] = {}
         for rule, cb in callbacks.items():
-            if isinstance(cb, ExpandSingleChild):
-                ops[rule] = (len(rule.expansion), cb.node_builder, True, rule.origin.name)
-            else:
-                ops[rule] = (len(rule.expansion), cb, False, rule.origin.name)
+            size = len(rule.expansion)
+            fn = _callback(cb, size)
+            ops[rule] = (_UNIT, rule.origin.name) if fn is None else (size, fn, rule.origin.name)
         states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
         below: list[set[int]] = [set() for _ in states]
         for state, acts in table.states.items():
@@ -537,7 +601,7 @@ def _table() -> _Table:
                     below[arg].add(state)
 
         def unit(act: Any) -> bool:
-            return act.__class__ is tuple and act[0] == 1 and act[2]
+            return act.__class__ is tuple and act[0] is _UNIT
 
         folds: list[tuple[int, str, dict[int, int]]] = []
         for state, acts in enumerate(states):
@@ -545,15 +609,20 @@ def _table() -> _Table:
                 if unit(act):
                     folded = {}
                     for b in below[state]:
-                        top = states[b][act[3]]
+                        top = states[b][act[1]]
                         while unit(a := states[top].get(name)):
-                            top = states[b][a[3]]
+                            top = states[b][a[1]]
                         folded[b] = top
                     folds.append((state, name, folded))
         for state, name, folded in folds:
             states[state][name] = folded
+        if any(unit(act) for acts in states for act in acts.values()):
+            raise AssertionError("a unit reduction left unfolded")
         _TABLE = (states, table.start_states["start"], table.end_states["start"])
     return _TABLE
+
+
+_UNIT = object()  # marks a pass-through `?rule` of one symbol while the table is being recoded
 
 
 def _parse_plain(tokens: list[Token]) -> Any:
@@ -576,14 +645,14 @@ def _parse_plain(tokens: list[Token]) -> Any:
                 continue
             if act is None:
                 return _MISS
-            size, cb, expand1, lhs = act
+            size, fn, lhs = act
             if size:
                 c = vs[-size:]
                 del ss[-size:]
                 del vs[-size:]
             else:
                 c = []
-            vs.append(c[0] if expand1 and size == 1 else cb(c))
+            vs.append(fn(c))
             ss.append(states[ss[-1]][lhs])
     while True:  # the end of the statement: reduce until the start symbol is shifted
         act = states[ss[-1]].get("$END")
@@ -593,14 +662,14 @@ def _parse_plain(tokens: list[Token]) -> Any:
             continue
         if act is None or cls is int:
             return _MISS
-        size, cb, expand1, lhs = act
+        size, fn, lhs = act
         if size:
             c = vs[-size:]
             del ss[-size:]
             del vs[-size:]
         else:
             c = []
-        vs.append(c[0] if expand1 and size == 1 else cb(c))
+        vs.append(fn(c))
         ss.append(states[ss[-1]][lhs])
         if ss[-1] == end:
             return vs[-1]

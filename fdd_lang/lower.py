@@ -668,13 +668,15 @@ class Lowering:
     def dis_params(self, item: S.DisItem, gen: R.DisplacementGen) -> tuple[float, ...]:
         args = item.args or ()
         flat = gen.flat_count
-        sig = ", ".join(
-            f"{n}{' (x, y, z)' if s == 'v' else ''}" for s, n in zip(gen.signature, gen.names, strict=True)
-        )
+
+        def sig() -> str:  # for the messages only: not built for every well-formed displacement
+            pairs = zip(gen.signature, gen.names, strict=True)
+            return ", ".join(f"{n}{' (x, y, z)' if s == 'v' else ''}" for s, n in pairs)
+
         if item.classic:
             if len(args) != flat:
                 raise self.fail(
-                    "E204", f"{item.generator} takes {flat} numbers ({sig}), got {len(args)}", item.span
+                    "E204", f"{item.generator} takes {flat} numbers ({sig()}), got {len(args)}", item.span
                 )
             return tuple(a.value for a in args)  # type: ignore[union-attr]
         if len(args) == flat and flat != len(gen.signature):
@@ -682,7 +684,7 @@ class Lowering:
         if len(args) != len(gen.signature):
             raise self.fail(
                 "E204",
-                f"{item.generator} takes {len(gen.signature)} arguments ({sig}), got {len(args)}",
+                f"{item.generator} takes {len(gen.signature)} arguments ({sig()}), got {len(args)}",
                 item.span,
             )
         out: list[float] = []

@@ -511,7 +511,7 @@ def _cache_file() -> str:
 
 # Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
 # nonterminal name to the next state (int: a shift or goto), a reduction (tuple: size, callback,
-# left-hand side) or a folded run of unit reductions (dict, below).
+# left-hand side) or a folded run of pass-through reductions (_Fold).
 #
 # The callbacks do what Lark's tree builder does for an LALR parser without placeholders (lark's
 # parse_tree_builder: ChildFilterLALR_NoPlaceholders, ExpandSingleChild, the transformer's method),
@@ -521,8 +521,8 @@ def _cache_file() -> str:
 #
 # A `?rule` with one symbol on its right (`?sum: product`, the expression ladder) passes its child
 # through unchanged and only moves the top state: with the state below it fixed, a run of them ends in
-# a state that depends on nothing else, so the run is looked up once per (state, lookahead, state
-# below) instead of walked.
+# a state that depends on nothing else, so the run is walked once per (state, lookahead, state
+# below) and looked up after that.
 _Table = tuple[list[dict[str, Any]], int, int]
 _TABLE: _Table | None = None
 
@@ -578,6 +578,25 @@ def _callback(cb: Any, size: int) -> Any:
     return splice
 
 
+class _Fold(dict):
+    """A run of pass-through reductions from one state on one lookahead: maps the state below to the
+    state the run ends in, each entry worked out the first time it is needed."""
+
+    __slots__ = ("states", "lhs", "lookahead")
+
+    def __init__(self, states: list[dict[str, Any]], lhs: str, lookahead: str) -> None:
+        super().__init__()
+        self.states, self.lhs, self.lookahead = states, lhs, lookahead
+
+    def __missing__(self, below: int) -> int:
+        states = self.states
+        top = states[below][self.lhs]
+        while (act := states[top].get(self.lookahead)).__class__ is _Fold:
+            top = states[below][act.lhs]
+        self[below] = top
+        return top
+
+
 def _table() -> _Table:
     global _TABLE
     if _TABLE is None:
@@ -589,40 +608,18 @@ def _table() -> _Table:
         for rule, cb in callbacks.items():
             size = len(rule.expansion)
             fn = _callback(cb, size)
-            ops[rule] = (_UNIT, rule.origin.name) if fn is None else (size, fn, rule.origin.name)
+            ops[rule] = None if fn is None else (size, fn, rule.origin.name)
         states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
-        below: list[set[int]] = [set() for _ in states]
         for state, acts in table.states.items():
-            states[state] = {
-                name: (arg if action is Shift else ops[arg]) for name, (action, arg) in acts.items()
-            }
-            for action, arg in acts.values():
+            recoded = states[state]
+            for name, (action, arg) in acts.items():
                 if action is Shift:
-                    below[arg].add(state)
-
-        def unit(act: Any) -> bool:
-            return act.__class__ is tuple and act[0] is _UNIT
-
-        folds: list[tuple[int, str, dict[int, int]]] = []
-        for state, acts in enumerate(states):
-            for name, act in acts.items():
-                if unit(act):
-                    folded = {}
-                    for b in below[state]:
-                        top = states[b][act[1]]
-                        while unit(a := states[top].get(name)):
-                            top = states[b][a[1]]
-                        folded[b] = top
-                    folds.append((state, name, folded))
-        for state, name, folded in folds:
-            states[state][name] = folded
-        if any(unit(act) for acts in states for act in acts.values()):
-            raise AssertionError("a unit reduction left unfolded")
+                    recoded[name] = arg
+                else:
+                    op = ops[arg]
+                    recoded[name] = _Fold(states, arg.origin.name, name) if op is None else op
         _TABLE = (states, table.start_states["start"], table.end_states["start"])
     return _TABLE
-
-
-_UNIT = object()  # marks a pass-through `?rule` of one symbol while the table is being recoded
 
 
 def _parse_plain(tokens: list[Token]) -> Any:
@@ -640,7 +637,7 @@ def _parse_plain(tokens: list[Token]) -> Any:
                 ss.append(act)
                 vs.append(tok)
                 break
-            if cls is dict:
+            if cls is _Fold:
                 ss[-1] = act[ss[-2]]
                 continue
             if act is None:
@@ -657,7 +654,7 @@ def _parse_plain(tokens: list[Token]) -> Any:
     while True:  # the end of the statement: reduce until the start symbol is shifted
         act = states[ss[-1]].get("$END")
         cls = act.__class__
-        if cls is dict:
+        if cls is _Fold:
             ss[-1] = act[ss[-2]]
             continue
         if act is None or cls is int:

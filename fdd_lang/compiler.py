@@ -129,6 +129,11 @@ class DocumentParser:
         self.stats.lines_scanned = self.lines.scanned - before
         return SourceFile(file, base_dir, units, diags)
 
+    def forget(self) -> None:
+        """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""
+        self.lines = LineCache(self.fast)
+        self.cache = {}
+
     def _end_error(
         self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]
     ) -> Diagnostic:
@@ -186,7 +191,9 @@ class IncrementalParser:
     Included files are re-read when their modification time or size changes.
     """
 
-    def __init__(self, file: str = "<text>", base_dir: str | None = None, *, fast: bool = True) -> None:
+    def __init__(
+        self, file: str = "<text>", base_dir: str | None = None, *, fast: bool = True, one_shot: bool = False
+    ) -> None:
         self.file = file
         self.base_dir = (
             base_dir
@@ -195,6 +202,7 @@ class IncrementalParser:
         )
         self.doc = DocumentParser(file, fast=fast)
         self.fast = fast
+        self.one_shot = one_shot  # compile_text: keep no caches for a next version (less peak memory)
         self._includes: dict[str, tuple[tuple[int, int], DocumentParser, SourceFile]] = {}
         self._lowered: dict = {}
 
@@ -219,6 +227,8 @@ class IncrementalParser:
         main = os.path.normpath(os.path.abspath(self.file)) if not self.file.startswith("<") else None
         with gc_paused():  # everything here is acyclic: the collector would only rescan it, often
             src = self.doc.parse(text, self.base_dir)
+            if self.one_shot:  # the tokens of every line go before lowering and checks add the IR
+                self.doc.forget()
             low = Lowering(self._load, self._lowered)
             low.lower_file(src, main)
             scene = low.scene(self.file)
@@ -232,7 +242,7 @@ class IncrementalParser:
 def compile_text(text: str, file: str = "<text>", *, base_dir: str | None = None) -> CompileResult:
     """Parse, lower and check a scene text. Never raises for any input text."""
     try:
-        return IncrementalParser(file, base_dir).update(text)
+        return IncrementalParser(file, base_dir, one_shot=True).update(text)
     except RecursionError:
         span = Span(file, Pos(0, 0), Pos(0, 0))
         return CompileResult(None, (Diagnostic(Severity.ERROR, "E101", "input nested too deeply", span),))

@@ -625,20 +625,22 @@ def _table() -> _Table:
 def _parse_plain(tokens: list[Token]) -> Any:
     """Lark's LALR parse of a statement without recovery (the same reductions and callbacks as Lark's
     parser, in one loop); `_MISS` at the first token the table rejects."""
-    states, state, end = _table()
-    ss = [state]
+    states, top, end = _table()
+    ss = [top]  # the state stack; `top` is its last entry
     vs: list[Any] = []
+    push_state, push_value = ss.append, vs.append
     for tok in tokens:
         ttype = tok.type
         while True:
-            act = states[ss[-1]].get(ttype)
+            act = states[top].get(ttype)
             cls = act.__class__
             if cls is int:
-                ss.append(act)
-                vs.append(tok)
+                push_state(act)
+                push_value(tok)
+                top = act
                 break
             if cls is _Fold:
-                ss[-1] = act[ss[-2]]
+                top = ss[-1] = act[ss[-2]]
                 continue
             if act is None:
                 return _MISS
@@ -649,13 +651,14 @@ def _parse_plain(tokens: list[Token]) -> Any:
                 del vs[-size:]
             else:
                 c = []
-            vs.append(fn(c))
-            ss.append(states[ss[-1]][lhs])
+            push_value(fn(c))
+            top = states[ss[-1]][lhs]
+            push_state(top)
     while True:  # the end of the statement: reduce until the start symbol is shifted
-        act = states[ss[-1]].get("$END")
+        act = states[top].get("$END")
         cls = act.__class__
         if cls is _Fold:
-            ss[-1] = act[ss[-2]]
+            top = ss[-1] = act[ss[-2]]
             continue
         if act is None or cls is int:
             return _MISS
@@ -666,9 +669,10 @@ def _parse_plain(tokens: list[Token]) -> Any:
             del vs[-size:]
         else:
             c = []
-        vs.append(fn(c))
-        ss.append(states[ss[-1]][lhs])
-        if ss[-1] == end:
+        push_value(fn(c))
+        top = states[ss[-1]][lhs]
+        push_state(top)
+        if top == end:
             return vs[-1]
 
 

@@ -562,20 +562,34 @@ def _callback(cb: Any, size: int) -> Any:
             return items
 
         return grow
-    expanded = [i for i, x in to_include if x][::-1]  # right to left, so earlier indices stay put
-    if [i for i, _ in to_include] != list(range(size)):
-        raise ValueError("a filtered-out token in the grammar: the plain pass does not drop tokens")
+    if [i for i, _ in to_include] == list(range(size)):  # every child kept: splice in place
+        expanded = [i for i, x in to_include if x][::-1]  # right to left, so earlier indices stay put
 
-    def splice(c: list) -> Any:
-        for k in expanded:
-            c[k : k + 1] = c[k]
+        def select(c: list) -> list:
+            for k in expanded:
+                c[k : k + 1] = c[k]
+            return c
+
+    else:  # some children dropped (anonymous tokens such as "foo" in a rule, none today)
+
+        def select(c: list) -> list:
+            out: list = []
+            for i, x in to_include:
+                if x:
+                    out.extend(c[i])
+                else:
+                    out.append(c[i])
+            return out
+
+    def filtered(c: list) -> Any:
+        c = select(c)
         if build is None:
             return c
         if expand1 and len(c) == 1:
             return c[0]
         return build(c)
 
-    return splice
+    return filtered
 
 
 class _Fold(dict):
@@ -600,32 +614,38 @@ class _Fold(dict):
 def _table() -> _Table:
     global _TABLE
     if _TABLE is None:
-        from lark.parsers.lalr_analysis import Shift
-
-        inner = lark_parser().parser.parser.parser  # ParsingFrontend -> LALR_Parser -> _Parser
-        table, callbacks = inner.parse_table, inner.callbacks
-        ops: dict[Any, Any] = {}
-        for rule, cb in callbacks.items():
-            size = len(rule.expansion)
-            fn = _callback(cb, size)
-            ops[rule] = None if fn is None else (size, fn, rule.origin.name)
-        states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
-        for state, acts in table.states.items():
-            recoded = states[state]
-            for name, (action, arg) in acts.items():
-                if action is Shift:
-                    recoded[name] = arg
-                else:
-                    op = ops[arg]
-                    recoded[name] = _Fold(states, arg.origin.name, name) if op is None else op
-        _TABLE = (states, table.start_states["start"], table.end_states["start"])
+        _TABLE = recode(lark_parser())
     return _TABLE
 
 
-def _parse_plain(tokens: list[Token]) -> Any:
+def recode(parser: Lark, start: str = "start") -> _Table:
+    """The plain pass's form of a Lark LALR parser built with a transformer (see above)."""
+    from lark.parsers.lalr_analysis import Shift
+
+    inner = parser.parser.parser.parser  # ParsingFrontend -> LALR_Parser -> _Parser
+    table, callbacks = inner.parse_table, inner.callbacks
+    ops: dict[Any, Any] = {}
+    for rule, cb in callbacks.items():
+        size = len(rule.expansion)
+        fn = _callback(cb, size)
+        ops[rule] = None if fn is None else (size, fn, rule.origin.name)
+    states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
+    for state, acts in table.states.items():
+        recoded = states[state]
+        for name, (action, arg) in acts.items():
+            if action is Shift:
+                recoded[name] = arg
+            else:
+                op = ops[arg]
+                recoded[name] = _Fold(states, arg.origin.name, name) if op is None else op
+    return (states, table.start_states[start], table.end_states[start])
+
+
+def _parse_plain(tokens: list[Token], table: _Table | None = None) -> Any:
     """Lark's LALR parse of a statement without recovery (the same reductions and callbacks as Lark's
-    parser, in one loop); `_MISS` at the first token the table rejects."""
-    states, top, end = _table()
+    parser, in one loop); `_MISS` at the first token the table rejects. `table`: another grammar's
+    (tests), else the FDD grammar's."""
+    states, top, end = table or _table()
     ss = [top]  # the state stack; `top` is its last entry
     vs: list[Any] = []
     push_state, push_value = ss.append, vs.append

@@ -17,6 +17,7 @@ import sys
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from lark import Transformer
 
 from fdd_lang import compile_text
 from fdd_lang.compiler import IncrementalParser
@@ -146,3 +147,87 @@ def test_a_damaged_cache_file_is_rebuilt(tmp_path):
     p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
     assert (p.stdout, p.stderr) == ("True\n", "")
     assert cache.stat().st_size > 200
+
+
+# A grammar with every shape Lark's tree builder handles: an inlined `_rule`, `x*` and `x+` helpers,
+# `?rules` (pass-through and not), aliases, a rule without a transformer method (a Tree), and
+# anonymous tokens ("let", "=", ";"), which Lark filters out of the children.
+_TOY = r"""
+start: stmt+
+?stmt: "let" NAME "=" expr ";"   -> let
+     | expr ";"
+     | "group" "{" stmt* "}"     -> group
+     | "pair" _two ";"           -> pair
+     | "raw" NAME NAME ";"       -> raw
+_two: expr expr
+?expr: expr "+" term             -> add
+     | term
+?term: NUMBER                    -> num
+     | NAME                      -> var
+     | "(" expr ")"
+     | "[" (expr ("," expr)*)? "]" -> items
+%import common.CNAME -> NAME
+%import common.NUMBER
+%import common.WS
+%ignore WS
+"""
+
+
+class _ToyBuild(Transformer):
+    def start(self, c):
+        return ("start", c)
+
+    def let(self, c):
+        return ("let", str(c[0]), c[1])
+
+    def group(self, c):
+        return ("group", c)
+
+    def pair(self, c):
+        return ("pair", c)
+
+    def add(self, c):
+        return ("add", c[0], c[1])
+
+    def num(self, c):
+        return float(c[0])
+
+    def var(self, c):
+        return ("var", str(c[0]))
+
+    def items(self, c):
+        return ("items", c)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "1;",
+        "let x = 1 + 2 + (3 + y);",
+        "group { } group { 1; group { let a = b; } 2 + 3; }",
+        "pair 1 (2 + 3); pair [ ] [1, 2, x];",
+        "raw a b; [[1], [2, [3, 4]]];",
+    ],
+)
+def test_recoded_callbacks_build_what_lark_builds(text):
+    from lark import Lark
+
+    from fdd_lang.parser import recode
+
+    toy = Lark(_TOY, parser="lalr", lexer="basic", transformer=_ToyBuild())
+    expected = toy.parse(text)
+    got = _parse_plain(list(toy.lex(text)), recode(toy))
+    assert got == expected
+    if "raw" in text:  # no method for `raw`: Lark's Tree, the same in both
+        assert "Tree" in repr(got)
+
+
+def test_the_plain_pass_misses_where_the_toy_grammar_rejects():
+    from lark import Lark
+
+    from fdd_lang.parser import recode
+
+    toy = Lark(_TOY, parser="lalr", lexer="basic", transformer=_ToyBuild())
+    table = recode(toy)
+    assert _parse_plain(list(toy.lex("let x = ;")), table) is _MISS
+    assert _parse_plain(list(toy.lex("group { 1;")), table) is _MISS

@@ -273,7 +273,7 @@ def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> No
     header = (
         f"{'scene':<12} {'objects':>7} {'lines':>7} | whole: {'fddc':>6} {'cpu':>6} {'lines/s':>8} "
         f"{'obj/s':>7} {'USD':>6} {'cpu':>5} {'x USD':>5} {'cpu':>5} | in-proc: {'ours':>6} {'cpu':>6} "
-        f"{'obj/s':>7} {'USD':>6} {'x USD':>5} {'cpu':>5} | {'RSS/obj':>8}"
+        f"{'obj/s':>7} {'USD':>6} {'cpu':>5} {'x USD':>5} {'cpu':>5} | {'RSS/obj':>8}"
     )
     for name in variants:
         dialect, kw = VARIANTS[name]
@@ -316,10 +316,10 @@ def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> No
                 uiw = _med([x[0] for x in ins["usd"]])
                 uic = _med([x[1] for x in ins["usd"]])
                 whole_usd = f"{uw:6.2f} {uc:5.2f} {uw / w:5.2f} {uc / c:5.2f}"
-                in_usd = f"{uiw:6.3f} {uiw / iw:5.2f} {uic / ic:5.2f}"
+                in_usd = f"{uiw:6.3f} {uic:5.3f} {uiw / iw:5.2f} {uic / ic:5.2f}"
             else:
                 whole_usd = f"{'-':>6} {'-':>5} {'-':>5} {'-':>5}"
-                in_usd = f"{'-':>6} {'-':>5} {'-':>5}"
+                in_usd = f"{'-':>6} {'-':>5} {'-':>5} {'-':>5}"
             print(
                 f"{name:<12} {n:>7} {lines:>7} | whole: {w:6.2f} {c:6.2f} {lines / w:8,.0f} {n / w:7,.0f} "
                 f"{whole_usd} | in-proc: {iw:6.3f} {ic:6.3f} {n / iw:7,.0f} {in_usd} | {per_object}",

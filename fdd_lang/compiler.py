@@ -12,6 +12,7 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 
 from fdd_lang import ir
+from fdd_lang.checks import check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, LineCache, normalize
@@ -94,7 +95,7 @@ class DocumentParser:
                 key = statement_text(lines, scans, st)
                 ps = new.get(key) or old.get(key)
                 if ps is None:
-                    ps = parse_statement(statement_tokens(scans, st))
+                    ps = parse_statement(statement_tokens(scans, st), fast=self.fast)
                     reparsed += 1
                 new[key] = ps
                 base = st.line
@@ -126,6 +127,11 @@ class DocumentParser:
         self.stats.total_reparsed += reparsed
         self.stats.lines_scanned = self.lines.scanned - before
         return SourceFile(file, base_dir, units, diags)
+
+    def forget(self) -> None:
+        """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""
+        self.lines = LineCache(self.fast)
+        self.cache = {}
 
     def _end_error(
         self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]
@@ -174,10 +180,6 @@ def _sorted(diags: list[Diagnostic]) -> tuple[Diagnostic, ...]:
 
 
 def _semantic(scene: ir.Scene) -> list[Diagnostic]:
-    try:
-        from fdd_lang.checks import check_scene
-    except ImportError:  # the checker is optional while it is being built
-        return []
     return list(check_scene(scene))
 
 
@@ -198,6 +200,7 @@ class IncrementalParser:
         fast: bool = True,
         allow_roots: tuple[str, ...] = (),
         reader: Callable[[str], tuple[Hashable, str] | None] | None = None,
+        one_shot: bool = False,
     ) -> None:
         self.file = file
         self.base_dir = (
@@ -211,6 +214,7 @@ class IncrementalParser:
         self.project = Project.around(self.base_dir, allow_roots)
         self.reader = reader
         self._includes: dict[str, tuple[Hashable, DocumentParser, SourceFile]] = {}
+        self.one_shot = one_shot  # compile_text: keep no caches for a next version (less peak memory)
         self._lowered: dict = {}
         #: the parsed main file of the last update, and the included files it read (by path)
         self.source: SourceFile | None = None
@@ -245,6 +249,8 @@ class IncrementalParser:
             src = self.doc.parse(text, self.base_dir)
             self.source = src
             self.included = {}
+            if self.one_shot:  # the tokens of every line go before lowering and checks add the IR
+                self.doc.forget()
             low = Lowering(self._load, self._lowered, picture=self.project.picture)
             low.lower_file(src, main)
             scene = low.scene(self.file)
@@ -260,7 +266,7 @@ def compile_text(text: str, file: str = "<text>", *, base_dir: str | None = None
     """Parse, lower and check a scene text. Never raises for any input text. Includes and pictures
     must lie in base_dir's tree or in one of `allow_roots` (fdd_lang/sources.py)."""
     try:
-        return IncrementalParser(file, base_dir, allow_roots=tuple(allow_roots)).update(text)
+        return IncrementalParser(file, base_dir, allow_roots=tuple(allow_roots), one_shot=True).update(text)
     except RecursionError:
         span = Span(file, Pos(0, 0), Pos(0, 0))
         return CompileResult(None, (Diagnostic(Severity.ERROR, "E101", "input nested too deeply", span),))

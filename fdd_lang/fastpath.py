@@ -19,8 +19,7 @@ from __future__ import annotations
 import re
 
 from fdd_lang import syntax as S
-from fdd_lang.keywords import CLASSIC_RESERVED
-from fdd_lang.statements import HEADER_PREFIX
+from fdd_lang.keywords import CLASSIC_RESERVED, HEADER_PREFIX
 
 _N = r"[-+]?[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?(?=[\s()]|$)"
 _W = r"(?=[\s()]|$)"

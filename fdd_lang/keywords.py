@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from fdd_lang import kinds
 
+#: `FDDScript.Name`, the classic header: one token, a statement of its own.
+HEADER_PREFIX = "FDDScript."
+
 #: Statement words that are not object kinds.
 _BASE_STATEMENT_WORDS = ("NEW", "let", "include", "scene", "displacement", "cut")
 

@@ -675,7 +675,7 @@ class Lowering:
         if len(args) != len(gen.signature):
             raise self.fail(
                 "E204",
-                f"{item.generator} takes {len(gen.signature)} arguments ({sig}), got {len(args)}",
+                f"{item.generator} takes {len(gen.signature)} arguments ({sig()}), got {len(args)}",
                 item.span,
             )
         out: list[float] = []

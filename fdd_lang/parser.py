@@ -5,6 +5,11 @@ well-formed classic statement is read by fdd_lang.fastpath instead) -> statement
 statement: cache lookup by (start column, text) -> on a miss, Lark -> lowering (fdd_lang.lower)
 -> semantic checks.
 
+Lark runs in two ways over its one compiled table. First a plain pass (`_parse_plain`: Lark's LALR
+table and tree-less callbacks in one loop, no recovery, no per-token calls into Lark); only a
+statement that this pass rejects goes through Lark's interactive parser, token by token, with the
+recovery below. Both build the same nodes: they run the same reductions and callbacks.
+
 Recovery inside a statement: when exactly one terminal could follow, a synthetic one is inserted
 (if the real token is then accepted); otherwise the parser skips to a synchronising token (a
 keyword, a brace, or `)` in classic states) and pops its stack until that token fits. At the end
@@ -17,8 +22,10 @@ from __future__ import annotations
 import gc
 import os
 import re
+import sys
 from typing import Any, NamedTuple
 
+import lark
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedInput
 
@@ -26,8 +33,19 @@ from fdd_lang import kinds
 from fdd_lang import syntax as S
 from fdd_lang.expr import hint
 from fdd_lang.keywords import CLASSIC_KEYWORDS, EXTENDED_KEYWORDS, STATEMENT_WORDS
-from fdd_lang.lexer import BAD, COMMENT, DOTDOT, DOTTED, NUMBER, STRING, USTRING, WORD, LineTok
-from fdd_lang.statements import HEADER_PREFIX
+from fdd_lang.lexer import (
+    BAD,
+    COMMENT,
+    DOTDOT,
+    DOTTED,
+    HEADER_PREFIX,
+    NUMBER,
+    PUNCT,
+    STRING,
+    USTRING,
+    WORD,
+    LineTok,
+)
 from fdd_lang.syntax import RSpan
 
 # --------------------------------------------------------------------------- token classification
@@ -137,63 +155,61 @@ class ParsedStatement(NamedTuple):
 def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[Token], list[Diag], set[int]]:
     """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here."""
     types = _CLASSIC_TYPES if classic else _EXTENDED_TYPES
+    punct_types = _PUNCT_TYPES
+    interp = _INTERP_RE.match
+    new_token = _new_token
     out: list[Token] = []
+    append = out.append
     diags: list[Diag] = []
     tainted: set[int] = set()
     n = len(rel_tokens)
     i = 0
     last_bad: tuple[int, int] | None = None
     while i < n:
-        line, tok = rel_tokens[i]
+        line, (kind, text, col, end) = rel_tokens[i]
         i += 1
-        kind = tok.kind
-        if kind is COMMENT:
-            continue
-        if kind is BAD:
-            diags.append(("E102", f"unexpected character {tok.text!r}", (line, tok.col, line, tok.end)))
-            if out and out[-1].line == line and out[-1].end_column == tok.col:
-                tainted.add(len(out) - 1)
-            last_bad = (line, tok.end)
-            continue
-        start_col = tok.col
         if kind is NUMBER:
-            ttype, value = "NUMBER", tok.text
+            ttype = "NUMBER"
+        elif kind is PUNCT:
+            ttype = punct_types[text]
+            if classic and (text == "-" or text == "+") and i < n:
+                nline, ntok = rel_tokens[i]
+                if ntok.kind is NUMBER and nline == line and ntok.col == end:
+                    i += 1
+                    ttype, text, end = "NUMBER", (text + ntok.text if text == "-" else ntok.text), ntok.end
         elif kind is WORD:
-            t = types.get(tok.text)
-            if t is not None:
-                ttype = t
-            elif _INTERP_RE.match(tok.text):
-                ttype = "INTERP"
-            else:
-                ttype = "NAME"
-            value = tok.text
+            ttype = types.get(text) or ("INTERP" if interp(text) else "NAME")
+        elif kind is COMMENT:
+            continue
+        elif kind is BAD:
+            diags.append(("E102", f"unexpected character {text!r}", (line, col, line, end)))
+            if out and out[-1].line == line and out[-1].end_column == col:
+                tainted.add(len(out) - 1)
+            last_bad = (line, end)
+            continue
         elif kind is STRING:
-            ttype, value = "STRING", tok.text[1:-1]
+            ttype, text = "STRING", text[1:-1]
         elif kind is USTRING:
-            diags.append(
-                ("E104", "unterminated string: missing closing '\"'", (line, tok.col, line, tok.end))
-            )
-            ttype, value = "STRING", tok.text[1:]
+            diags.append(("E104", "unterminated string: missing closing '\"'", (line, col, line, end)))
+            ttype, text = "STRING", text[1:]
             tainted.add(len(out))
         elif kind is DOTTED:
-            ttype = "HEADER" if tok.text.startswith(HEADER_PREFIX) else "DOTTED"
-            value = tok.text
+            ttype = "HEADER" if text.startswith(HEADER_PREFIX) else "DOTTED"
         elif kind is DOTDOT:
-            ttype, value = "DOTDOT", tok.text
-        else:  # PUNCT
-            value = tok.text
-            ttype = _PUNCT_TYPES[value]
-            if classic and value in "+-" and i < n:
-                nline, ntok = rel_tokens[i]
-                if ntok.kind is NUMBER and nline == line and ntok.col == tok.end:
-                    i += 1
-                    ttype, value = "NUMBER", (value + ntok.text if value == "-" else ntok.text)
-                    tok = LineTok(NUMBER, value, tok.col, ntok.end)
-        out.append(Token(ttype, value, None, line, start_col, line, tok.end))
-        if last_bad is not None and last_bad == (line, start_col):
-            tainted.add(len(out) - 1)
-        last_bad = None
+            ttype = "DOTDOT"
+        else:
+            raise ValueError(f"unknown token kind {kind!r}")
+        append(new_token(ttype, text, None, line, col, line, end))
+        if last_bad is not None:
+            if last_bad == (line, col):
+                tainted.add(len(out) - 1)
+            last_bad = None
     return out, diags, tainted
+
+
+# Token(type, value, start_pos, line, column, end_line, end_column) without the argument shuffling
+# of Token.__new__ (which only maps the deprecated `type_` keyword, unused here, onto this).
+_new_token = Token._future_new
 
 
 # --------------------------------------------------------------------------- tree building
@@ -210,8 +226,11 @@ def _j(a: Any, b: Any) -> RSpan:
     return (sa[0], sa[1], sb[2], sb[3])
 
 
+_tuple = tuple.__new__  # a syntax node (a NamedTuple) without its Python-level __new__, in hot callbacks
+
+
 def _num(t: Token) -> S.Num:
-    return S.Num(float(t), (t.line, t.column, t.end_line, t.end_column))
+    return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
 
 
 class _Parent(NamedTuple):
@@ -399,7 +418,9 @@ class _Build(Transformer):
     surf_state = at_state
 
     def pos_expr(self, c):
-        return S.PosItem(c[1], _j(c[0], c[1]))
+        p, v = c[0], c[1]
+        end = v.span if v.__class__ is not Token else (0, 0, v.end_line, v.end_column)
+        return _tuple(S.PosItem, (v, (p.line, p.column, end[2], end[3])))
 
     def dis_ref(self, c):
         name = c[-1]
@@ -452,10 +473,12 @@ class _Build(Transformer):
         return S.UnOp(str(c[0]), c[1], _j(c[0], c[1]))
 
     def num(self, c):
-        return _num(c[0])
+        t = c[0]
+        return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
 
     def var(self, c):
-        return S.Var(str(c[0]), _sp(c[0]))
+        t = c[0]
+        return _tuple(S.Var, (str(t), (t.line, t.column, t.end_line, t.end_column)))
 
     def call(self, c):
         args = c[2] if len(c) == 4 else ()
@@ -465,7 +488,8 @@ class _Build(Transformer):
         return c[1]
 
     def vector(self, c):
-        return S.Vector((c[1], c[3], c[5]), _j(c[0], c[6]))
+        a, b = c[0], c[6]  # the parentheses
+        return _tuple(S.Vector, ((c[1], c[3], c[5]), (a.line, a.column, b.end_line, b.end_column)))
 
     def args(self, c):
         return tuple(x for x in c if not isinstance(x, Token) or x.type != "COMMA")
@@ -510,17 +534,224 @@ def fill_grammar(text: str) -> str:
 
 
 def lark_parser() -> Lark:
-    """The compiled LALR parser, built once per process and kind table (and cached on disk by Lark)."""
+    """The compiled LALR parser, built once per process and kind table, cached on disk between processes.
+
+    The cache is Lark's own (`cache=`: the file holds a hash of grammar, options and versions, and a
+    stale or damaged one is rebuilt), kept in the user's cache folder rather than the shared temporary
+    one. A folder that cannot be created or written (a read-only home) only costs the 0.1 s rebuild."""
     global _LARK, _LARK_GENERATION
     if _LARK is None or _LARK_GENERATION != kinds.generation:
         with open(_GRAMMAR, encoding="utf-8") as f:
             grammar = fill_grammar(f.read())
-        try:
-            _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=True)
-        except OSError:  # an unwritable cache directory is no reason to fail
-            _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build())
+        _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=_cache_file())
         _LARK_GENERATION = kinds.generation
     return _LARK
+
+
+def _cache_file() -> str:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    folder = os.path.join(base, "fdd")
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError:
+        pass  # Lark then fails to write the cache, quietly, and builds the parser each time
+    py = "".join(map(str, sys.version_info[:2]))
+    return os.path.join(folder, f"grammar-py{py}-lark{lark.__version__}.lark-cache")
+
+
+# --------------------------------------------------------------------------- the plain LALR pass
+
+# Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
+# nonterminal name to the next state (int: a shift or goto), a reduction (tuple: size, callback,
+# left-hand side) or a folded run of pass-through reductions (_Fold).
+#
+# The callbacks do what Lark's tree builder does for an LALR parser without placeholders (lark's
+# parse_tree_builder: ChildFilterLALR_NoPlaceholders, ExpandSingleChild, the transformer's method),
+# without the layers of wrapper objects: a rule whose name starts with `_` (`_dis_name`, and the
+# `__x_star_n` rules Lark makes for `x*`) yields the plain list of its children, which the rule
+# using it splices in where Lark would splice the children of a Tree.
+#
+# A `?rule` with one symbol on its right (`?sum: product`, the expression ladder) passes its child
+# through unchanged and only moves the top state: with the state below it fixed, a run of them ends in
+# a state that depends on nothing else, so the run is walked once per (state, lookahead, state
+# below) and looked up after that.
+_Table = tuple[list[dict[str, Any]], int, int]
+_TABLE: _Table | None = None
+_TABLE_OF: Lark | None = None  # the parser _TABLE was recoded from
+
+
+def _callback(cb: Any, size: int) -> Any:
+    """Lark's callback for one rule as one function of the (fresh) list of its children; None for a
+    `?rule` of one symbol, which passes its child through."""
+    from functools import partial
+
+    from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
+
+    to_include = None
+    if isinstance(cb, ChildFilterLALR_NoPlaceholders):
+        to_include, cb = cb.to_include, cb.node_builder
+    expand1 = isinstance(cb, ExpandSingleChild)
+    if expand1:
+        cb = cb.node_builder
+    if isinstance(cb, partial) and cb.args[0].startswith("_"):
+        build = None  # an inlined rule: its children, to be spliced into the rule that uses it
+    elif callable(cb):  # the transformer's method, or Lark's Tree for a rule without one
+        build = cb
+    else:
+        raise TypeError(f"unexpected Lark callback {cb!r}")
+    if to_include is None:
+        if expand1 and size == 1:
+            return None
+        if build is None:
+            return list  # already a fresh list: a copy keeps that promise for the caller that splices it
+        if expand1:
+            return lambda c: c[0] if len(c) == 1 else build(c)
+        return build
+    if to_include == [(0, True), (1, False)] and build is None:  # `x*` growing on the left
+
+        def grow(c: list) -> list:
+            items = c[0]
+            items.append(c[1])
+            return items
+
+        return grow
+    if [i for i, _ in to_include] == list(range(size)):  # every child kept: splice in place
+        expanded = [i for i, x in to_include if x][::-1]  # right to left, so earlier indices stay put
+
+        def select(c: list) -> list:
+            for k in expanded:
+                c[k : k + 1] = c[k]
+            return c
+
+    else:  # some children dropped (anonymous tokens such as "foo" in a rule, none today)
+
+        def select(c: list) -> list:
+            out: list = []
+            for i, x in to_include:
+                if x:
+                    out.extend(c[i])
+                else:
+                    out.append(c[i])
+            return out
+
+    def filtered(c: list) -> Any:
+        c = select(c)
+        if build is None:
+            return c
+        if expand1 and len(c) == 1:
+            return c[0]
+        return build(c)
+
+    return filtered
+
+
+class _Fold(dict):
+    """A run of pass-through reductions from one state on one lookahead: maps the state below to the
+    state the run ends in, each entry worked out the first time it is needed."""
+
+    __slots__ = ("states", "lhs", "lookahead")
+
+    def __init__(self, states: list[dict[str, Any]], lhs: str, lookahead: str) -> None:
+        super().__init__()
+        self.states, self.lhs, self.lookahead = states, lhs, lookahead
+
+    def __missing__(self, below: int) -> int:
+        states = self.states
+        top = states[below][self.lhs]
+        while (act := states[top].get(self.lookahead)).__class__ is _Fold:
+            top = states[below][act.lhs]
+        self[below] = top
+        return top
+
+
+def _table() -> _Table:
+    """The plain pass's table, recoded from the current parser (rebuilt when a kind is registered)."""
+    global _TABLE, _TABLE_OF
+    lark_ = lark_parser()
+    if _TABLE is None or _TABLE_OF is not lark_:
+        _TABLE, _TABLE_OF = recode(lark_), lark_
+    return _TABLE
+
+
+def recode(parser: Lark, start: str = "start") -> _Table:
+    """The plain pass's form of a Lark LALR parser built with a transformer (see above)."""
+    from lark.parsers.lalr_analysis import Shift
+
+    inner = parser.parser.parser.parser  # ParsingFrontend -> LALR_Parser -> _Parser
+    table, callbacks = inner.parse_table, inner.callbacks
+    ops: dict[Any, Any] = {}
+    for rule, cb in callbacks.items():
+        size = len(rule.expansion)
+        fn = _callback(cb, size)
+        ops[rule] = None if fn is None else (size, fn, rule.origin.name)
+    states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
+    for state, acts in table.states.items():
+        recoded = states[state]
+        for name, (action, arg) in acts.items():
+            if action is Shift:
+                recoded[name] = arg
+            else:
+                op = ops[arg]
+                recoded[name] = _Fold(states, arg.origin.name, name) if op is None else op
+    return (states, table.start_states[start], table.end_states[start])
+
+
+def _parse_plain(tokens: list[Token], table: _Table | None = None) -> Any:
+    """Lark's LALR parse of a statement without recovery (the same reductions and callbacks as Lark's
+    parser, in one loop); `_MISS` at the first token the table rejects. `table`: another grammar's
+    (tests), else the FDD grammar's."""
+    states, top, end = table or _table()
+    ss = [top]  # the state stack; `top` is its last entry
+    vs: list[Any] = []
+    push_state, push_value = ss.append, vs.append
+    for tok in tokens:
+        ttype = tok.type
+        while True:
+            act = states[top].get(ttype)
+            cls = act.__class__
+            if cls is int:
+                push_state(act)
+                push_value(tok)
+                top = act
+                break
+            if cls is _Fold:
+                top = ss[-1] = act[ss[-2]]
+                continue
+            if act is None:
+                return _MISS
+            size, fn, lhs = act
+            if size:
+                c = vs[-size:]
+                del ss[-size:]
+                del vs[-size:]
+            else:
+                c = []
+            push_value(fn(c))
+            top = states[ss[-1]][lhs]
+            push_state(top)
+    while True:  # the end of the statement: reduce until the start symbol is shifted
+        act = states[top].get("$END")
+        cls = act.__class__
+        if cls is _Fold:
+            top = ss[-1] = act[ss[-2]]
+            continue
+        if act is None or cls is int:
+            return _MISS
+        size, fn, lhs = act
+        if size:
+            c = vs[-size:]
+            del ss[-size:]
+            del vs[-size:]
+        else:
+            c = []
+        push_value(fn(c))
+        top = states[ss[-1]][lhs]
+        push_state(top)
+        if top == end:
+            return vs[-1]
+
+
+_MISS = object()
 
 
 # --------------------------------------------------------------------------- recovery
@@ -695,14 +926,21 @@ def _finish(ip: Any, last: Token | None) -> tuple[Any, str | None, tuple[int, in
 # --------------------------------------------------------------------------- one statement
 
 
-def parse_statement(rel_tokens: list[tuple[int, LineTok]]) -> ParsedStatement:
-    """Parse a statement given its (relative line, token) pairs; never raises."""
+def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True) -> ParsedStatement:
+    """Parse a statement given its (relative line, token) pairs; never raises.
+
+    `fast=False` sends every statement through Lark's interactive parser token by token, the
+    reference that the fast paths (the classic ones and the plain LALR pass) are tested against."""
     first = next((t for _, t in rel_tokens if t.kind is not COMMENT), None)
     classic = first is not None and first.kind is WORD and first.text == "NEW"
     tokens, lex_diags, tainted = convert(rel_tokens, classic)
     if not tokens:
         return ParsedStatement(None, tuple(lex_diags), None, None)
     try:
+        if fast:  # a well-formed statement needs no recovery: one plain pass, else the careful one
+            node = _parse_plain(tokens)
+            if node is not _MISS:
+                return ParsedStatement(node, tuple(lex_diags), None, None)
         return parse_tokens(tokens, classic, lex_diags, tainted)
     except Exception as exc:  # noqa: BLE001 - the parser never raises to its callers
         t = tokens[0]
@@ -734,12 +972,3 @@ class _GcPause:
     def __exit__(self, *exc: object) -> None:
         if self.was:
             gc.enable()
-
-
-def __getattr__(name: str):
-    """`fdd_lang.parser.IncrementalParser` (defined in fdd_lang.compiler, which imports this module)."""
-    if name in ("IncrementalParser", "DocumentParser", "ParseStats"):
-        from fdd_lang import compiler
-
-        return getattr(compiler, name)
-    raise AttributeError(name)

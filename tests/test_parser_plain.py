@@ -1,0 +1,233 @@
+"""The plain LALR pass (no recovery) builds exactly what Lark's interactive parser builds.
+
+Every statement goes first through `_parse_plain`; only the ones it rejects reach the interactive
+parser with recovery. Here both run on the same statements: well-formed ones must give equal nodes
+(spans included: syntax nodes are tuples holding their spans), and the plain pass may reject only
+statements in which the interactive parser finds a syntax error.
+"""
+
+from __future__ import annotations
+
+import glob
+import importlib.util
+import os
+import subprocess
+import sys
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from lark import Transformer
+
+from fdd_lang import compile_text
+from fdd_lang.compiler import IncrementalParser
+from fdd_lang.lexer import normalize, scan_line
+from fdd_lang.parser import _MISS, _parse_plain, convert, parse_tokens
+from fdd_lang.statements import split, statement_tokens
+
+ROOT = os.path.join(os.path.dirname(__file__), "..")
+EXAMPLES = sorted(glob.glob(os.path.join(ROOT, "examples", "*.fdd")))
+
+# the benchmark's scene generators (benchmarks/ is not a package on the test path)
+_spec = importlib.util.spec_from_file_location(
+    "bench_frontend", os.path.join(ROOT, "benchmarks", "bench_frontend.py")
+)
+_bench = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_bench)
+classic_scene, extended_scene = _bench.classic_scene, _bench.extended_scene
+
+
+def _statements(text: str):
+    lines = normalize(text).split("\n")
+    scans = []
+    in_comment = False
+    for line in lines:
+        s = scan_line(line, in_comment)
+        scans.append(s)
+        in_comment = s.in_comment_after
+    return [statement_tokens(scans, st) for st in split(scans).statements if not st.junk]
+
+
+def _compare(text: str) -> tuple[int, int]:
+    """(statements the plain pass parsed, statements it left to recovery); asserts they agree."""
+    plain = rejected = 0
+    for rel in _statements(text):
+        first = next((t for _, t in rel if t.kind != "COMMENT"), None)
+        classic = first is not None and first.text == "NEW"
+        tokens, lex, tainted = convert(rel, classic)
+        if not tokens:
+            continue
+        ref = parse_tokens(tokens, classic, lex, tainted)
+        node = _parse_plain(tokens)
+        if node is _MISS:
+            rejected += 1
+            assert len(ref.diags) > len(lex) or ref.end_error is not None, rel
+        else:
+            plain += 1
+            assert len(ref.diags) == len(lex) and ref.end_error is None and ref.damage is None
+            assert node == ref.node
+    return plain, rejected
+
+
+@pytest.mark.parametrize("path", EXAMPLES)
+def test_plain_pass_equals_lark_on_examples(path):
+    with open(path, encoding="utf-8") as f:
+        plain, rejected = _compare(f.read())
+    assert plain > 0 and rejected == 0
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        extended_scene(30),
+        extended_scene(30, hierarchy=True),
+        extended_scene(30, displacements=False),
+        classic_scene(30),
+    ],
+    ids=["extended", "hierarchy", "no-displacements", "classic"],
+)
+def test_plain_pass_equals_lark_on_benchmark_scenes(text):
+    plain, rejected = _compare(text)
+    assert plain > 30 and rejected == 0
+    assert compile_text(text).ok
+
+
+def test_plain_pass_rejects_a_broken_statement_and_recovery_reports_it():
+    text = "sphere s radius 1 { track { at 0 p (1, 2, 3) } }\n"
+    plain, rejected = _compare(text)
+    assert (plain, rejected) == (0, 1)
+    r = compile_text(text)
+    assert [(d.code, d.message) for d in r.diagnostics if d.code[0] == "E"] == [
+        ("E101", "expected ':' before 'p'")
+    ]
+
+
+_WORDS = [
+    "sphere", "s", "radius", "1", "2.5", "{", "}", "(", ")", ",", ":", "..", "track", "surface", "at", "p",
+    "d", "l", "rotate", "wheel", "C0", "C1", "va", "in", "let", "=", "x", "+", "-", "*", "^", "color",
+    "diffuse", "curve", "hermite", "tangent", "chain", "parabola", "times", "displacement", "cut", "scene",
+    "fps", "size", "title", '"t"', "NEW", '"FDDObj.ReadSphere"', "t(", "0", "#c\n", "\n", "@",
+]
+
+
+@settings(max_examples=int(os.environ.get("FDD_HYPOTHESIS_EXAMPLES", "60")), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.sampled_from(_WORDS), max_size=50).map(" ".join))
+def test_plain_pass_equals_lark_on_any_text(text):
+    _compare(text)
+    a = IncrementalParser(fast=True).update(text)
+    b = IncrementalParser(fast=False).update(text)
+    assert a.scene == b.scene and a.diagnostics == b.diagnostics
+
+
+_COMPILE = "from fdd_lang import compile_text; print(compile_text('sphere s radius 1').ok)"
+
+
+def test_the_compiled_grammar_is_cached_in_the_user_cache_folder(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    for _ in range(2):  # the first run writes the cache, the second reads it
+        p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
+        assert (p.stdout, p.stderr) == ("True\n", "")
+    assert [f.name.endswith(".lark-cache") for f in (tmp_path / "fdd").iterdir()] == [True]
+
+
+def test_an_unusable_cache_folder_costs_nothing_but_time(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    env = {**os.environ, "XDG_CACHE_HOME": str(blocker / "below-a-file")}
+    p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
+    assert (p.stdout, p.stderr) == ("True\n", "")
+
+
+def test_a_damaged_cache_file_is_rebuilt(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    subprocess.run([sys.executable, "-c", _COMPILE], env=env, check=True, capture_output=True)
+    (cache,) = (tmp_path / "fdd").iterdir()
+    cache.write_bytes(cache.read_bytes()[:200])
+    p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
+    assert (p.stdout, p.stderr) == ("True\n", "")
+    assert cache.stat().st_size > 200
+
+
+# A grammar with every shape Lark's tree builder handles: an inlined `_rule`, `x*` and `x+` helpers,
+# `?rules` (pass-through and not), aliases, a rule without a transformer method (a Tree), and
+# anonymous tokens ("let", "=", ";"), which Lark filters out of the children.
+_TOY = r"""
+start: stmt+
+?stmt: "let" NAME "=" expr ";"   -> let
+     | expr ";"
+     | "group" "{" stmt* "}"     -> group
+     | "pair" _two ";"           -> pair
+     | "raw" NAME NAME ";"       -> raw
+_two: expr expr
+?expr: expr "+" term             -> add
+     | term
+?term: NUMBER                    -> num
+     | NAME                      -> var
+     | "(" expr ")"
+     | "[" (expr ("," expr)*)? "]" -> items
+%import common.CNAME -> NAME
+%import common.NUMBER
+%import common.WS
+%ignore WS
+"""
+
+
+class _ToyBuild(Transformer):
+    def start(self, c):
+        return ("start", c)
+
+    def let(self, c):
+        return ("let", str(c[0]), c[1])
+
+    def group(self, c):
+        return ("group", c)
+
+    def pair(self, c):
+        return ("pair", c)
+
+    def add(self, c):
+        return ("add", c[0], c[1])
+
+    def num(self, c):
+        return float(c[0])
+
+    def var(self, c):
+        return ("var", str(c[0]))
+
+    def items(self, c):
+        return ("items", c)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "1;",
+        "let x = 1 + 2 + (3 + y);",
+        "group { } group { 1; group { let a = b; } 2 + 3; }",
+        "pair 1 (2 + 3); pair [ ] [1, 2, x];",
+        "raw a b; [[1], [2, [3, 4]]];",
+    ],
+)
+def test_recoded_callbacks_build_what_lark_builds(text):
+    from lark import Lark
+
+    from fdd_lang.parser import recode
+
+    toy = Lark(_TOY, parser="lalr", lexer="basic", transformer=_ToyBuild())
+    expected = toy.parse(text)
+    got = _parse_plain(list(toy.lex(text)), recode(toy))
+    assert got == expected
+    if "raw" in text:  # no method for `raw`: Lark's Tree, the same in both
+        assert "Tree" in repr(got)
+
+
+def test_the_plain_pass_misses_where_the_toy_grammar_rejects():
+    from lark import Lark
+
+    from fdd_lang.parser import recode
+
+    toy = Lark(_TOY, parser="lalr", lexer="basic", transformer=_ToyBuild())
+    table = recode(toy)
+    assert _parse_plain(list(toy.lex("let x = ;")), table) is _MISS
+    assert _parse_plain(list(toy.lex("group { 1;")), table) is _MISS

@@ -25,10 +25,6 @@ CLI = "fdd_engine.cli"
 #: Import cycles that exist today, each with who removes it. The list may only shrink: a cycle not
 #: listed here fails the test, and so does a listed one that no longer exists (delete its entry).
 KNOWN_CYCLES: dict[frozenset[str], str] = {
-    frozenset({"fdd_lang.lexer", "fdd_lang.statements"}): "the parser engineer (branch parse, issue 9, 5)",
-    frozenset({"fdd_lang.compiler", "fdd_lang.parser"}): "the parser engineer (branch parse, issue 9, 5)",
-    frozenset({"fdd_engine.render.jit", "fdd_engine.render.phong"}):
-        "the renderer engineer, who deletes the numpy phong path (branch render, issue 9, 3)",
 }
 
 

@@ -9,14 +9,19 @@ mesh with the same (u, v) is written instead, so the export stays exact up to th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import NDArray
 
-from fdd_engine.export.mitsuba_nodes import File, Node, matrix, point, rgb
-from fdd_engine.export.mitsuba_resources import Resources
-from fdd_engine.export.mitsuba_surface import SurfaceContext, UVMap, area_emitter, surface_bsdf
+from fdd_engine.export import mitsuba_build
+from fdd_engine.export.mitsuba_build import (
+    MESH_SEGMENTS,
+    cylinder_is_analytic,
+    is_degenerate,
+    is_similarity,
+    scale,
+    translate,
+)
+from fdd_engine.export.mitsuba_nodes import Node, point, rgb
 from fdd_engine.frame import ObjectState
 from fdd_engine.shapes import shape_of
 from fdd_engine.shapes.tube import TUBE_RADIUS, TUBE_SAMPLES
@@ -27,67 +32,11 @@ Array = NDArray[np.float64]
 __all__ = ["MESH_SEGMENTS", "TUBE_RADIUS", "TUBE_SAMPLES", "ShapeBuilder", "cylinder_is_analytic",
            "is_degenerate", "is_similarity", "scale", "translate"]
 
-MESH_SEGMENTS = 128
-"""Segments around a tessellated sphere or cylinder (half as many from pole to pole)."""
-
-
-
-def scale(x: float, y: float, z: float) -> Array:
-    return np.diag([x, y, z, 1.0])
-
-
-def translate(x: float, y: float, z: float) -> Array:
-    m = np.eye(4)
-    m[:3, 3] = (x, y, z)
-    return m
-
-
-def is_degenerate(lin: Array) -> bool:
-    """A basis that flattens space (a zero or dependent axis): nothing visible to export."""
-    norms = np.linalg.norm(lin, axis=0)
-    if not np.all(norms > 0) or not np.all(np.isfinite(lin)):
-        return True
-    return abs(float(np.linalg.det(lin / norms))) < 1e-12
-
-
-def is_similarity(lin: Array, tol: float = 1e-7) -> bool:
-    """A rotation times a positive uniform scale."""
-    g = lin.T @ lin
-    s2 = float(np.trace(g)) / 3.0
-    return s2 > 0 and float(np.linalg.det(lin)) > 0 and bool(np.all(np.abs(g - s2 * np.eye(3)) <= tol * s2))
-
-
-def cylinder_is_analytic(lin: Array, tol: float = 1e-7) -> bool:
-    """Mitsuba's cylinder keeps a circular cross-section: x, y columns orthogonal, equal length, z ⟂ both."""
-    g = lin.T @ lin
-    r2 = 0.5 * (g[0, 0] + g[1, 1])
-    scale = max(r2, g[2, 2], 1e-300)
-    off = (abs(g[0, 1]), abs(g[0, 2]), abs(g[1, 2]))
-    return (float(np.linalg.det(lin)) > 0 and abs(g[0, 0] - g[1, 1]) <= tol * scale
-            and all(o <= tol * scale for o in off))
-
-
 # --------------------------------------------------------------------------- objects
 
 
-@dataclass
-class ShapeBuilder:
-    resources: Resources
-    ctx: SurfaceContext
-
-    def dress(self, node: Node, s: ObjectState, uvmap: UVMap | None, stem: str) -> Node:
-        """The node with the object's BSDF (textures baked through uvmap) and area emitter."""
-        node["bsdf"] = surface_bsdf(s.surface, uvmap, self.ctx, stem)
-        emitter = area_emitter(s.surface)
-        if emitter is not None:
-            node["emitter"] = emitter
-        return node
-
-    def mesh(self, stem: str, mesh: tuple[Array, Array, Array, NDArray[np.int64]], to_world: Array) -> Node:
-        """A PLY mesh node (written to the scene's resources)."""
-        pos, nrm, uv, faces = mesh
-        path = self.resources.mesh(stem, pos, nrm, uv, faces)
-        return {"type": "ply", "filename": File(path), "to_world": matrix(to_world), "face_normals": False}
+class ShapeBuilder(mitsuba_build.ShapeBuilder):
+    """The builder with the one dispatch over kinds: lights here, drawables in their shape module."""
 
     def object_nodes(self, s: ObjectState) -> list[tuple[str, Node]]:
         """(id suffix, node) pairs for one existing object; [] for objects without a Mitsuba form."""

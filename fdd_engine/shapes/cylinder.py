@@ -21,8 +21,8 @@ from fdd_engine.shapes.segments import Segments, closed, concat
 from fdd_lang import ir
 
 if TYPE_CHECKING:
+    from fdd_engine.export.mitsuba_build import ShapeBuilder
     from fdd_engine.export.mitsuba_nodes import Node
-    from fdd_engine.export.mitsuba_shapes import ShapeBuilder
     from fdd_engine.export.mitsuba_surface import UVMap
     from fdd_engine.frame import ObjectState
 
@@ -161,7 +161,7 @@ def mitsuba_nodes(builder: ShapeBuilder, s: ObjectState, w: Array) -> list[tuple
     """`cylinder`, to_world = W·S(r, r, h) where that keeps a circular cross-section (else a mesh),
     and two `disk` caps (Mitsuba's cylinder is open): top W·T(0,0,h)·S(r,r,1), bottom W·S(r,r,1)·F
     with F = diag(1,-1,-1) (normal -z)."""
-    from fdd_engine.export import mitsuba_shapes as msh
+    from fdd_engine.export import mitsuba_build as msh
     from fdd_engine.export.mitsuba_nodes import matrix
 
     g = s.obj.geometry

@@ -19,8 +19,8 @@ from fdd_engine.shapes.segments import Segments
 from fdd_lang import ir
 
 if TYPE_CHECKING:
+    from fdd_engine.export.mitsuba_build import ShapeBuilder
     from fdd_engine.export.mitsuba_nodes import Node
-    from fdd_engine.export.mitsuba_shapes import ShapeBuilder
     from fdd_engine.export.mitsuba_surface import UVMap
     from fdd_engine.frame import ObjectState
 
@@ -102,7 +102,7 @@ def uv_map(w: float, d: float) -> UVMap:
 
 def mitsuba_nodes(builder: ShapeBuilder, s: ObjectState, w: Array) -> list[tuple[str, Node]]:
     """`rectangle` ([-1,1]², normal +z), to_world = W·S(w/2, d/2, 1)."""
-    from fdd_engine.export import mitsuba_shapes as msh
+    from fdd_engine.export import mitsuba_build as msh
     from fdd_engine.export.mitsuba_nodes import matrix
 
     g = s.obj.geometry

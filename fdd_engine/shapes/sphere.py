@@ -20,8 +20,8 @@ from fdd_engine.shapes.segments import Segments, closed, concat, polyline
 from fdd_lang import ir
 
 if TYPE_CHECKING:
+    from fdd_engine.export.mitsuba_build import ShapeBuilder
     from fdd_engine.export.mitsuba_nodes import Node
-    from fdd_engine.export.mitsuba_shapes import ShapeBuilder
     from fdd_engine.export.mitsuba_surface import UVMap
     from fdd_engine.frame import ObjectState
 
@@ -140,7 +140,7 @@ def mesh(n: int = 128) -> tuple[Array, Array, Array, NDArray[np.int64]]:
 def mitsuba_nodes(builder: ShapeBuilder, s: ObjectState, w: Array) -> list[tuple[str, Node]]:
     """`sphere` with to_world = W·S(r) where W is a similarity (det > 0); else a tessellated mesh
     with the same (u, v)."""
-    from fdd_engine.export import mitsuba_shapes as msh
+    from fdd_engine.export import mitsuba_build as msh
     from fdd_engine.export.mitsuba_nodes import matrix
 
     g = s.obj.geometry

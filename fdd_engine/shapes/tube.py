@@ -26,8 +26,8 @@ from fdd_engine.space.curves import path_for, sample
 from fdd_lang import ir
 
 if TYPE_CHECKING:
+    from fdd_engine.export.mitsuba_build import ShapeBuilder
     from fdd_engine.export.mitsuba_nodes import Node
-    from fdd_engine.export.mitsuba_shapes import ShapeBuilder
     from fdd_engine.frame import ObjectState
 
 Array = NDArray[np.float64]

@@ -3,16 +3,16 @@
 Every read of the language's vocabulary by the hover goes through this module, so that it
 switches in one place when `fdd_lang.kinds` (issue 9: one kind table with per-parameter docs)
 replaces `fdd_lang.registry`. The one-line descriptions below say what docs/language.md and
-docs/engine.md say; they move into the kind table with it. Textures are described by the
-engine's texture functions themselves.
+docs/engine.md say; they move into the kind table with it. Textures are described by the kind
+table.
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
-from fdd_engine.render.textures import TEXTURES
-from fdd_lang import registry
+from fdd_engine.render.textures import TEXTURE_DIMS
+from fdd_lang import kinds, registry
 
 
 class Entry(NamedTuple):
@@ -92,10 +92,9 @@ def primitive_params(generator_name: str) -> tuple[str, ...] | None:
 
 
 def texture(name: str) -> Entry | None:
-    """A procedural texture; its description is the engine function's own docstring."""
-    if name not in registry.TEXTURES:
+    """A procedural texture: its line in the kind table, and what the engine's pattern reads."""
+    tex = kinds.TEXTURES.get(name)
+    if tex is None:
         return None
-    tex = TEXTURES[name]
-    doc = " ".join((tex.fn.__doc__ or "").split())
-    where = "(u, v)" if tex.dims == 2 else "the object-space point"
-    return Entry(name, "texture", f"{doc} Reads {where}.", ("scale",))
+    where = "(u, v)" if TEXTURE_DIMS[name] == 2 else "the object-space point"
+    return Entry(name, "texture", f"{tex.doc[0].upper()}{tex.doc[1:]}. Reads {where}.", ("scale",))

@@ -57,7 +57,9 @@ ext-test: $(STAMP) ext
 # E2E_TOOLS, or fails. Checks run against the real server (lsp/fdd_lsp) where it has the feature,
 # the rest against the test double test/fixtures/fake_fdd_lsp.py (docs/lsp.md's shapes); move a
 # check from E2E_DOUBLE to E2E_REAL when the server gains its feature.
-E2E_TOOLS  ?= build/e2e-tools
+# The tools (~800 MB: Node 24, code-server) live in the user's cache folder, so a fresh clone on a
+# machine that ran the tests once does not fetch them again (e2e-tools.sh checks each piece's stamp).
+E2E_TOOLS  ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/fdd/e2e-tools
 E2E_REAL   ?= language
 E2E_DOUBLE ?= diagnostics,hover,completion,preview,commands,film,crosscheck,reload
 e2e: $(STAMP) ext

@@ -21,10 +21,10 @@ import os
 from pathlib import Path
 
 import numpy as np
-from fdd_engine.render.materials import RenderError
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from fdd_engine.render.errors import RenderError
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.wireframe import WireframeOptions, render_wireframe
 from fdd_engine.time import EvalError, evaluate_frame

@@ -669,13 +669,12 @@ class Lowering:
                     "E204", f"{item.generator} takes {flat} numbers ({_sig(gen)}), got {len(args)}", item.span
                 )
             return tuple([a.value for a in args])  # type: ignore[union-attr]
-        sig = _sig(gen)
         if len(args) == flat and flat != len(gen.signature):
             return tuple(self.number(a) for a in args)  # the flat classic form: wheel(0, 0, 1, 2)
         if len(args) != len(gen.signature):
             raise self.fail(
                 "E204",
-                f"{item.generator} takes {len(gen.signature)} arguments ({sig()}), got {len(args)}",
+                f"{item.generator} takes {len(gen.signature)} arguments ({_sig(gen)}), got {len(args)}",
                 item.span,
             )
         out: list[float] = []

@@ -80,7 +80,7 @@ async def test_hover_on_numbers_displacements_textures_and_cuts(client: Language
     assert "**FDDDis.NewSalto** · classic displacement" in md and "`turns`" in md and "turns = 1" in md
     ball = open_doc(client, EXAMPLES / "bouncing_ball.fdd")
     md = await hover_until_images(client, ball, 26, 20, 1)  # "texture chessboard"
-    assert "**chessboard** · texture" in md and "8 x 8 squares" in md
+    assert "**chessboard** · texture" in md and "Black and white squares" in md  # the kind table's line
     swatch = decode_png(dict(images(md))["texture chessboard"])
     assert swatch.shape == (96, 96, 3)
     assert swatch.max() > 200 and swatch.min() < 80  # light and dark squares (0.9 and 0.05 linear)

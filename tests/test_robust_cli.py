@@ -165,7 +165,9 @@ def test_sizes_counts_and_numbers_have_limits(tmp_path: Path) -> None:
     (tmp_path / "big.fdd").write_text(LIGHT + "sphere s radius 1e308\n")
     r = fddc("render", tmp_path / "big.fdd", "-o", out, "--size", "32x24")
     assert_clean_failure(r, 1)
-    assert "too large to render" in r.stderr and "RuntimeWarning" not in r.stderr
+    # the renderer refuses the non-finite camera the scene's extent gives (or the CLI the radius)
+    assert "too large to render" in r.stderr or "not finite" in r.stderr
+    assert "RuntimeWarning" not in r.stderr
     assert not out.exists()
 
 

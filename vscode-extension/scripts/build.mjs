@@ -16,4 +16,9 @@ if (process.argv.includes("--tests")) {
     target: "node20", external: ["vscode"] });
   await build({ ...common, entryPoints: ["src/webview/main.ts"], outfile: "out/webview.js", platform: "browser",
     format: "iife", target: "es2022" });
+  // The track view's, the director's and the player's webviews (docs/extension.md).
+  for (const [src, out] of [["src/trackview/webview.ts", "trackview.js"], ["src/director/webview.ts", "director.js"],
+    ["src/player/webview.ts", "player.js"]]) {
+    await build({ ...common, entryPoints: [src], outfile: `out/${out}`, platform: "browser", format: "iife", target: "es2022" });
+  }
 }

@@ -8,6 +8,7 @@ import { registerCommands } from "./commands";
 import { DiscoveryError, ServerCommand, discoverServer } from "./discovery";
 import { PreviewManager, VIEW_TYPE } from "./preview/panel";
 import { FddSettings, initializationOptions, readSettings } from "./settings";
+import { registerViews } from "./views/register";
 
 
 let client: LanguageClient | undefined;
@@ -16,6 +17,8 @@ let status: vscode.StatusBarItem;
 let output: vscode.LogOutputChannel;
 let serverState = "starting";
 let previewTime: number | null = null;
+/** The views (views/register.ts) refresh when the server (re)starts. */
+let serverReadyHook = (): void => {};
 
 function settings(): FddSettings {
   return readSettings(<T>(key: string, fallback: T) => vscode.workspace.getConfiguration("fdd").get<T>(key, fallback));
@@ -108,7 +111,7 @@ async function startClient(context: vscode.ExtensionContext, previews: PreviewMa
   client = new LanguageClient("fdd", "FDD Language Server", serverOptions, clientOptions);
   client.onDidChangeState((e) => {
     setState(e.newState === State.Running ? "running" : e.newState === State.Starting ? "starting" : "stopped");
-    if (e.newState === State.Running) previews.refreshAll();
+    if (e.newState === State.Running) { previews.refreshAll(); serverReadyHook(); }
   });
   try {
     await client.start();
@@ -142,9 +145,13 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
   status.command = "fdd.showOutput";
   updateStatus();
   status.show();
+  const views = registerViews(context, () => client, output,
+    () => server?.fddc ?? { missing: "the FDD language server has not been found (see the FDD output)" });
   const previews = new PreviewManager(context, () => client, output,
     () => { const s = settings(); return { debounceMs: s.debounceMs, maxFrames: s.maxFrames }; },
-    (t) => { previewTime = t; updateStatus(); });
+    (t) => { previewTime = t; updateStatus(); }, views.preview);
+  views.attachPreviews(previews);
+  serverReadyHook = views.serverReady;
   const activeFdd = (arg?: unknown): vscode.Uri | undefined => {
     if (arg instanceof vscode.Uri) return arg;
     if (typeof arg === "string") return vscode.Uri.parse(arg);
@@ -156,7 +163,7 @@ export async function activate(context: vscode.ExtensionContext): Promise<void> 
     return undefined;
   };
   context.subscriptions.push(
-    output, status, previews,
+    output, status, previews, ...views.disposables,
     vscode.window.registerWebviewPanelSerializer(VIEW_TYPE, previews),
     vscode.commands.registerCommand("fdd.showOutput", () => output.show()),
     vscode.commands.registerCommand("fdd.restartServer", async () => {

@@ -20,6 +20,9 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
     private readonly log: vscode.OutputChannel,
     private readonly settings: () => { debounceMs: number; maxFrames: number },
     private readonly onTime: (time: number | null) => void,
+    /** The shared time (views/time.ts) and the editor mode's drag (editor/preview.ts). */
+    private readonly shared?: { setTime(uri: string, time: number): void;
+      dragObject(uri: string, raw: unknown, scene: PreviewController["scene"]): void },
   ) {
     this.subs.push(
       vscode.workspace.onDidChangeTextDocument((e) => {
@@ -47,6 +50,13 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
     let t = 0;
     for (const x of this.entries) if (x.uri === uri.toString()) t = x.time;
     return t;
+  }
+
+  /** Shows the time `time` in the previews of `uri` (the shared time moved in another view). */
+  setTime(uri: string, time: number): void {
+    for (const x of this.entries) {
+      if (x.uri === uri) { x.time = time; void x.panel.webview.postMessage({ type: "setTime", time } satisfies ToWebview); }
+    }
   }
 
   /** Refreshes every preview (after the server restarted). */
@@ -98,7 +108,7 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
       },
       post,
       reveal: (range: LspRange) => void this.reveal(uri, range),
-      onTime: (time) => { entry.time = time; this.onTime(time); },
+      onTime: (time) => { entry.time = time; this.onTime(time); this.shared?.setTime(uri, time); },
       setTimer: (fn, ms) => setTimeout(fn, ms),
       clearTimer: (h) => clearTimeout(h as NodeJS.Timeout),
       debounceMs: this.settings().debounceMs,
@@ -110,6 +120,10 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
     panel.webview.onDidReceiveMessage((m: unknown) => {
       if ((m as { type?: string })?.type === "ready") {
         post({ type: "document", uri, fileName: vscode.Uri.parse(uri).path.split("/").pop() ?? uri });
+      }
+      if ((m as { type?: string })?.type === "dragObject" && this.shared) {
+        this.shared.dragObject(uri, m, entry.controller.scene);
+        return;
       }
       void entry.controller.handle(m);
     });

@@ -54,14 +54,19 @@ export type ToHost =
   | { type: "ready" }
   | { type: "view"; seq: number; view: ViewRequest }
   | { type: "select"; object: number }
-  | { type: "time"; time: number; playing: boolean };
+  | { type: "time"; time: number; playing: boolean }
+  /** Editor mode: Ctrl+drag of an object (handled by editor/preview.ts, not the controller). */
+  | { type: "dragObject"; object: number; time: number; dx: number; dy: number; height: number;
+      camera: import("../camera").FreeCamera | null };
 
 export type ToWebview =
   | { type: "document"; uri: string; fileName: string }
   | { type: "scene"; scene: SceneResult }
   | { type: "frames"; seq: number; purpose: "run" | "single"; result: FramesResult; errors: number }
   | { type: "status"; errors: number; warnings: number; stale: boolean; message: string | null }
-  | { type: "highlight"; object: number | null };
+  | { type: "highlight"; object: number | null }
+  /** The shared time moved elsewhere (the track view, the director): show it. */
+  | { type: "setTime"; time: number };
 
 /** The state the webview keeps with getState/setState and the serializer restores. */
 export interface PreviewState {

@@ -280,8 +280,27 @@ $("fit").addEventListener("click", startFit);
 
 let drag: { x: number; y: number; moved: boolean; buttons: number } | null = null;
 canvas.addEventListener("contextmenu", (e) => e.preventDefault());
+// Editor mode: Ctrl+left drag of an object moves it in the view plane at the current time (the host
+// turns the motion into fdd/edit's drag: editor/preview.ts).
+let objectDrag: { object: number; x: number; y: number } | null = null;
+function objectUnder(e: MouseEvent): number | null {
+  const frame = currentFrame();
+  const r = canvas.getBoundingClientRect();
+  const { width, height } = size();
+  const src = run?.result ?? { width, height };
+  return frame ? pick(frame, (e.clientX - r.left) * src.width / width, (e.clientY - r.top) * src.height / height) : null;
+}
 canvas.addEventListener("mousedown", (e) => {
   e.preventDefault();
+  if (e.ctrlKey && e.button === 0) {
+    const hit = objectUnder(e);
+    if (hit !== null) {
+      objectDrag = { object: hit, x: e.clientX, y: e.clientY };
+      selected = hit;
+      draw();
+      return;
+    }
+  }
   drag = { x: e.clientX, y: e.clientY, moved: false, buttons: e.buttons };
 });
 window.addEventListener("mousemove", (e) => {
@@ -301,6 +320,16 @@ window.addEventListener("mousemove", (e) => {
   request("single");
 });
 window.addEventListener("mouseup", (e) => {
+  if (objectDrag) {
+    const d = objectDrag;
+    objectDrag = null;
+    const dx = e.clientX - d.x, dy = e.clientY - d.y;
+    if (Math.hypot(dx, dy) >= 3) {
+      post({ type: "dragObject", object: d.object, time: state.time, dx, dy, height: size().height,
+        camera: state.camera === "free" ? state.free : null });
+    }
+    return;
+  }
   if (!drag) return;
   const wasDrag = drag.moved;
   const leftClick = (drag.buttons & 1) === 1 && !wasDrag;
@@ -389,6 +418,9 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
       return;
     case "status":
       showStatus(m.errors, m.warnings, m.stale, m.message);
+      return;
+    case "setTime":
+      if (Math.abs(m.time - state.time) > 1e-9) setTime(m.time);
       return;
     case "highlight":
       // The text cursor is the selection from here on (a click moved it to the clicked object's name).

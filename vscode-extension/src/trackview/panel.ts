@@ -1,0 +1,73 @@
+// The track view's VS Code side: one panel per document beside the preview, fed with fdd/scene after
+// every settled edit and with the shared time; each finished gesture is one fdd/edit, applied as one
+// WorkspaceEdit (views/edit.ts).
+import * as vscode from "vscode";
+import { applyGesture } from "../views/edit";
+import { ViewHost, fetchScene, onDocumentSettled, panelHtml, revealRange, webviewOptions } from "../views/host";
+import type { ModelScene } from "../views/scene";
+import { TrackToWebview, parseTrackToHost } from "./messages";
+
+export const TRACK_VIEW_TYPE = "fdd.trackView";
+
+export class TrackViewManager implements vscode.Disposable {
+  private readonly panels = new Map<string, vscode.WebviewPanel>();
+
+  constructor(private readonly host: ViewHost) {}
+
+  dispose(): void {
+    for (const p of this.panels.values()) p.dispose();
+  }
+
+  open(uri: string): void {
+    const old = this.panels.get(uri);
+    if (old) { old.reveal(undefined, true); return; }
+    const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
+    const panel = vscode.window.createWebviewPanel(TRACK_VIEW_TYPE, `Tracks ${name}`,
+      { viewColumn: vscode.ViewColumn.Beside, preserveFocus: true }, webviewOptions(this.host));
+    this.panels.set(uri, panel);
+    const post = (m: TrackToWebview) => { void panel.webview.postMessage(m); };
+    let scene: ModelScene | null = null;
+    const refresh = async () => {
+      try {
+        scene = await fetchScene(this.host, uri);
+        post({ type: "scene", scene });
+        post({ type: "time", time: this.host.time.get(uri) });
+      } catch (e) {
+        post({ type: "message", text: (e as Error).message, error: true });
+      }
+    };
+    const subs = [
+      onDocumentSettled(uri, 150, () => void refresh()),
+      this.host.time.onChange((u, t, source) => { if (u === uri && source !== "tracks") post({ type: "time", time: t }); }),
+    ];
+    panel.webview.html = panelHtml(this.host, panel.webview, "trackview.js", `Tracks ${name}`,
+      `<div class="bar"><span id="time-label">t = 0.00 s</span><span id="message"></span></div>
+<div id="tracks" tabindex="0" aria-label="Tracks"></div>`);
+    panel.webview.onDidReceiveMessage(async (raw: unknown) => {
+      let m;
+      try { m = parseTrackToHost(raw); } catch (e) { this.host.log.appendLine((e as Error).message); return; }
+      switch (m.type) {
+        case "ready": await refresh(); return;
+        case "time": this.host.time.set(uri, m.time, "tracks"); return;
+        case "edit": {
+          const r = await applyGesture(this.host.client(), uri, m.op, this.host.log);
+          if (!r.ok) post({ type: "message", text: r.message, error: true });
+          else post({ type: "message", text: "", error: false });
+          return;
+        }
+        case "reveal": {
+          const o = scene?.objects.find((x) => x.name === m.object);
+          const s = o ? (m.track === "at" ? o.track : o.surface)[m.index] : undefined;
+          if (s?.range) await revealRange(this.host, uri, s.range);
+          return;
+        }
+        case "revealCut": {
+          const c = scene?.cuts.find((x) => Math.abs(x.time - m.time) < 1e-9);
+          if (c?.range) await revealRange(this.host, uri, c.range);
+          return;
+        }
+      }
+    });
+    panel.onDidDispose(() => { this.panels.delete(uri); for (const s of subs) s.dispose(); });
+  }
+}

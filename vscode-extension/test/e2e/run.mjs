@@ -11,13 +11,15 @@
 //                   set through fdd.server.path (step 1).
 // --server missing: fdd.server.path names no file; check "missing" asserts the message a person gets.
 // checks: language, diagnostics, hover, completion, preview, commands, film, crosscheck, reload (the last
-// four after preview). Every check named runs and must pass.
+// four after preview), and trackview, editor, director, player (views.mjs, the real server). Every check
+// named runs and must pass.
 import { spawn, execFileSync } from "node:child_process";
 import { existsSync, mkdirSync, mkdtempSync, rmSync, symlinkSync, writeFileSync, copyFileSync, chmodSync, readdirSync } from "node:fs";
 import { createServer } from "node:net";
 import * as path from "node:path";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
+import { VIEW_CHECKS, prepareViews, viewChecks } from "./views.mjs";
 
 const HERE = path.dirname(fileURLToPath(import.meta.url));
 const EXT = path.resolve(HERE, "..", "..");
@@ -33,7 +35,8 @@ const argv = process.argv.slice(2);
 const opt = (name, fallback) => { const i = argv.indexOf(`--${name}`); return i >= 0 ? argv[i + 1] : fallback; };
 const SERVER = opt("server", "real");
 const CHECKS = opt("checks", "language,diagnostics,hover,completion,preview").split(",").filter(Boolean);
-const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "film", "crosscheck", "reload", "missing"];
+const KNOWN = ["language", "diagnostics", "hover", "completion", "preview", "commands", "film", "crosscheck", "reload", "missing",
+  ...VIEW_CHECKS];
 if (!["real", "double", "missing"].includes(SERVER)) throw new Error(`--server must be real, double or missing, not ${SERVER}`);
 for (const c of CHECKS) if (!KNOWN.includes(c)) throw new Error(`unknown check '${c}' (known: ${KNOWN.join(", ")})`);
 for (const [what, p] of [["Node 24", NODE24], ["code-server", CODE_SERVER], ["the .vsix (npm run package)", VSIX],
@@ -55,6 +58,7 @@ mkdirSync(path.join(userData, "User"), { recursive: true });
 mkdirSync(ws, { recursive: true });
 for (const f of ["bouncing_ball.fdd", "thesis_demo.fdd"]) copyFileSync(path.join(ROOT, "examples", f), path.join(ws, f));
 writeFileSync(path.join(ws, "broken.fdd"), "# a sphere whose radius is missing\nsphere ball radius {\n}\nlight lamp at (0, -5, 6)\n");
+prepareViews(ws, ROOT, VENV, CHECKS); // tracks.fdd and the player's film (views.mjs)
 writeFileSync(path.join(ws, "complete.fdd"), "sphere ball radius 1 {\n  track {\n    at 0: \n  }\n}\n");
 const fddSettings = {};
 if (SERVER === "real") {
@@ -480,6 +484,8 @@ if (CHECKS.includes("reload")) {
     await snap("reloaded");
   });
 }
+
+await viewChecks({ page, check, snap, waitFor, openFile, runCommand, frameWith, editorText, serverReady, canvasStats, gotoLine, CHECKS });
 
 await browser.close();
 stopCodeServer();

@@ -1,0 +1,229 @@
+// End-to-end checks of the thesis's views (docs/extension.md "Track view", "Editor mode", "Director",
+// "Player"), run by run.mjs against the real server (fdd/edit lives there): every gesture must change
+// the .fdd text through fdd/edit, Ctrl+Z must undo it, the preview must follow.
+//   trackview: drag a state bar -> the text and the preview change; Ctrl+Z restores the text
+//   editor:    Ctrl+drag the ball in the free view at t -> a new state at t in the text (AddAT)
+//   director:  click a camera's tile -> `cut t NAME`; scrubbing moves the recording mark with the cut list
+//   player:    a .fddfilm (unpacked by fddc film unpack) plays at its fps
+import { execFileSync } from "node:child_process";
+import { mkdirSync, writeFileSync } from "node:fs";
+import * as path from "node:path";
+
+export const VIEW_CHECKS = ["trackview", "editor", "director", "player"];
+
+export const TRACKS_FDD = `# The track view's, the director's and the editor mode's end-to-end scene.
+scene {
+  duration 4
+  fps 25
+  size 320 240
+}
+
+sphere ball radius 0.5 {
+  track {
+    at 0 .. 1: p (0, 0, 0.5)
+    at 2 .. 3: p (2, 0, 0.5)
+  }
+}
+
+plane floor size 10 10
+light lamp at (0, -5, 6)
+camera front distance 2 at (0, -9, 2) {
+  track {
+    at 0: l floor target
+  }
+}
+camera side distance 2 at (9, 0, 2) {
+  track {
+    at 0: l floor target
+  }
+}
+cut 0 front
+`;
+
+/** Writes the views' files into the workspace: tracks.fdd, and for the player a three-frame .fddfilm
+ * rendered and packed with the project's fddc (a couple of seconds). */
+export function prepareViews(ws, root, venv, checks) {
+  writeFileSync(path.join(ws, "tracks.fdd"), TRACKS_FDD);
+  if (checks.includes("player")) {
+    const frames = path.join(ws, "renders", "hops");
+    mkdirSync(frames, { recursive: true });
+    const fddc = path.join(venv, "bin", "fddc");
+    execFileSync(fddc, ["render", path.join(root, "examples", "bouncing_ball.fdd"), "--frames", "0:2:3", "-o", `${frames}/%04d.png`,
+      "--size", "80x60", "--spp", "1", "--shading", "wireframe"], { stdio: ["ignore", "ignore", "inherit"] });
+    execFileSync(fddc, ["film", "pack", frames, "-o", path.join(ws, "hops.fddfilm"), "--fps", "10"], { stdio: ["ignore", "ignore", "inherit"] });
+  }
+}
+
+export async function viewChecks(h) {
+  const { page, check, snap, waitFor, openFile, runCommand, frameWith, editorText, serverReady, canvasStats, gotoLine, CHECKS } = h;
+  const has = (c) => CHECKS.includes(c);
+  if (!VIEW_CHECKS.some(has)) return;
+  const previewFrame = () => frameWith("#view");
+  const tracksFrame = () => frameWith("#tracks .row");
+  const previewLabel = async () => (await previewFrame()).locator("#time-label").innerText();
+
+  /** Drags from (x, y) by dx (and dy) in steps, with the modifier held if any. */
+  async function dragBy(x, y, dx, dy = 0, modifier = null) {
+    if (modifier) await page.keyboard.down(modifier);
+    await page.mouse.move(x, y);
+    await page.mouse.down();
+    for (let i = 1; i <= 8; i++) await page.mouse.move(x + (dx * i) / 8, y + (dy * i) / 8);
+    await page.mouse.up();
+    if (modifier) await page.keyboard.up(modifier);
+  }
+  /** The x of time t on a lane of the track view (its axis: 8 px margins). */
+  async function laneX(frameEl, selector, t, duration) {
+    const box = await frameEl.locator(selector).first().boundingBox();
+    return box.x + 8 + ((box.width - 16) * t) / duration;
+  }
+
+  if (has("trackview") || has("editor") || has("director")) {
+    await check("the track view opens beside the preview with a row per object and the cut list", async () => {
+      await openFile("tracks.fdd");
+      await serverReady();
+      await runCommand("FDD: Open Preview to the Side");
+      await waitFor("a drawn preview", async () => (await canvasStats()).ink > 300, 30000);
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      await runCommand("FDD: Open Track View");
+      const f = await tracksFrame();
+      await f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="1"]').waitFor({ timeout: 30000 });
+      const names = await f.locator(".row .name").allInnerTexts();
+      for (const n of ["ball", "floor", "front", "side", "cuts"]) if (!names.includes(n)) throw new Error(`no row '${n}' (rows: ${names.join(", ")})`);
+      if ((await f.locator(".cut").count()) !== 1) throw new Error("the cut list row does not show the one cut");
+      // The cursor is the shared time: a click on the ruler at 1.5 s moves the preview's time there.
+      await page.mouse.click(await laneX(f, ".ruler-lane", 1.5, 4), (await f.locator(".ruler-lane").boundingBox()).y + 10);
+      await waitFor("the preview at 1.50 s", async () => /^1\.50 \//.test(await previewLabel()));
+      await snap("trackview");
+    });
+  }
+
+  if (has("trackview")) {
+    await check("dragging a state bar moves the state in the text and the preview follows; Ctrl+Z restores it", async () => {
+      const f = await tracksFrame();
+      const before = await canvasStats();
+      const bar = f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="1"]');
+      const box = await bar.boundingBox();
+      const lane = await f.locator('.row[data-object="ball"] .lane').first().boundingBox();
+      const pxPerS = (lane.width - 16) / 4;
+      await dragBy(box.x + box.width / 2, box.y + box.height / 2, 0.5 * pxPerS);
+      await waitFor("the state moved to 2.5 .. 3.5 in the text", async () => /at 2\.5 \.\. 3\.5: p \(2, 0, 0\.5\)/.test(await editorText()));
+      // At 1.5 s the ball is on its way between the states: moving the second one changes where.
+      await waitFor("the preview redrawn", async () => { const s = await canvasStats(); return s.ink > 300 && s.hash !== before.hash; });
+      await waitFor("the bar redrawn at 2.5", async () => (await bar.getAttribute("data-ta")) === "2.5");
+      await snap("trackview-dragged");
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      await page.locator(".editor-instance .view-lines").first().click();
+      await page.keyboard.press("Control+Z");
+      await waitFor("the text back at 2 .. 3", async () => /at 2 \.\. 3: p \(2, 0, 0\.5\)/.test(await editorText()));
+      await waitFor("the bar back at 2", async () => (await bar.getAttribute("data-ta")) === "2");
+    });
+    await check("an overlapping drag is refused with the server's message and writes nothing", async () => {
+      const f = await tracksFrame();
+      const text = await editorText();
+      const bar = f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="1"]');
+      const box = await bar.boundingBox();
+      const lane = await f.locator('.row[data-object="ball"] .lane').first().boundingBox();
+      const pxPerS = (lane.width - 16) / 4;
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.down();
+      for (let i = 1; i <= 8; i++) await page.mouse.move(box.x + box.width / 2 - (1.6 * pxPerS * i) / 8, box.y + box.height / 2);
+      if (!(await bar.evaluate((e) => e.classList.contains("overlap")))) throw new Error("the overlap is not shown while dragging");
+      await page.mouse.up();
+      await f.locator("#message.error").waitFor({ timeout: 20000 });
+      const msg = await f.locator("#message").innerText();
+      if (!/E30\d|overlap/i.test(msg)) throw new Error(`the message reads '${msg}'`);
+      await page.waitForTimeout(500);
+      if ((await editorText()) !== text) throw new Error("a refused gesture changed the text");
+      await snap("trackview-refused");
+    });
+    await check("a double click where there is no state adds one (AddAT); Delete removes it", async () => {
+      const f = await tracksFrame();
+      const lane = await f.locator('.row[data-object="ball"][data-track="at"] .lane').first().boundingBox();
+      await page.mouse.dblclick(await laneX(f, '.row[data-object="ball"][data-track="at"] .lane', 3.6, 4), lane.y + lane.height / 2);
+      await waitFor("a new state at 3.6 in the text", async () => /at 3\.6: p \(2, 0, 0\.5\)/.test(await editorText()));
+      const key = f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="2"]');
+      await waitFor("its bar", async () => (await key.getAttribute("data-ta")) === "3.6");
+      await key.click();
+      await page.keyboard.press("Delete");
+      await waitFor("the state at 3.6 gone from the text", async () => !/at 3\.6:/.test(await editorText()));
+    });
+  }
+
+  if (has("editor")) {
+    await check("Ctrl+dragging the ball in the free view at t adds a state at t (AddAT with the dragged place)", async () => {
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      await gotoLine(8, 3); // inside `sphere ball`: the preview highlights it
+      const pv = await previewFrame();
+      await pv.locator("#camera").selectOption("free");
+      const red = async () => pv.locator("#view").evaluate((c) => {
+        const hi = getComputedStyle(document.body).getPropertyValue("--vscode-charts-red").trim();
+        const probe = document.createElement("canvas").getContext("2d");
+        probe.fillStyle = hi; probe.fillRect(0, 0, 1, 1);
+        const [r, g, b] = probe.getImageData(0, 0, 1, 1).data;
+        const { data } = c.getContext("2d").getImageData(0, 0, c.width, c.height);
+        let sx = 0, sy = 0, n = 0;
+        for (let i = 0; i < data.length; i += 4) {
+          if (Math.abs(data[i] - r) + Math.abs(data[i + 1] - g) + Math.abs(data[i + 2] - b) < 40) { const p = i / 4; sx += p % c.width; sy += Math.floor(p / c.width); n++; }
+        }
+        if (n < 20) return null;
+        // A pixel of the ball's outline nearest the mean of its pixels.
+        const dpr = c.width / c.clientWidth, mx = sx / n, my = sy / n;
+        let best = null, bd = Infinity;
+        for (let i = 0; i < data.length; i += 4) {
+          if (Math.abs(data[i] - r) + Math.abs(data[i + 1] - g) + Math.abs(data[i + 2] - b) < 40) {
+            const p = i / 4, x = p % c.width, y = Math.floor(p / c.width), d = (x - mx) ** 2 + (y - my) ** 2;
+            if (d < bd) { bd = d; best = { x: x / dpr, y: y / dpr }; }
+          }
+        }
+        return best;
+      });
+      const hit = await waitFor("the ball highlighted in the free view", red, 30000);
+      const box = await pv.locator("#view").boundingBox();
+      if (!/^1\.50 \//.test(await previewLabel())) throw new Error(`the preview is at ${await previewLabel()}, not 1.50`);
+      await dragBy(box.x + hit.x, box.y + hit.y, 0, -40, "Control");
+      await waitFor("a new state at 1.5 in the text", async () => /at 1\.5: p \(/.test(await editorText()), 30000);
+      await snap("editor-drag");
+      await page.locator(".editor-instance .view-lines").first().click();
+      await page.keyboard.press("Control+Z");
+      await waitFor("the drag undone", async () => !/at 1\.5:/.test(await editorText()));
+    });
+  }
+
+  if (has("director")) {
+    await check("director: the active camera has the recording mark; a tile click writes `cut t NAME`; the mark follows", async () => {
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      await runCommand("FDD: Open Director");
+      const d = await frameWith("#tiles");
+      await d.locator('.tile[data-camera="side"]').waitFor({ timeout: 30000 });
+      await d.locator('.tile.recording[data-camera="front"]').waitFor({ timeout: 30000 });
+      await d.locator("#time").fill("2");
+      await waitFor("the director at 2 s", async () => (await d.locator("#tiles").getAttribute("data-time")) === "2.000");
+      await d.locator('.tile[data-camera="side"]').click();
+      await waitFor("`cut 2 side` in the text", async () => /^cut 2 side$/m.test(await editorText()), 30000);
+      await d.locator('.tile.recording[data-camera="side"]').waitFor({ timeout: 30000 });
+      await snap("director-cut");
+      await d.locator("#time").fill("1");
+      await d.locator('.tile.recording[data-camera="front"]').waitFor({ timeout: 30000 });
+      await d.locator("#time").fill("3");
+      await d.locator('.tile.recording[data-camera="side"]').waitFor({ timeout: 30000 });
+      await d.locator("#reset").click();
+      await waitFor("the cut list reset", async () => !/^cut /m.test(await editorText()), 30000);
+    });
+  }
+
+  if (has("player")) {
+    await check("player: the workspace's films listed; a .fddfilm plays at its fps with a slider", async () => {
+      await runCommand("FDD: Open Player");
+      const p = await frameWith("#films");
+      const film = p.locator('.film[data-kind="fddfilm"]');
+      await film.first().waitFor({ timeout: 30000 });
+      if ((await p.locator('.film[data-kind="frames"]').count()) < 1) throw new Error("the frame folder is not listed");
+      await film.first().click();
+      await waitFor("the film's frames at 10 fps", async () => /frame \d \/ 3 at 10\.00 fps/.test(await p.locator("#frame-label").innerText()), 60000);
+      await waitFor("a decoded frame", async () => p.locator("#picture").evaluate((i) => i.complete && i.naturalWidth === 80));
+      await p.locator("#frame").fill("2");
+      await waitFor("frame 3 shown", async () => /frame 3 \/ 3/.test(await p.locator("#frame-label").innerText()));
+      await snap("player");
+    });
+  }
+}

@@ -90,6 +90,7 @@ function place(): void {
       const sel = selected?.kind === "state" && selected.object === row.dataset.object && selected.track === row.dataset.track
         && selected.index === Number(bar.dataset.index);
       bar.classList.toggle("selected", sel);
+      bar.classList.remove("overlap");
     }
   }
   for (const c of tracks.querySelectorAll<HTMLDivElement>(".cut")) {
@@ -223,6 +224,8 @@ window.addEventListener("message", (ev: MessageEvent<TrackToWebview>) => {
       setTime(m.time, false);
       return;
     case "message":
+      // After a gesture: a refused one puts its bar back where the text has it.
+      if (!drag) place();
       say(m.text, m.error);
       return;
   }

@@ -129,9 +129,8 @@ export async function viewChecks(h) {
       for (let i = 1; i <= 8; i++) await page.mouse.move(box.x + box.width / 2 - (1.6 * pxPerS * i) / 8, box.y + box.height / 2);
       if (!(await bar.evaluate((e) => e.classList.contains("overlap")))) throw new Error("the overlap is not shown while dragging");
       await page.mouse.up();
-      await f.locator("#message.error").waitFor({ timeout: 20000 });
-      const msg = await f.locator("#message").innerText();
-      if (!/E30\d|overlap/i.test(msg)) throw new Error(`the message reads '${msg}'`);
+      // The live check said "overlaps state 0"; the server's refusal replaces it with the checker's message.
+      await waitFor("the server's refusal (E3xx) shown", async () => /E3\d\d/.test(await f.locator("#message.error").innerText()), 20000);
       await page.waitForTimeout(500);
       if ((await editorText()) !== text) throw new Error("a refused gesture changed the text");
       await snap("trackview-refused");

@@ -12,6 +12,8 @@ import { TrackViewManager } from "../trackview/panel";
 import { applyGesture } from "./edit";
 import { ViewHost, revealRange, targetUri } from "./host";
 import { SharedTime } from "./time";
+import { objectAt } from "../preview/protocol";
+import { fetchScene } from "./host";
 
 export interface Views {
   /** What PreviewManager needs: the shared time and the editor mode's drag. */
@@ -41,6 +43,19 @@ export function registerViews(context: vscode.ExtensionContext, client: () => La
     reg("fdd.openDirector", (arg?: unknown) => { const u = targetUri(arg); if (u) director.open(u); }),
     reg("fdd.resetCuts", async (arg?: unknown) => { const u = targetUri(arg); if (u) await director.resetCuts(u); }),
     reg("fdd.openPlayer", () => player.open()),
+    // The editor's "insert key at current time": AddAT for the object whose declaration holds the cursor.
+    reg("fdd.insertKey", async () => {
+      const editor = vscode.window.activeTextEditor;
+      if (editor?.document.languageId !== "fdd") { void vscode.window.showErrorMessage("FDD: put the cursor in an object's declaration."); return; }
+      const uri = editor.document.uri.toString();
+      let scene;
+      try { scene = await fetchScene(host, uri); } catch (e) { void vscode.window.showErrorMessage(`FDD: ${(e as Error).message}`); return; }
+      const p = editor.selection.active;
+      const o = objectAt({ ...scene, objects: scene.objects.filter((x) => x.range !== null) } as unknown as SceneResult,
+        { line: p.line, character: p.character });
+      if (!o) { void vscode.window.showErrorMessage("FDD: the cursor is in no object's declaration."); return; }
+      await applyGesture(client(), uri, { op: "addState", object: o.name, time: time.get(uri) }, log);
+    }),
     reg("fdd.csTree.refresh", () => tree.refresh()),
     reg("fdd.csTree.reveal", (uri: string, range: Parameters<typeof revealRange>[2]) => revealRange(host, uri, range)),
   ];

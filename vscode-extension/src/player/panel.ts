@@ -28,11 +28,16 @@ export class PlayerManager implements vscode.Disposable {
     const films = path.join(this.storage().fsPath, "films");
     fs.mkdirSync(films, { recursive: true });
     let timer: NodeJS.Timeout | undefined;
-    const w = fs.watch(films, { recursive: true }, () => {
-      if (timer) clearTimeout(timer);
-      timer = setTimeout(soon, 500);
-    });
-    this.subs.push({ dispose: () => { if (timer) clearTimeout(timer); w.close(); } });
+    try {
+      const w = fs.watch(films, { recursive: true }, () => {
+        if (timer) clearTimeout(timer);
+        timer = setTimeout(soon, 500);
+      });
+      this.subs.push({ dispose: () => { if (timer) clearTimeout(timer); w.close(); } });
+    } catch (e) {
+      // Out of inotify watches, say: the player still lists films when opened and on Refresh.
+      host.log.appendLine(`player: cannot watch ${films} for new films (${(e as Error).message}); use Refresh`);
+    }
   }
 
   dispose(): void {

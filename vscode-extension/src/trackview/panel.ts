@@ -3,7 +3,7 @@
 // WorkspaceEdit (views/edit.ts).
 import * as vscode from "vscode";
 import { applyGesture } from "../views/edit";
-import { ViewHost, fetchScene, onDocumentSettled, panelHtml, revealRange, webviewOptions } from "../views/host";
+import { ViewHost, columnBesidePreview, fetchScene, onDocumentSettled, panelHtml, revealRange, webviewOptions } from "../views/host";
 import type { ModelScene } from "../views/scene";
 import { TrackToWebview, parseTrackToHost } from "./messages";
 
@@ -23,7 +23,7 @@ export class TrackViewManager implements vscode.Disposable {
     if (old) { old.reveal(undefined, true); return; }
     const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
     const panel = vscode.window.createWebviewPanel(TRACK_VIEW_TYPE, `Tracks ${name}`,
-      { viewColumn: vscode.ViewColumn.Beside, preserveFocus: true }, webviewOptions(this.host));
+      { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(this.host));
     this.panels.set(uri, panel);
     const post = (m: TrackToWebview) => { void panel.webview.postMessage(m); };
     let scene: ModelScene | null = null;

@@ -54,6 +54,17 @@ export function webviewOptions(host: ViewHost, extraRoots: vscode.Uri[] = []): v
       ...extraRoots] };
 }
 
+/** The column right of the document's preview (so a view opens beside it, never hiding it), else
+ * beside the active editor. */
+export function columnBesidePreview(): vscode.ViewColumn {
+  for (const g of vscode.window.tabGroups.all) {
+    for (const t of g.tabs) {
+      if (t.input instanceof vscode.TabInputWebview && t.input.viewType.endsWith("fdd.preview")) return g.viewColumn + 1;
+    }
+  }
+  return vscode.ViewColumn.Beside;
+}
+
 /** The .fdd document a command acts on: its argument, else the active editor's. */
 export function targetUri(arg: unknown): string | undefined {
   if (arg instanceof vscode.Uri) return arg.toString();

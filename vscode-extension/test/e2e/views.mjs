@@ -50,18 +50,32 @@ export function prepareViews(ws, root, venv, checks) {
     const fddc = path.join(venv, "bin", "fddc");
     execFileSync(fddc, ["render", path.join(root, "examples", "bouncing_ball.fdd"), "--frames", "0:2:3", "-o", `${frames}/%04d.png`,
       "--size", "80x60", "--spp", "1", "--shading", "wireframe"], { stdio: ["ignore", "ignore", "inherit"] });
-    execFileSync(fddc, ["film", "pack", frames, "-o", path.join(ws, "hops.fddfilm"), "--fps", "10"], { stdio: ["ignore", "ignore", "inherit"] });
+    // The store's own pack() (`fddc film pack` fails here: fdd_engine.film's lazy `pack` export is shadowed
+    // by its submodule of the same name once collect_frames has imported it).
+    execFileSync(path.join(venv, "bin", "python"), ["-c",
+      "import sys; from fdd_engine.film.pack import collect_frames, pack; fs = collect_frames([sys.argv[1]]); "
+      + "pack(fs, sys.argv[2], 'auto', [i / 10 for i in range(len(fs))])", frames, path.join(ws, "hops.fddfilm")],
+    { stdio: ["ignore", "ignore", "inherit"] });
   }
 }
 
 export async function viewChecks(h) {
-  const { page, check, snap, waitFor, openFile, runCommand, frameWith, editorText, serverReady, canvasStats, gotoLine, CHECKS } = h;
+  const { page, check, snap, waitFor, openFile, runCommand, frameWith, serverReady, canvasStats, gotoLine, CHECKS } = h;
+  // Monaco draws spaces as no-break spaces.
+  const editorText = async () => (await h.editorText()).replace(/\u00a0/g, " ");
+  const near = (a, b, tol = 0.05) => Math.abs(a - b) <= tol;
+  let cursorTime = null; // the shared time the ruler click set (a frame near 1.6 s)
   const has = (c) => CHECKS.includes(c);
   if (!VIEW_CHECKS.some(has)) return;
   const previewFrame = () => frameWith("#view");
   const tracksFrame = () => frameWith("#tracks .row");
   const previewLabel = async () => (await previewFrame()).locator("#time-label").innerText();
 
+  /** Focuses the text editor with its first line at the top (editorText reads the visible lines). */
+  async function focusText() {
+    await page.locator('.tab:has-text("tracks.fdd")').first().click();
+    await gotoLine(1, 1);
+  }
   /** Drags from (x, y) by dx (and dy) in steps, with the modifier held if any. */
   async function dragBy(x, y, dx, dy = 0, modifier = null) {
     if (modifier) await page.keyboard.down(modifier);
@@ -90,34 +104,44 @@ export async function viewChecks(h) {
       const names = await f.locator(".row .name").allInnerTexts();
       for (const n of ["ball", "floor", "front", "side", "cuts"]) if (!names.includes(n)) throw new Error(`no row '${n}' (rows: ${names.join(", ")})`);
       if ((await f.locator(".cut").count()) !== 1) throw new Error("the cut list row does not show the one cut");
-      // The cursor is the shared time: a click on the ruler at 1.5 s moves the preview's time there.
-      await page.mouse.click(await laneX(f, ".ruler-lane", 1.5, 4), (await f.locator(".ruler-lane").boundingBox()).y + 10);
-      await waitFor("the preview at 1.50 s", async () => /^1\.50 \//.test(await previewLabel()));
+      // The cursor is the shared time: a click on the ruler near 1.6 s moves the preview's time there.
+      await page.mouse.click(await laneX(f, ".ruler-lane", 1.6, 4), (await f.locator(".ruler-lane").boundingBox()).y + 10);
+      await waitFor("the preview at the track view's time", async () => {
+        const t = Number((await f.locator("#tracks").getAttribute("data-time")) ?? "NaN");
+        if (!near(t, 1.6) || !(await previewLabel()).startsWith(`${t.toFixed(2)} /`)) return false;
+        cursorTime = t;
+        return true;
+      });
       await snap("trackview");
     });
   }
 
   if (has("trackview")) {
     await check("dragging a state bar moves the state in the text and the preview follows; Ctrl+Z restores it", async () => {
+      await focusText();
       const f = await tracksFrame();
       const before = await canvasStats();
       const bar = f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="1"]');
       const box = await bar.boundingBox();
       const lane = await f.locator('.row[data-object="ball"] .lane').first().boundingBox();
       const pxPerS = (lane.width - 16) / 4;
-      await dragBy(box.x + box.width / 2, box.y + box.height / 2, 0.5 * pxPerS);
-      await waitFor("the state moved to 2.5 .. 3.5 in the text", async () => /at 2\.5 \.\. 3\.5: p \(2, 0, 0\.5\)/.test(await editorText()));
+      await dragBy(box.x + box.width / 2, box.y + box.height / 2, 0.6 * pxPerS);
+      await waitFor("the state moved by about 0.6 s in the text (snapped to frames, same length)", async () => {
+        const m = /at ([\d.]+) \.\. ([\d.]+): p \(2, 0, 0\.5\)/.exec(await editorText());
+        return m && near(Number(m[1]), 2.6) && near(Number(m[2]) - Number(m[1]), 1, 1e-6);
+      });
       // At 1.5 s the ball is on its way between the states: moving the second one changes where.
       await waitFor("the preview redrawn", async () => { const s = await canvasStats(); return s.ink > 300 && s.hash !== before.hash; });
-      await waitFor("the bar redrawn at 2.5", async () => (await bar.getAttribute("data-ta")) === "2.5");
+      await waitFor("the bar redrawn near 2.6", async () => near(Number(await bar.getAttribute("data-ta")), 2.6));
       await snap("trackview-dragged");
       await page.locator('.tab:has-text("tracks.fdd")').first().click();
-      await page.locator(".editor-instance .view-lines").first().click();
+      await focusText();
       await page.keyboard.press("Control+Z");
       await waitFor("the text back at 2 .. 3", async () => /at 2 \.\. 3: p \(2, 0, 0\.5\)/.test(await editorText()));
       await waitFor("the bar back at 2", async () => (await bar.getAttribute("data-ta")) === "2");
     });
     await check("an overlapping drag is refused with the server's message and writes nothing", async () => {
+      await focusText();
       const f = await tracksFrame();
       const text = await editorText();
       const bar = f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="1"]');
@@ -139,12 +163,19 @@ export async function viewChecks(h) {
       const f = await tracksFrame();
       const lane = await f.locator('.row[data-object="ball"][data-track="at"] .lane').first().boundingBox();
       await page.mouse.dblclick(await laneX(f, '.row[data-object="ball"][data-track="at"] .lane', 3.6, 4), lane.y + lane.height / 2);
-      await waitFor("a new state at 3.6 in the text", async () => /at 3\.6: p \(2, 0, 0\.5\)/.test(await editorText()));
+      let added = null;
+      await waitFor("a new state near 3.6 holding the ball's place there", async () => {
+        const m = /at ([\d.]+): p \(2, 0, 0\.5\)/.exec(await editorText());
+        // A narrow lane has ~60 px per second: a few pixels are a few frames.
+        if (m && near(Number(m[1]), 3.6, 0.15)) added = m[1];
+        return added !== null;
+      });
       const key = f.locator('.row[data-object="ball"][data-track="at"] .state[data-index="2"]');
-      await waitFor("its bar", async () => (await key.getAttribute("data-ta")) === "3.6");
+      await waitFor("its bar", async () => (await key.getAttribute("data-ta")) === added);
+      await snap("trackview-added");
       await key.click();
       await page.keyboard.press("Delete");
-      await waitFor("the state at 3.6 gone from the text", async () => !/at 3\.6:/.test(await editorText()));
+      await waitFor("the added state gone from the text", async () => !(await editorText()).includes(`at ${added}:`));
     });
   }
 
@@ -178,13 +209,15 @@ export async function viewChecks(h) {
       });
       const hit = await waitFor("the ball highlighted in the free view", red, 30000);
       const box = await pv.locator("#view").boundingBox();
-      if (!/^1\.50 \//.test(await previewLabel())) throw new Error(`the preview is at ${await previewLabel()}, not 1.50`);
+      if (cursorTime === null) throw new Error("the track view's check did not set the time");
+      if (!(await previewLabel()).startsWith(`${cursorTime.toFixed(2)} /`)) throw new Error(`the preview is at ${await previewLabel()}, not ${cursorTime}`);
+      const at = `at ${String(cursorTime)}: p (`;
       await dragBy(box.x + hit.x, box.y + hit.y, 0, -40, "Control");
-      await waitFor("a new state at 1.5 in the text", async () => /at 1\.5: p \(/.test(await editorText()), 30000);
+      await waitFor(`a new state '${at}…' in the text`, async () => (await editorText()).includes(at), 30000);
       await snap("editor-drag");
-      await page.locator(".editor-instance .view-lines").first().click();
+      await focusText();
       await page.keyboard.press("Control+Z");
-      await waitFor("the drag undone", async () => !/at 1\.5:/.test(await editorText()));
+      await waitFor("the drag undone", async () => !(await editorText()).includes(at));
     });
   }
 

@@ -52,7 +52,7 @@ ext-test: $(STAMP) ext
 # the rest against the test double test/fixtures/fake_fdd_lsp.py (docs/lsp.md's shapes); move a
 # check from E2E_DOUBLE to E2E_REAL when the server gains its feature.
 E2E_TOOLS  ?= build/e2e-tools
-E2E_REAL   ?= language,trackview,editor,director,player
+E2E_REAL   ?= language,trackview,editor,director,player,cstree
 E2E_DOUBLE ?= diagnostics,hover,completion,preview,commands,film,crosscheck,reload
 e2e: $(STAMP) ext
 	bash $(EXT)/scripts/e2e-tools.sh $(E2E_TOOLS)

@@ -5,11 +5,12 @@
 //   editor:    Ctrl+drag the ball in the free view at t -> a new state at t in the text (AddAT)
 //   director:  click a camera's tile -> `cut t NAME`; scrubbing moves the recording mark with the cut list
 //   player:    a .fddfilm (unpacked by fddc film unpack) plays at its fps
+//   cstree:    the explorer's CS tree lists the ambient light and the objects; a click shows the text
 import { execFileSync } from "node:child_process";
 import { mkdirSync, writeFileSync } from "node:fs";
 import * as path from "node:path";
 
-export const VIEW_CHECKS = ["trackview", "editor", "director", "player"];
+export const VIEW_CHECKS = ["trackview", "editor", "director", "player", "cstree"];
 
 export const TRACKS_FDD = `# The track view's, the director's and the editor mode's end-to-end scene.
 scene {
@@ -256,6 +257,21 @@ export async function viewChecks(h) {
       await p.locator("#frame").fill("2");
       await waitFor("frame 3 shown", async () => /frame 3 \/ 3/.test(await p.locator("#frame-label").innerText()));
       await snap("player");
+    });
+  }
+
+  if (has("cstree")) {
+    await check("the CS tree in the explorer: ambient light, the objects, a click shows the declaration", async () => {
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      const pane = page.locator('.pane:has(.pane-header:has-text("FDD CS Tree"))');
+      const header = pane.locator(".pane-header").first();
+      if ((await header.getAttribute("aria-expanded")) !== "true") await header.click();
+      await pane.locator('.monaco-list-row:has-text("ambient light")').first().waitFor({ timeout: 30000 });
+      // The pane is short and its list virtual: check the rows at its top (the ball with its keys).
+      await pane.locator('.monaco-list-row:has-text("at 0..1")').first().waitFor();
+      await pane.locator('.monaco-list-row:has-text("sphere")').first().click();
+      await waitFor("the cursor on `sphere ball`", async () => /Ln 8,/.test(await page.locator("#status\\.editor\\.selection").innerText()));
+      await snap("cstree");
     });
   }
 }

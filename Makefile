@@ -60,8 +60,8 @@ ext-test: $(STAMP) ext
 # The tools (~800 MB: Node 24, code-server) live in the user's cache folder, so a fresh clone on a
 # machine that ran the tests once does not fetch them again (e2e-tools.sh checks each piece's stamp).
 E2E_TOOLS  ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/fdd/e2e-tools
-E2E_REAL   ?= language
-E2E_DOUBLE ?= diagnostics,hover,completion,preview,commands,film,crosscheck,reload
+E2E_REAL   ?= language,diagnostics,hover,completion,preview,commands,film,crosscheck,reload,trackview,editor,director,player,cstree
+E2E_DOUBLE ?=
 e2e: $(STAMP) ext
 	bash $(EXT)/scripts/e2e-tools.sh $(E2E_TOOLS)
 	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server real --checks $(E2E_REAL)

@@ -51,11 +51,8 @@ export function prepareViews(ws, root, venv, checks) {
     const fddc = path.join(venv, "bin", "fddc");
     execFileSync(fddc, ["render", path.join(root, "examples", "bouncing_ball.fdd"), "--frames", "0:2:3", "-o", `${frames}/%04d.png`,
       "--size", "80x60", "--spp", "1", "--shading", "wireframe"], { stdio: ["ignore", "ignore", "inherit"] });
-    // The store's own pack() (`fddc film pack` fails here: fdd_engine.film's lazy `pack` export is shadowed
-    // by its submodule of the same name once collect_frames has imported it).
-    execFileSync(path.join(venv, "bin", "python"), ["-c",
-      "import sys; from fdd_engine.film.pack import collect_frames, pack; fs = collect_frames([sys.argv[1]]); "
-      + "pack(fs, sys.argv[2], 'auto', [i / 10 for i in range(len(fs))])", frames, path.join(ws, "hops.fddfilm")],
+    // packed as a user does it: `fddc film pack` at 10 frames per second
+    execFileSync(fddc, ["film", "pack", frames, "-o", path.join(ws, "hops.fddfilm"), "--fps", "10"],
     { stdio: ["ignore", "ignore", "inherit"] });
   }
 }

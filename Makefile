@@ -54,17 +54,19 @@ ext-test: $(STAMP) ext
 
 # End to end in a real VS Code (code-server + Chromium, docs in vscode-extension/test/e2e/run.mjs).
 # e2e-tools.sh installs Chromium and the build packages (apt, as root), Node 24 and code-server into
-# E2E_TOOLS, or fails. Checks run against the real server (lsp/fdd_lsp) where it has the feature,
-# the rest against the test double test/fixtures/fake_fdd_lsp.py (docs/lsp.md's shapes); move a
-# check from E2E_DOUBLE to E2E_REAL when the server gains its feature.
+# E2E_TOOLS, or fails. Every check runs against the real server (lsp/fdd_lsp); E2E_DOUBLE can name
+# checks to run against the test double test/fixtures/fake_fdd_lsp.py (docs/lsp.md's shapes) instead.
 # The tools (~800 MB: Node 24, code-server) live in the user's cache folder, so a fresh clone on a
 # machine that ran the tests once does not fetch them again (e2e-tools.sh checks each piece's stamp).
 E2E_TOOLS  ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/fdd/e2e-tools
-E2E_REAL   ?= language,diagnostics,hover,completion,preview,commands,film,crosscheck,reload,trackview,editor,director,player,cstree
+E2E_REAL   ?= language,diagnostics,hover,completion,preview,commands,film,crosscheck,reload
+# the track view, editor mode, director, player and CS tree in a session of their own (a fresh window)
+E2E_VIEWS  ?= language,trackview,editor,director,player,cstree
 E2E_DOUBLE ?=
 e2e: $(STAMP) ext
 	bash $(EXT)/scripts/e2e-tools.sh $(E2E_TOOLS)
 	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server real --checks $(E2E_REAL)
+	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server real --checks $(E2E_VIEWS)
 	@if [ -n "$(E2E_DOUBLE)" ]; then cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) \
 	  node test/e2e/run.mjs --server double --checks $(E2E_DOUBLE); fi
 	cd $(EXT) && FDD_E2E_TOOLS=$(abspath $(E2E_TOOLS)) node test/e2e/run.mjs --server missing --checks missing

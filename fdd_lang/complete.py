@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from fdd_lang import kinds
 from fdd_lang.keywords import OBJECT_WORDS, STATEMENT_WORDS
-from fdd_lang.lexer import COMMENT, NUMBER, WORD, normalize, scan_line
+from fdd_lang.lexer import COMMENT, NUMBER, WORD, normalize, scan_lines
 from fdd_lang.parser import _PUNCT_TYPES, convert, lark_parser
 from fdd_lang.statements import split, statement_tokens
 
@@ -42,12 +42,7 @@ def _spell(terminal: str) -> str | None:
 def expected_at(text: str, line: int, character: int) -> list[str]:
     """Sorted words and symbols the grammar accepts at (line, character) (0-based, code points)."""
     lines = normalize(text).split("\n")
-    scans = []
-    in_comment = False
-    for ln in lines:
-        s = scan_line(ln, in_comment)
-        scans.append(s)
-        in_comment = s.in_comment_after
+    scans = scan_lines(lines)
     if not 0 <= line < len(scans):
         return sorted(STATEMENT_WORDS)
     if any(t.kind is COMMENT and t.col < character <= t.end for t in scans[line].tokens) or (

@@ -13,7 +13,7 @@ from fdd_lang import kinds
 from fdd_lang.compiler import DocumentParser
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import EXTENDED_KEYWORDS, OBJECT_WORDS
-from fdd_lang.lexer import COMMENT, DOTDOT, PUNCT, STRING, WORD, LineScan, LineTok, normalize, scan_line
+from fdd_lang.lexer import COMMENT, DOTDOT, PUNCT, STRING, WORD, LineTok, normalize, scan_lines
 from fdd_lang.statements import split
 
 _SETTING_WORDS = frozenset(
@@ -39,13 +39,7 @@ def format_text(text: str, file: str = "<text>") -> tuple[str | None, list[Diagn
 class _Formatter:
     def __init__(self, text: str) -> None:
         self.lines = text.split("\n")
-        scans: list[LineScan] = []
-        in_comment = False
-        for line in self.lines:
-            s = scan_line(line, in_comment)
-            scans.append(s)
-            in_comment = s.in_comment_after
-        self.scans = scans
+        self.scans = scan_lines(self.lines)
         self.out: list[str] = []
         self.cur: list[str] = []
         self.cur_indent = 0

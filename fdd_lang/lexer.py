@@ -89,6 +89,17 @@ def normalize(text: str) -> str:
     return text
 
 
+def scan_lines(lines: list[str]) -> list[LineScan]:
+    """The tokens of every line, each read in the comment state the line before left (no cache)."""
+    out: list[LineScan] = []
+    in_comment = False
+    for line in lines:
+        scan = scan_line(line, in_comment)
+        out.append(scan)
+        in_comment = scan.in_comment_after
+    return out
+
+
 def scan_line(line: str, in_comment: bool) -> LineScan:
     """Tokens of one line given whether it starts inside a block comment."""
     out: list[LineTok] = []

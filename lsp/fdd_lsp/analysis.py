@@ -17,7 +17,7 @@ from functools import cached_property
 from pygls.uris import from_fs_path, to_fs_path
 
 from fdd_lang.compiler import CompileResult, IncrementalParser
-from fdd_lang.lexer import LineScan, normalize, scan_line
+from fdd_lang.lexer import LineScan, normalize, scan_lines
 from fdd_lang.lower import SourceFile
 from fdd_lang.statements import Stmt, split
 
@@ -60,13 +60,7 @@ class Analysis:
     @cached_property
     def scans(self) -> list[LineScan]:
         """The tokens of every line (the lexer's), for the token-level features."""
-        out: list[LineScan] = []
-        in_comment = False
-        for line in self.lines:
-            s = scan_line(line, in_comment)
-            out.append(s)
-            in_comment = s.in_comment_after
-        return out
+        return scan_lines(self.lines)
 
     @cached_property
     def statements(self) -> list[Stmt]:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fdd_lang.lexer import COMMENT, LineTok, scan_line
+from fdd_lang.lexer import COMMENT, LineTok, scan_line, scan_lines
 from fdd_lang.span import Pos
 from fdd_lang.statements import is_statement_start, split, statement_tokens
 
@@ -56,12 +56,7 @@ def cursor_at(lines: list[str], pos: Pos) -> Cursor:
     if not window:
         return Cursor(start, [""], [], "")
     window[-1] = window[-1][: pos.character]
-    scans = []
-    in_comment = False
-    for text in window:
-        s = scan_line(text, in_comment)
-        scans.append(s)
-        in_comment = s.in_comment_after
+    scans = scan_lines(window)
     sp = split(scans)
     current = None
     for st in sp.statements:

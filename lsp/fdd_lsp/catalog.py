@@ -2,9 +2,7 @@
 
 Every read of the language's vocabulary by the hover goes through this module, so that it
 switches in one place when `fdd_lang.kinds` (issue 9: one kind table with per-parameter docs)
-replaces `fdd_lang.registry`. The one-line descriptions below say what docs/language.md and
-docs/engine.md say; they move into the kind table with it. Textures are described by the kind
-table.
+replaces `fdd_lang.registry`. Every description is the kind table's own line.
 """
 
 from __future__ import annotations
@@ -22,24 +20,9 @@ class Entry(NamedTuple):
     params: tuple[str, ...]  # parameter names in positional order
 
 
-_KIND_DOCS: dict[str, str] = {
-    "sphere": "a sphere centred on its CS origin",
-    "cylinder": "a capped cylinder, axis +z, base disc at z = 0, top at z = height",
-    "plane": "a bounded rectangle in its CS's xy-plane, centred on the origin, normal +z",
-    "light": "a point light at its CS origin",
-    "camera": "a camera: eye at (-distance, 0, 0) in its CS, looking along +x, +z up",
-    "key": "a named coordinate system with no geometry: a position and orientation to refer to",
-    "hermite": "a C1 space curve through its points with the given tangents",
-    "bspline": "a B-spline over its control points (uniform, endpoint-interpolating knots)",
-    "parabola": "ballistic arcs under gravity (0, 0, -9.81) from point to point, one time per arc",
-}
-
-_DISPLACEMENT_DOCS: dict[str, str] = {
-    "wheel": "rotation about the axis through the CS origin, `frequency` turns per second from ta",
-    "salto": "`turns` eased full turns about the axis over the state's interval (identity at both ends)",
-    "translation": "an offset growing linearly from 0 at ta to the full offset at tb",
-    "rotate": "a constant rotation about the axis by `degrees`",
-}
+# What each kind and displacement is: the kind table's line (fdd_lang.kinds), written once.
+_KIND_DOCS: dict[str, str] = {k.name: k.doc for k in kinds.KINDS.values()}
+_DISPLACEMENT_DOCS: dict[str, str] = {d.name: d.doc for d in kinds.DISPLACEMENTS.values()}
 
 _DIS_PARAM_NAMES = {"axis": ("ax", "ay", "az"), "offset": ("dx", "dy", "dz")}
 

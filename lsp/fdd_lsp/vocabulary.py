@@ -11,6 +11,7 @@ import re
 from dataclasses import dataclass
 
 from fdd_lang import keywords as K
+from fdd_lang import kinds
 from fdd_lang import registry as R
 from fdd_lang.expr import FUNCTIONS
 
@@ -73,30 +74,14 @@ _PARAM_DOCS = {
     "offset": "offset reached at the state's end (dx, dy, dz)",
     "degrees": "constant rotation angle in degrees",
 }
-_KIND_DOCS = {
-    "sphere": "A sphere centred on its coordinate system's origin.",
-    "cylinder": "A capped cylinder: axis +z, base disc at z = 0, top at z = height.",
-    "plane": "A bounded rectangle in the xy-plane of its CS, normal +z.",
-    "light": "A point light at its CS origin.",
-    "camera": "A camera: eye at (-distance, 0, 0) in its CS, looking along +x, +z up.",
-    "key": "A named coordinate system with no geometry: a position to refer to.",
-    "parabola": "Ballistic arcs under gravity between successive points.",
-}
-_DIS_DOCS = {
-    "wheel": "Rotation about the axis, `frequency` turns per second.",
-    "salto": "`turns` eased full turns about the axis over the state's interval.",
-    "translation": "An offset growing linearly from 0 at ta to `offset` at tb.",
-    "rotate": "A constant rotation of `degrees` about the axis.",
-}
-_TEXTURE_DOCS = {
-    "chessboard": "black and white squares",
-    "chessboard3d": "a solid 3D chessboard",
-    "mandelbrot": "the Mandelbrot set",
-    "rainbow": "rainbow colour bands",
-    "rubik": "coloured tiles like a Rubik's cube",
-    "waves": "concentric waves",
-    "yinyang": "the yin-yang sign",
-}
+def _sentence(doc: str) -> str:
+    return f"{doc[0].upper()}{doc[1:]}."
+
+
+# Kind, displacement and texture descriptions are the kind table's (fdd_lang.kinds), written once.
+_KIND_DOCS = {k.name: _sentence(k.doc) for k in kinds.KINDS.values()}
+_DIS_DOCS = {d.name: _sentence(d.doc) for d in kinds.DISPLACEMENTS.values()}
+_TEXTURE_DOCS = {t.name: t.doc for t in kinds.TEXTURES.values()}
 
 
 def _param(name: str, vector: bool = False) -> Param:
@@ -125,7 +110,7 @@ def _build() -> dict[tuple[str, str], Entry]:
             gen, "classic-displacement", tuple(flat), _DIS_DOCS[spec.kind], spec.kind
         )
     for t in R.TEXTURES:
-        out["texture", t] = Entry(t, "texture", (), f"Procedural texture: {_TEXTURE_DOCS.get(t, t)}.")
+        out["texture", t] = Entry(t, "texture", (), f"Procedural texture: {_TEXTURE_DOCS[t]}.")
     for f, (sig, _) in FUNCTIONS.items():
         args = ", ".join("a vector" if c == "v" else "a number" for c in sig)
         out["function", f] = Entry(f, "function", (), f"Built-in function `{f}` of {args}.")

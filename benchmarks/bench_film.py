@@ -89,21 +89,17 @@ FILMS = [FilmSpec("A", SCENE_A, 100, rotating_bars), FilmSpec("B", SCENE_B, 10, 
 
 
 def _engine_renderer(text: str) -> tuple[Any, Callable[[Any, float], np.ndarray], tuple[int, int]] | None:
-    """(scene, render_one, size) with the real compiler and renderers, or None when unavailable."""
-    try:
-        from fdd_engine.film import scene_renderer
-        from fdd_lang import compile_text
+    """(scene, render_one, size) with the real compiler and renderers, or None when the scene fails."""
+    from fdd_engine.film import scene_renderer
+    from fdd_lang import compile_text
 
-        result = compile_text(text, "bench.fdd")
-        if not result.ok:
-            print(f"  (scene does not compile: {[d.message for d in result.diagnostics]})", file=sys.stderr)
-            return None
-        s = result.scene.settings
-        render_one = scene_renderer(shading=s.shading, width=s.width, height=s.height)
-        return result.scene, render_one, (s.width, s.height)
-    except ImportError as exc:
-        print(f"  (engine unavailable: {exc})", file=sys.stderr)
+    result = compile_text(text, "bench.fdd")
+    if not result.ok:
+        print(f"  (scene does not compile: {[d.message for d in result.diagnostics]})", file=sys.stderr)
         return None
+    s = result.scene.settings
+    render_one = scene_renderer(shading=s.shading, width=s.width, height=s.height)
+    return result.scene, render_one, (s.width, s.height)
 
 
 def film_frames(spec: FilmSpec) -> tuple[list[np.ndarray], str]:

@@ -5,13 +5,12 @@ from __future__ import annotations
 import functools
 from pathlib import Path
 
+import distributed  # a hard dependency (dask[distributed]): no skip
 import pytest
 from cli_run import EXAMPLES, assert_clean_failure, fddc
 
 from fdd_engine.film import FilmError, frame_is_complete, render_film
 from fdd_engine.film.synthetic import dies_at
-
-distributed = pytest.importorskip("distributed")
 
 
 def test_a_scheduler_that_is_not_an_address_is_refused_at_once(tmp_path: Path) -> None:

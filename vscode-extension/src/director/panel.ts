@@ -3,7 +3,7 @@
 // `cut t NAME` through fdd/edit's addCut (replacing a cut at t); "Reset Cut List" removes every cut.
 import * as vscode from "vscode";
 import { applyGesture } from "../views/edit";
-import { ViewHost, fetchScene, onDocumentSettled, openBesidePreview, panelHtml } from "../views/host";
+import { ViewHost, columnBesidePreview, fetchScene, onDocumentSettled, panelHtml, webviewOptions } from "../views/host";
 import type { ModelScene } from "../views/scene";
 import { DirectorToWebview, parseDirectorToHost } from "./messages";
 
@@ -21,8 +21,12 @@ export class DirectorManager implements vscode.Disposable {
   }
 
   open(uri: string): void {
-    const panel = openBesidePreview(this.panels, this.host, uri, DIRECTOR_VIEW_TYPE, "Director");
-    if (!panel) return;
+    const old = this.panels.get(uri);
+    if (old) { old.reveal(undefined, true); return; }
+    const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
+    const panel = vscode.window.createWebviewPanel(DIRECTOR_VIEW_TYPE, `Director ${name}`,
+      { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(this.host));
+    this.panels.set(uri, panel);
     const post = (m: DirectorToWebview) => { void panel.webview.postMessage(m); };
     let scene: ModelScene | null = null;
     let tile = { width: 160, height: 120 };

@@ -3,7 +3,7 @@
 // WorkspaceEdit (views/edit.ts).
 import * as vscode from "vscode";
 import { applyGesture } from "../views/edit";
-import { ViewHost, fetchScene, onDocumentSettled, openBesidePreview, panelHtml, revealRange } from "../views/host";
+import { ViewHost, columnBesidePreview, fetchScene, onDocumentSettled, panelHtml, revealRange, webviewOptions } from "../views/host";
 import type { ModelScene } from "../views/scene";
 import { TrackToWebview, parseTrackToHost } from "./messages";
 
@@ -19,8 +19,12 @@ export class TrackViewManager implements vscode.Disposable {
   }
 
   open(uri: string): void {
-    const panel = openBesidePreview(this.panels, this.host, uri, TRACK_VIEW_TYPE, "Tracks");
-    if (!panel) return;
+    const old = this.panels.get(uri);
+    if (old) { old.reveal(undefined, true); return; }
+    const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
+    const panel = vscode.window.createWebviewPanel(TRACK_VIEW_TYPE, `Tracks ${name}`,
+      { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(this.host));
+    this.panels.set(uri, panel);
     const post = (m: TrackToWebview) => { void panel.webview.postMessage(m); };
     let scene: ModelScene | null = null;
     const refresh = async () => {

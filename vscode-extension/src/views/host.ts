@@ -66,19 +66,6 @@ export function columnBesidePreview(): vscode.ViewColumn {
 }
 
 /** The .fdd document a command acts on: its argument, else the active editor's. */
-/** The one panel of `viewType` for `uri` beside the preview: an open one is revealed (and null
- * returned, nothing to set up); else a new panel, titled `${title} ${file name}`, kept in `panels`. */
-export function openBesidePreview(panels: Map<string, vscode.WebviewPanel>, host: ViewHost, uri: string,
-  viewType: string, title: string): vscode.WebviewPanel | null {
-  const old = panels.get(uri);
-  if (old) { old.reveal(undefined, true); return null; }
-  const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
-  const panel = vscode.window.createWebviewPanel(viewType, `${title} ${name}`,
-    { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(host));
-  panels.set(uri, panel);
-  return panel;
-}
-
 export function targetUri(arg: unknown): string | undefined {
   if (arg instanceof vscode.Uri) return arg.toString();
   if (typeof arg === "string") return vscode.Uri.parse(arg).toString();

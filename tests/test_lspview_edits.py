@@ -1,5 +1,6 @@
 """fdd/edit's gestures as plain functions: the edited text compiles without new errors, stays in
-`fddc fmt` layout, and evaluating it at t puts the object where the gesture put it."""
+`fddc fmt` layout, and evaluating it at t puts the object where the gesture put it (a rotation:
+turned about its own origin); refusals say why."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import pytest
 from fdd_lsp.edits import EditError, TextEdit, compute_edit
 
 from fdd_engine.time import evaluate_objects
+from fdd_engine.time.rotations import exp
 from fdd_lang.compiler import compile_text
 from fdd_lang.diagnostics import Severity
 from fdd_lang.fmt import format_text
@@ -216,4 +218,75 @@ def test_fddc_fmt_check_stays_clean(tmp_path):
     f.write_text(new)
     fddc = Path(sys.executable).with_name("fddc")
     r = subprocess.run([str(fddc), "fmt", "--check", str(f)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+# --------------------------------------------------------------------------- rotations and the cut list reset
+
+
+def turned(text: str, name: str, t: float, axis, degrees: float) -> np.ndarray:
+    """The world transform `name` should have at t after the gesture: its rotation turned about
+    the world `axis` through its origin, its origin where it was."""
+    w = world(text, name, t).copy()
+    a = np.asarray(axis, dtype=np.float64)
+    w[:3, :3] = exp((a / np.linalg.norm(a) * np.radians(degrees))[None, :])[0] @ w[:3, :3]
+    return w
+
+
+@pytest.mark.parametrize(("name", "t", "axis", "deg"), [
+    ("ball", 2.5, [0, 0, 1], 30.0),      # inside a state with a wheel, in a turned parent
+    ("ball", 0.0, [1, 0, 0], -45.0),     # a key state
+    ("ball", 4.0, [0, 1, 1], 60.0),      # between states: AddAT with the turn
+    ("cam2", 0.0, [0, 0, 1], 90.0),      # the declaration's `at` shorthand gets `rotate`
+    ("table_top", 0.0, [0, 0, 1], 15.0),  # a `rotate` shorthand already there is merged into
+])
+def test_rotate_turns_the_object_about_its_origin(name, t, axis, deg):
+    new = edit(NESTED, op="rotate", object=name, time=t, axis=axis, degrees=deg)
+    assert np.allclose(world(new, name, t), turned(NESTED, name, t, axis, deg), atol=1e-5)
+
+
+def test_rotate_writes_readable_text():
+    new = edit(NESTED, op="rotate", object="ball", time=0, axis=[0, 0, 1], degrees=90)
+    # the ball's parent is turned by 90 degrees about z, so world z is the ball's own z
+    assert "at 0: p (1, 0, 0) d rotate((0, 0, 1), 90)\n" in new
+    again = edit(new, op="rotate", object="ball", time=0, axis=[0, 0, 1], degrees=45)
+    assert "at 0: p (1, 0, 0) d rotate((0, 0, 1), 135)\n" in again  # merged, not a second rotate
+    assert "key table_top at (0, 0, 1) rotate (0, 0, 1) 100" in edit(
+        NESTED, op="rotate", object="table_top", time=0, axis=[0, 0, 1], degrees=10)
+    assert "camera cam2 at (8, 0, 3) rotate (0, 0, 1) 90" in edit(
+        NESTED, op="rotate", object="cam2", time=0, axis=[0, 0, 1], degrees=90)
+    new = edit(NESTED, op="rotate", object="ball", time=4, axis=[0, 0, 1], degrees=90)
+    assert states(new, "ball") == [(0, 0), (2, 3), (4, 4), (5, 5)]
+
+
+def test_rotate_refusals_say_why():
+    text = (EXAMPLES / "thesis_demo.fdd").read_text()
+    with pytest.raises(EditError, match="classic FDDScript object"):
+        edit(text, op="rotate", object="sphere_1", time=1, axis=[0, 0, 1], degrees=10)
+    with pytest.raises(EditError, match="zero vector"):
+        edit(NESTED, op="rotate", object="ball", time=1, axis=[0, 0, 0], degrees=10)
+    with pytest.raises(EditError, match="degrees must be a finite number"):
+        edit(NESTED, op="rotate", object="ball", time=1, axis=[0, 0, 1], degrees=float("nan"))
+    with pytest.raises(EditError, match="axis must be a world vector"):
+        edit(NESTED, op="rotate", object="ball", time=1, axis=[0, 1], degrees=10)
+
+
+def test_clear_cuts_is_one_edit_and_refused_without_cuts():
+    result = compile_text(NESTED, FILE, base_dir="/tmp")
+    out = compute_edit(NESTED, FILE, "/tmp", result, {"op": "clearCuts"})
+    assert "cut " not in out.text
+    assert out.result.scene is not None and out.result.scene.cuts == ()
+    assert out.edit.start.line == NESTED.split("\n").index("cut 0 cam")  # one stretch: both lines
+    with pytest.raises(EditError, match="has no cuts"):
+        edit(out.text, op="clearCuts")
+
+
+def test_fmt_check_clean_after_rotations(tmp_path):
+    new = edit(NESTED, op="rotate", object="ball", time=2.5, axis=[1, 0, 0], degrees=20)
+    new = edit(new, op="rotate", object="cam2", time=0, axis=[0, 1, 0], degrees=-30)
+    new = edit(new, op="clearCuts")
+    f = tmp_path / "turned.fdd"
+    f.write_text(new)
+    r = subprocess.run([str(Path(sys.executable).with_name("fddc")), "fmt", "--check", str(f)],
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr

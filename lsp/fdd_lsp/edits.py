@@ -11,7 +11,10 @@ AddAT (thesis B.3.4): adding a state at t to an object that has none there inser
 state holding the object's world transform at t, expressed in its parent's CS (the point, and in
 the extended language the orientation as a constant `rotate`). A drag by a world
 vector at t moves the point of the state that holds t, or adds such a state (AddAT with the moved
-position) when none does.
+position) when none does. A rotation at t about a world axis through the object's origin turns the
+state that holds t by a constant `d rotate` at the end of its displacement stack (applied first, in
+the object's own CS, so the origin stays put), merged into a `rotate` already there; with no state at
+t it is AddAT with the turned orientation.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ import numpy as np
 
 from fdd_engine.space import at
 from fdd_engine.time import EvalError, evaluate_objects
-from fdd_engine.time.rotations import log
+from fdd_engine.time.rotations import exp, log
 from fdd_lang import ir
 from fdd_lang.compiler import CompileResult, compile_text
 from fdd_lang.diagnostics import Diagnostic, Severity
@@ -511,6 +514,54 @@ def _op_drag(d: _Doc, op: dict) -> None:
     d.t.replace(where, where, f" p {_vector(p, classic)}")
 
 
+def _op_rotate(d: _Doc, op: dict) -> None:
+    """Turn the object at t by `degrees` about the world direction `axis` through its origin."""
+    o = d.obj(op.get("object"))
+    t = _number(op.get("time"), "time")
+    axis = op.get("axis")
+    if not (isinstance(axis, list | tuple) and len(axis) == 3):
+        raise EditError(f"axis must be a world vector [x, y, z], got {axis!r}")
+    a = np.array([_number(x, "axis") for x in axis])
+    if np.linalg.norm(a) < 1e-12:
+        raise EditError("the rotation axis must not be the zero vector")
+    a = a / np.linalg.norm(a)
+    rad = math.radians(_number(op.get("degrees"), "degrees"))
+    if d.classic(o):
+        raise EditError(f"'{o.name}' is a classic FDDScript object, whose states hold no constant rotation "
+                        "(`d rotate` is extended language only); write it as an extended declaration "
+                        "to turn it")
+    w = _world_at(d, o, t)
+    hit = _state_at(d, o, t)
+    if hit is None:
+        w[:3, :3] = exp((a * rad)[None, :])[0] @ w[:3, :3]
+        _add_at(d, o, t, w)
+        return
+    _, st = hit
+    # W_R^-1 R_world W_R: the same turn written in the object's own CS, as the stack's last member.
+    turn = exp((w[:3, :3].T @ a * rad)[None, :])[0]
+    last = st.displacements[-1] if st.displacements else None
+    text = d.t.slice(last.span) if last is not None and last.span.file == d.file else ""
+    if last is not None and last.kind == "rotate" and text.startswith(("rotate", "d rotate")):
+        old = exp((np.asarray(last.params[:3], dtype=np.float64) / np.linalg.norm(last.params[:3])
+                   * math.radians(last.params[3]))[None, :])[0]
+        rv = log((old @ turn)[None, :, :])[0]
+        angle = float(np.linalg.norm(rv))
+        ax = rv / angle if angle > 1e-12 else np.asarray(last.params[:3], dtype=np.float64)
+        ax = ax / np.linalg.norm(ax)
+        deg = _c(math.degrees(angle))
+        new = (f"rotate {_vector(ax, False)} {deg}" if text.startswith("rotate")
+               else f"d rotate({_vector(ax, False)}, {deg})")
+        d.t.replace(d.t.off(last.span.start), d.t.off(last.span.end), new)
+        return
+    rv = log(turn[None, :, :])[0]
+    angle = float(np.linalg.norm(rv))
+    if angle < 1e-12:
+        raise EditError("a rotation by 0 degrees changes nothing")
+    ax, deg = _vector(rv / angle, False), _c(math.degrees(angle))
+    end = d.t.off(st.span.end)
+    d.t.replace(end, end, f" rotate {ax} {deg}" if d.shorthand(st) else f" d rotate({ax}, {deg})")
+
+
 def _cut_here(d: _Doc, t: float) -> ir.Cut | None:
     for c in d.scene.cuts:
         if abs(c.time - t) <= 10 ** -TIME_DECIMALS:
@@ -572,14 +623,28 @@ def _op_remove_cut(d: _Doc, op: dict) -> None:
     _remove(d, c.span, False)
 
 
+def _op_clear_cuts(d: _Doc, op: dict) -> None:
+    """Remove the whole cut list in one edit (the director's "Reset cut list": one undo step)."""
+    if not d.scene.cuts:
+        raise EditError("the scene has no cuts")
+    elsewhere = next((c for c in d.scene.cuts if c.span.file != d.file), None)
+    if elsewhere is not None:
+        raise EditError(f"the cut at {_t(elsewhere.time)} is written in {elsewhere.span.file}; "
+                        "remove it there, then reset the cut list")
+    for c in d.scene.cuts:
+        _remove(d, c.span, False)
+
+
 OPERATIONS = {
     "moveState": _op_move,
     "resizeState": _op_resize,
     "addState": _op_add_state,
     "removeState": _op_remove_state,
     "drag": _op_drag,
+    "rotate": _op_rotate,
     "addCut": _op_add_cut,
     "removeCut": _op_remove_cut,
+    "clearCuts": _op_clear_cuts,
 }
 
 

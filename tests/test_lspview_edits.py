@@ -290,3 +290,28 @@ def test_fmt_check_clean_after_rotations(tmp_path):
     r = subprocess.run([str(Path(sys.executable).with_name("fddc")), "fmt", "--check", str(f)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_frames_controls_and_focus_for_the_editor_mode():
+    """What the preview's gestures read: the projection each frame was drawn with and each object's
+    world CS; Focus draws the grid in the named object's CS."""
+    from fdd_lsp import model
+
+    scene = compile_text(NESTED, FILE, base_dir="/tmp").scene
+    r = model.frames(scene, 1, 2.5, 2.5, 1, 64, 48, {"kind": "named", "name": "cam"}, {"controls": True})
+    f = r["frames"][0]
+    assert f["view"]["distance"] > 0 and np.allclose(np.array(f["view"]["matrix"])[:3, 3], [0, -8, 3])
+    ids = {o["name"]: o["id"] for o in r["objects"]}
+    ball = next(c for c in f["controls"] if c["object"] == ids["ball"])
+    w = world(NESTED, "ball", 2.5)
+    assert np.allclose(ball["origin"], w[:3, 3], atol=1e-6)
+    assert np.allclose(np.array(ball["axes"]).T, w[:3, :3], atol=1e-6)
+    assert np.allclose(np.array(ball["parentAxes"]).T, world(NESTED, "table_top", 2.5)[:3, :3], atol=1e-6)
+    assert ids["cam"] not in {c["object"] for c in f["controls"]}  # the camera looking is not drawn
+    plain = model.frames(scene, 1, 2.5, 2.5, 1, 64, 48, {"kind": "named", "name": "cam"}, {"grid": True})
+    focused = model.frames(scene, 1, 2.5, 2.5, 1, 64, 48, {"kind": "named", "name": "cam"}, {"grid": True},
+                           focus="table_top")
+    grid = lambda res: next(ln["points"] for ln in res["frames"][0]["lines"] if ln.get("role") == "grid")  # noqa: E731
+    assert grid(plain) != grid(focused)
+    with pytest.raises(model.ModelError, match="focus: no object named 'nobody'"):
+        model.frames(scene, 1, 0, 0, 1, 64, 48, {"kind": "active"}, None, focus="nobody")

@@ -281,16 +281,20 @@ def _clip_project(cams: _Cameras, frames: np.ndarray, ca: np.ndarray, cb: np.nda
 
 
 def frames(scene: ir.Scene, version: int | None, start: float, end: float, count: int, width: int,
-           height: int, camera: dict, options: dict | None = None, encoding: str = "json") -> dict:
+           height: int, camera: dict, options: dict | None = None, encoding: str = "json",
+           focus: str | None = None) -> dict:
     """Projected wireframe segments for `count` frames evenly spaced over [start, end].
 
     encoding "json": each line's "points" is a list of numbers (x0 y0 x1 y1 per segment, 0.1 px);
     "f32": each line's "data" is the same numbers as base64 little-endian float32, about a fifth
-    of the bytes and no per-number JSON work on either side."""
+    of the bytes and no per-number JSON work on either side. `focus` names the object whose CS the
+    floor grid is drawn in (the thesis's Focus, §3.9). Option "controls" adds to each frame the
+    camera's projection and every drawn object's CS in the world, which the editor mode's gestures
+    and control crosses need (docs/lsp.md)."""
     if encoding not in _ENCODERS:
         raise ModelError(f"encoding must be one of {', '.join(_ENCODERS)}, got {encoding!r}")
     fmt = _ENCODERS[encoding]
-    opts = {"grid": True, "keys": True, "axes": False, "traces": False, "bounds": False}
+    opts = {"grid": True, "keys": True, "axes": False, "traces": False, "bounds": False, "controls": False}
     for k, v in (options or {}).items():
         if k not in opts:
             raise ModelError(f"unknown option {k!r} (known: {', '.join(opts)})")
@@ -316,8 +320,14 @@ def frames(scene: ir.Scene, version: int | None, start: float, end: float, count
         for k, pts in _project(cams, which, world, a, b):
             lines[k].append({"object": obj_id, **extra, **fmt(pts)})
 
-    if opts["grid"]:
+    if focus is not None and (not isinstance(focus, str) or focus not in arrays.names):
+        raise ModelError(f"focus: no object named {focus!r}")
+    if opts["grid"] and focus is None:
         emit(-1, None, *wf.floor_segments(wf.FLOOR_QUADS), all_frames, role="grid")
+    elif opts["grid"]:
+        col = arrays.index(focus)
+        on = all_frames[arrays.exists[:, col]]
+        emit(-1, arrays.world[on, col], *wf.floor_segments(wf.FLOOR_QUADS), on, role="grid")
     if opts["axes"]:
         emit(-1, None, np.zeros((3, 3)), np.eye(3), all_frames, role="axes")
     for j, o in enumerate(objs):
@@ -343,11 +353,35 @@ def frames(scene: ir.Scene, version: int | None, start: float, end: float, count
         emit(j, w[which], la, lb, which)
         if opts["bounds"] and len(la):
             emit(j, w[which], *_box(la, lb), which, role="bounds")
+    out = [{"time": float(times[k]), "camera": cams.names[k], "lines": lines[k]} for k in range(n)]
+    if opts["controls"]:
+        _controls(out, scene, objs, cams, arrays)
     return {
         "version": version, "width": width, "height": height,
         "objects": [{"id": j, "name": o.name, "kind": o.kind} for j, o in enumerate(objs)],
-        "frames": [{"time": float(times[k]), "camera": cams.names[k], "lines": lines[k]} for k in range(n)],
+        "frames": out,
     }
+
+
+def _controls(out: list[dict], scene: ir.Scene, objs: list[ir.Object], cams: _Cameras, arrays) -> None:
+    """Per frame: "view" (the camera's CS -> world matrix, distance, magnification: the projection the
+    lines were drawn with) and "controls", per object that exists there and is not the camera
+    looking: its world origin, its axes and its parent's axes (columns of the world rotations)."""
+    worlds = at.invert(np.asarray(cams.inverse))
+    r = lambda a: np.round(a, 6).tolist()  # noqa: E731
+    for k, frame in enumerate(out):
+        v = cams.views[int(cams.which[k])]
+        frame["view"] = {"matrix": r(worlds[k]), "distance": v.distance, "magnification": v.magnification}
+        ctl = []
+        for j, o in enumerate(objs):
+            col = arrays.index(o.name)
+            if not arrays.exists[k, col] or cams.names[k] == o.name:
+                continue
+            w = arrays.world[k, col]
+            parent = o.parent.name if o.parent is not None and o.parent.name in arrays.names else None
+            pr = arrays.world[k, arrays.index(parent), :3, :3] if parent is not None else np.eye(3)
+            ctl.append({"object": j, "origin": r(w[:3, 3]), "axes": r(w[:3, :3].T), "parentAxes": r(pr.T)})
+        frame["controls"] = ctl
 
 
 def _json_points(pts: np.ndarray) -> dict:

@@ -88,7 +88,7 @@ def register(server: FddServer) -> None:
             return JsonResult(model.frames(a.scene, a.version, p.get("start", 0.0), p.get("end", 0.0),
                                            p.get("count", 1), p.get("width", 640), p.get("height", 480),
                                            p.get("camera", {"kind": "active"}), p.get("options"),
-                                           p.get("encoding", "json")))
+                                           p.get("encoding", "json"), p.get("focus")))
         except model.ModelError as exc:
             raise JsonRpcInvalidParams(str(exc)) from None
 

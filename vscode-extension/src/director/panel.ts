@@ -3,7 +3,7 @@
 // `cut t NAME` through fdd/edit's addCut (replacing a cut at t); "Reset Cut List" removes every cut.
 import * as vscode from "vscode";
 import { applyGesture } from "../views/edit";
-import { ViewHost, columnBesidePreview, fetchScene, onDocumentSettled, panelHtml, webviewOptions } from "../views/host";
+import { ViewHost, fetchScene, fileName, onDocumentSettled, openBesidePreview, panelHtml, restorePanel } from "../views/host";
 import type { ModelScene } from "../views/scene";
 import { DirectorToWebview, parseDirectorToHost } from "./messages";
 
@@ -11,7 +11,7 @@ export const DIRECTOR_VIEW_TYPE = "fdd.director";
 
 interface FramesReply { frames: { time: number; camera: string | null; lines: { object: number; role?: string; points: number[] }[] }[] }
 
-export class DirectorManager implements vscode.Disposable {
+export class DirectorManager implements vscode.WebviewPanelSerializer, vscode.Disposable {
   private readonly panels = new Map<string, vscode.WebviewPanel>();
 
   constructor(private readonly host: ViewHost) {}
@@ -21,12 +21,14 @@ export class DirectorManager implements vscode.Disposable {
   }
 
   open(uri: string): void {
-    const old = this.panels.get(uri);
-    if (old) { old.reveal(undefined, true); return; }
-    const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
-    const panel = vscode.window.createWebviewPanel(DIRECTOR_VIEW_TYPE, `Director ${name}`,
-      { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(this.host));
-    this.panels.set(uri, panel);
+    openBesidePreview(this.panels, this.host, uri, DIRECTOR_VIEW_TYPE, "Director", (p, u) => this.attach(p, u));
+  }
+
+  async deserializeWebviewPanel(panel: vscode.WebviewPanel, state: unknown): Promise<void> {
+    restorePanel(this.panels, this.host, panel, state, "Director", (p, u) => this.attach(p, u));
+  }
+
+  private attach(panel: vscode.WebviewPanel, uri: string): void {
     const post = (m: DirectorToWebview) => { void panel.webview.postMessage(m); };
     let scene: ModelScene | null = null;
     let tile = { width: 160, height: 120 };
@@ -76,10 +78,10 @@ export class DirectorManager implements vscode.Disposable {
         void draw();
       }),
     ];
-    panel.webview.html = panelHtml(this.host, panel.webview, "director.js", `Director ${name}`,
+    panel.webview.html = panelHtml(this.host, panel.webview, "director.js", `Director ${fileName(uri)}`,
       `<div class="bar"><input id="time" type="range" min="0" max="0" step="0.04" value="0" aria-label="Scene time">
 <span id="time-label">t = 0.00 s</span><button id="reset" title="Remove every cut">Reset cuts</button><span id="message"></span></div>
-<div id="tiles" aria-label="Cameras"></div>`);
+<div id="tiles" aria-label="Cameras"></div>`, uri);
     panel.webview.onDidReceiveMessage(async (raw: unknown) => {
       let m;
       try { m = parseDirectorToHost(raw); } catch (e) { this.host.log.appendLine((e as Error).message); return; }

@@ -5,8 +5,10 @@ import type { ModelScene } from "../views/scene";
 import type { DirectorToHost, DirectorToWebview, Tile } from "./messages";
 import { nxny } from "./layout";
 
-declare function acquireVsCodeApi(): { postMessage(m: DirectorToHost): void };
+declare function acquireVsCodeApi(): { postMessage(m: DirectorToHost): void; setState(s: unknown): void };
 const api = acquireVsCodeApi();
+// The document this panel shows, kept for the panel serializer (views/host.ts restorePanel).
+api.setState({ uri: document.body.dataset.uri ?? "" });
 const post = (m: DirectorToHost) => api.postMessage(m);
 
 const tilesEl = document.getElementById("tiles") as HTMLDivElement;

@@ -14,7 +14,7 @@ export const PLAYER_VIEW_TYPE = "fdd.player";
 
 type FromWebview = { type: "ready" } | { type: "refresh" } | { type: "open"; path: string };
 
-export class PlayerManager implements vscode.Disposable {
+export class PlayerManager implements vscode.WebviewPanelSerializer, vscode.Disposable {
   private panel: vscode.WebviewPanel | undefined;
   private films: Film[] = [];
   private readonly subs: vscode.Disposable[] = [];
@@ -58,20 +58,34 @@ export class PlayerManager implements vscode.Disposable {
 
   open(select?: string): void {
     if (!this.panel) {
-      const panel = vscode.window.createWebviewPanel(PLAYER_VIEW_TYPE, "FDD Player", { viewColumn: vscode.ViewColumn.Beside, preserveFocus: false },
-        webviewOptions(this.host, [this.storage(), ...(vscode.workspace.workspaceFolders ?? []).map((f) => f.uri)]));
-      this.panel = panel;
-      panel.webview.html = panelHtml(this.host, panel.webview, "player.js", "FDD Player",
-        `<div class="player"><div id="films" role="listbox" aria-label="Films"></div>
-<div class="stage"><div class="bar"><button id="play" title="Play">▶</button><input id="frame" type="range" min="0" max="0" value="0" aria-label="Frame">
-<span id="frame-label"></span><button id="refresh" title="List the films again">Refresh</button><span id="message"></span></div>
-<div class="screen"><img id="picture" alt=""></div></div></div>`);
-      panel.webview.onDidReceiveMessage((m: FromWebview) => void this.handle(m, select));
-      panel.onDidDispose(() => { this.panel = undefined; });
+      this.attach(vscode.window.createWebviewPanel(PLAYER_VIEW_TYPE, "FDD Player", { viewColumn: vscode.ViewColumn.Beside, preserveFocus: false },
+        this.options()), select);
     } else {
       this.panel.reveal();
       this.list(select);
     }
+  }
+
+  /** The player after a reload: the same panel, its film list read again (one player at a time). */
+  async deserializeWebviewPanel(panel: vscode.WebviewPanel): Promise<void> {
+    if (this.panel) { panel.dispose(); return; }
+    panel.webview.options = this.options();
+    this.attach(panel);
+  }
+
+  private options(): vscode.WebviewOptions & vscode.WebviewPanelOptions {
+    return webviewOptions(this.host, [this.storage(), ...(vscode.workspace.workspaceFolders ?? []).map((f) => f.uri)]);
+  }
+
+  private attach(panel: vscode.WebviewPanel, select?: string): void {
+    this.panel = panel;
+    panel.webview.html = panelHtml(this.host, panel.webview, "player.js", "FDD Player",
+      `<div class="player"><div id="films" role="listbox" aria-label="Films"></div>
+<div class="stage"><div class="bar"><button id="play" title="Play">▶</button><input id="frame" type="range" min="0" max="0" value="0" aria-label="Frame">
+<span id="frame-label"></span><button id="refresh" title="List the films again">Refresh</button><span id="message"></span></div>
+<div class="screen"><img id="picture" alt=""></div></div></div>`);
+    panel.webview.onDidReceiveMessage((m: FromWebview) => void this.handle(m, select));
+    panel.onDidDispose(() => { if (this.panel === panel) this.panel = undefined; });
   }
 
   /** Called after Render Film wrote a film: lists it and plays it when the player is open. */

@@ -3,13 +3,13 @@
 // WorkspaceEdit (views/edit.ts).
 import * as vscode from "vscode";
 import { applyGesture } from "../views/edit";
-import { ViewHost, columnBesidePreview, fetchScene, onDocumentSettled, panelHtml, revealRange, webviewOptions } from "../views/host";
+import { ViewHost, fetchScene, fileName, onDocumentSettled, openBesidePreview, panelHtml, restorePanel, revealRange } from "../views/host";
 import type { ModelScene } from "../views/scene";
 import { TrackToWebview, parseTrackToHost } from "./messages";
 
 export const TRACK_VIEW_TYPE = "fdd.trackView";
 
-export class TrackViewManager implements vscode.Disposable {
+export class TrackViewManager implements vscode.WebviewPanelSerializer, vscode.Disposable {
   private readonly panels = new Map<string, vscode.WebviewPanel>();
 
   constructor(private readonly host: ViewHost) {}
@@ -19,12 +19,14 @@ export class TrackViewManager implements vscode.Disposable {
   }
 
   open(uri: string): void {
-    const old = this.panels.get(uri);
-    if (old) { old.reveal(undefined, true); return; }
-    const name = vscode.Uri.parse(uri).path.split("/").pop() ?? uri;
-    const panel = vscode.window.createWebviewPanel(TRACK_VIEW_TYPE, `Tracks ${name}`,
-      { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(this.host));
-    this.panels.set(uri, panel);
+    openBesidePreview(this.panels, this.host, uri, TRACK_VIEW_TYPE, "Tracks", (p, u) => this.attach(p, u));
+  }
+
+  async deserializeWebviewPanel(panel: vscode.WebviewPanel, state: unknown): Promise<void> {
+    restorePanel(this.panels, this.host, panel, state, "Tracks", (p, u) => this.attach(p, u));
+  }
+
+  private attach(panel: vscode.WebviewPanel, uri: string): void {
     const post = (m: TrackToWebview) => { void panel.webview.postMessage(m); };
     let scene: ModelScene | null = null;
     const refresh = async () => {
@@ -40,9 +42,9 @@ export class TrackViewManager implements vscode.Disposable {
       onDocumentSettled(uri, 150, () => void refresh()),
       this.host.time.onChange((u, t, source) => { if (u === uri && source !== "tracks") post({ type: "time", time: t }); }),
     ];
-    panel.webview.html = panelHtml(this.host, panel.webview, "trackview.js", `Tracks ${name}`,
+    panel.webview.html = panelHtml(this.host, panel.webview, "trackview.js", `Tracks ${fileName(uri)}`,
       `<div class="bar"><span id="time-label">t = 0.00 s</span><span id="message"></span></div>
-<div id="tracks" tabindex="0" aria-label="Tracks"></div>`);
+<div id="tracks" tabindex="0" aria-label="Tracks"></div>`, uri);
     panel.webview.onDidReceiveMessage(async (raw: unknown) => {
       let m;
       try { m = parseTrackToHost(raw); } catch (e) { this.host.log.appendLine((e as Error).message); return; }

@@ -6,8 +6,10 @@ import type { ModelScene } from "../views/scene";
 import type { TrackToHost, TrackToWebview } from "./messages";
 import { Axis, Drag, Row, barAt, barPart, dragEdit, dragged, overlapping, rows, snap, snapTargets, timeToX, xToTime } from "./model";
 
-declare function acquireVsCodeApi(): { postMessage(m: TrackToHost): void };
+declare function acquireVsCodeApi(): { postMessage(m: TrackToHost): void; setState(s: unknown): void };
 const vscodeApi = acquireVsCodeApi();
+// The document this panel shows, kept for the panel serializer (views/host.ts restorePanel).
+vscodeApi.setState({ uri: document.body.dataset.uri ?? "" });
 const post = (m: TrackToHost) => vscodeApi.postMessage(m);
 
 const tracks = document.getElementById("tracks") as HTMLDivElement;

@@ -32,21 +32,25 @@ export function onDocumentSettled(uri: string, ms: number, fn: () => void): vsco
   return { dispose: () => { if (timer) clearTimeout(timer); sub.dispose(); } };
 }
 
+/** A view panel's page. `uri` (the document it shows) goes on the body as data-uri: the webview keeps
+ * it in its state, so that the panel's serializer knows after a reload which document to follow. */
 export function panelHtml(host: ViewHost, webview: vscode.Webview, script: string, title: string, body: string,
-  extraImg = ""): string {
+  uri = ""): string {
   const nonce = crypto.randomBytes(16).toString("base64");
   const js = webview.asWebviewUri(vscode.Uri.joinPath(host.context.extensionUri, "out", script));
   const css = webview.asWebviewUri(vscode.Uri.joinPath(host.context.extensionUri, "media", "views.css"));
   return `<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
-<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src ${webview.cspSource} ${extraImg}; style-src ${webview.cspSource}; script-src 'nonce-${nonce}';">
+<meta http-equiv="Content-Security-Policy" content="default-src 'none'; img-src ${webview.cspSource}; style-src ${webview.cspSource}; script-src 'nonce-${nonce}';">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<link rel="stylesheet" href="${css}"><title>${title}</title></head>
-<body>
+<link rel="stylesheet" href="${css}"><title>${esc(title)}</title></head>
+<body data-uri="${esc(uri)}">
 ${body}
 <script nonce="${nonce}" src="${js}"></script>
 </body></html>`;
 }
+
+const esc = (s: string) => s.replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c] as string));
 
 export function webviewOptions(host: ViewHost, extraRoots: vscode.Uri[] = []): vscode.WebviewOptions & vscode.WebviewPanelOptions {
   return { enableScripts: true, retainContextWhenHidden: true,
@@ -63,6 +67,40 @@ export function columnBesidePreview(): vscode.ViewColumn {
     }
   }
   return vscode.ViewColumn.Beside;
+}
+
+/** The last part of a document's path, for a panel's title. */
+export function fileName(uri: string): string {
+  return vscode.Uri.parse(uri).path.split("/").pop() || uri;
+}
+
+/** Sets up a view panel for the document `uri`: its HTML, messages, subscriptions, and removal from
+ * the manager's map when it closes. */
+export type AttachPanel = (panel: vscode.WebviewPanel, uri: string) => void;
+
+/** The one panel of `viewType` for `uri`, beside the preview: an open one is revealed; else a new one,
+ * titled `${title} ${file name}`, is kept in `panels` and set up by `attach`. */
+export function openBesidePreview(panels: Map<string, vscode.WebviewPanel>, host: ViewHost, uri: string,
+  viewType: string, title: string, attach: AttachPanel): void {
+  const old = panels.get(uri);
+  if (old) { old.reveal(undefined, true); return; }
+  const panel = vscode.window.createWebviewPanel(viewType, `${title} ${fileName(uri)}`,
+    { viewColumn: columnBesidePreview(), preserveFocus: true }, webviewOptions(host));
+  panels.set(uri, panel);
+  attach(panel, uri);
+}
+
+/** A panel VS Code restores after a reload (WebviewPanelSerializer): its webview state names the
+ * document (panelHtml's data-uri); a panel without one, or for a document that already has its
+ * panel, is closed. */
+export function restorePanel(panels: Map<string, vscode.WebviewPanel>, host: ViewHost, panel: vscode.WebviewPanel,
+  state: unknown, title: string, attach: AttachPanel): void {
+  const uri = (state as { uri?: unknown } | undefined)?.uri;
+  if (typeof uri !== "string" || uri === "" || panels.has(uri)) { panel.dispose(); return; }
+  panel.webview.options = webviewOptions(host);
+  panel.title = `${title} ${fileName(uri)}`;
+  panels.set(uri, panel);
+  attach(panel, uri);
 }
 
 /** The .fdd document a command acts on: its argument, else the active editor's. */

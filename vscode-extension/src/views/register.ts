@@ -4,11 +4,11 @@
 import * as vscode from "vscode";
 import type { LanguageClient } from "vscode-languageclient/node";
 import { CsTreeProvider } from "../cstree/tree";
-import { DirectorManager } from "../director/panel";
+import { DIRECTOR_VIEW_TYPE, DirectorManager } from "../director/panel";
 import { dragRequest } from "../editor/preview";
-import { PlayerManager } from "../player/panel";
+import { PLAYER_VIEW_TYPE, PlayerManager } from "../player/panel";
 import type { SceneResult } from "../preview/protocol";
-import { TrackViewManager } from "../trackview/panel";
+import { TRACK_VIEW_TYPE, TrackViewManager } from "../trackview/panel";
 import { applyGesture } from "./edit";
 import { ViewHost, revealRange, targetUri } from "./host";
 import { SharedTime } from "./time";
@@ -39,6 +39,10 @@ export function registerViews(context: vscode.ExtensionContext, client: () => La
     tracks, director, player, tree,
     time.onChange((uri, t, source) => { if (source !== "preview") previews?.setTime(uri, t); }),
     vscode.window.registerTreeDataProvider("fdd.csTree", tree),
+    // The panels come back after a reload (Developer: Reload Window), as the preview does.
+    vscode.window.registerWebviewPanelSerializer(TRACK_VIEW_TYPE, tracks),
+    vscode.window.registerWebviewPanelSerializer(DIRECTOR_VIEW_TYPE, director),
+    vscode.window.registerWebviewPanelSerializer(PLAYER_VIEW_TYPE, player),
     reg("fdd.openTrackView", (arg?: unknown) => { const u = targetUri(arg); if (u) tracks.open(u); }),
     reg("fdd.openDirector", (arg?: unknown) => { const u = targetUri(arg); if (u) director.open(u); }),
     reg("fdd.resetCuts", async (arg?: unknown) => { const u = targetUri(arg); if (u) await director.resetCuts(u); }),

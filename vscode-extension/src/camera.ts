@@ -18,6 +18,10 @@ export interface FreeCamera {
   focus: number;
 }
 
+/** What a projection needs of a camera: its CS -> world matrix, distance and magnification (a scene
+ * camera's, as fdd/frames reports it, or the free camera's). */
+export type Projection = Pick<FreeCamera, "matrix" | "distance" | "magnification">;
+
 export const add = (a: Vec3, b: Vec3): Vec3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
 export const sub = (a: Vec3, b: Vec3): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 export const scale = (a: Vec3, k: number): Vec3 => [a[0] * k, a[1] * k, a[2] * k];
@@ -121,7 +125,7 @@ export function roll(cam: FreeCamera, angle: number): FreeCamera {
 }
 
 /** Pixel position (origin top left) of a world point; null behind the eye. */
-export function project(cam: FreeCamera, p: Vec3, width: number, height: number): [number, number] | null {
+export function project(cam: Projection, p: Vec3, width: number, height: number): [number, number] | null {
   const d = sub(p, axis(cam.matrix, 3));
   const q: Vec3 = [dot(d, axis(cam.matrix, 0)), dot(d, axis(cam.matrix, 1)), dot(d, axis(cam.matrix, 2))];
   const w = q[0] + cam.distance;

@@ -1,6 +1,7 @@
 // The director (the thesis's D.1.2): one tile per named camera showing its view at the shared time,
 // the camera the cut list makes active marked with a red recording mark; a click on a tile writes
-// `cut t NAME` through fdd/edit's addCut (replacing a cut at t); "Reset Cut List" removes every cut.
+// `cut t NAME` through fdd/edit's addCut (replacing a cut at t); "Reset Cut List" removes every cut
+// in one edit (clearCuts).
 import * as vscode from "vscode";
 import { applyGesture } from "../views/edit";
 import { ViewHost, fetchScene, fileName, onDocumentSettled, openBesidePreview, panelHtml, restorePanel } from "../views/host";
@@ -106,18 +107,8 @@ export class DirectorManager implements vscode.WebviewPanelSerializer, vscode.Di
     panel.onDidDispose(() => { this.panels.delete(uri); for (const s of subs) s.dispose(); });
   }
 
-  /** Removes every cut, one fdd/edit removeCut each (the latest first), stopping at the first refusal. */
+  /** Removes every cut in one fdd/edit clearCuts: one WorkspaceEdit, so one Ctrl+Z brings them all back. */
   async resetCuts(uri: string): Promise<void> {
-    let scene: ModelScene;
-    try { scene = await fetchScene(this.host, uri); } catch (e) {
-      void vscode.window.showErrorMessage(`FDD: ${(e as Error).message}`);
-      return;
-    }
-    const times = [...new Set(scene.cuts.map((c) => c.time))].sort((a, b) => b - a);
-    if (times.length === 0) { void vscode.window.showInformationMessage("FDD: the scene has no cuts."); return; }
-    for (const time of times) {
-      const r = await applyGesture(this.host.client(), uri, { op: "removeCut", time }, this.host.log);
-      if (!r.ok) return;
-    }
+    await applyGesture(this.host.client(), uri, { op: "clearCuts" }, this.host.log);
   }
 }

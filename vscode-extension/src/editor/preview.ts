@@ -1,25 +1,31 @@
-// The editor mode's host side: a Ctrl+drag of an object in the preview (webview/main.ts) becomes one
-// fdd/edit `drag` at the preview's time, by the world vector dragVector() gives for the free view's
-// camera. The server moves the state that holds t, or adds a key at t (AddAT) when none does.
-import type { FreeCamera } from "../camera";
+// The editor mode's host side: a gesture on an object in the preview (webview/main.ts, its math in
+// editor/drag.ts) arrives as an `editObject` message and becomes one fdd/edit at the preview's time:
+// `drag` by a world vector (the server moves the state that holds t, or adds a key at t: AddAT) or
+// `rotate` about a world axis through the object's origin.
 import type { SceneResult } from "../preview/protocol";
-import { dragVector } from "./drag";
+import type { Vec3 } from "../camera";
 
-export interface DragRequest { object: string; time: number; delta: [number, number, number] }
+export type GestureRequest =
+  | { op: "drag"; object: string; time: number; delta: Vec3 }
+  | { op: "rotate"; object: string; time: number; axis: Vec3; degrees: number };
 
-/** Checks the webview's dragObject message (untrusted) and turns it into fdd/edit's drag params;
- * throws with a message a person can read when it cannot be done. */
-export function dragRequest(raw: unknown, scene: SceneResult | null): DragRequest {
+/** Checks the webview's editObject message (untrusted) and turns it into fdd/edit's params; throws
+ * with a message a person can read when it cannot be done. */
+export function gestureRequest(raw: unknown, scene: SceneResult | null): GestureRequest {
   const m = (raw ?? {}) as Record<string, unknown>;
-  for (const k of ["object", "time", "dx", "dy", "height"]) {
-    if (typeof m[k] !== "number" || !Number.isFinite(m[k] as number)) throw new Error(`drag: ${k} is not a number`);
-  }
-  if (!scene) throw new Error("drag: the preview has no scene yet");
-  const o = scene.objects.find((x) => x.id === m.object);
-  if (!o) throw new Error(`drag: no object with id ${String(m.object)} in the current scene`);
-  const cam = m.camera as FreeCamera | null;
-  if (!cam || !Array.isArray(cam.matrix) || !(cam.distance > 0) || !(cam.magnification > 0) || !(cam.focus > 0)) {
-    throw new Error("drag: switch the preview to the free view to drag objects (the editor maps the motion through its camera)");
-  }
-  return { object: o.name, time: m.time as number, delta: dragVector(cam, m.dx as number, m.dy as number, m.height as number) };
+  const num = (v: unknown, what: string): number => {
+    if (typeof v !== "number" || !Number.isFinite(v)) throw new Error(`${String(m.op)}: ${what} is not a number`);
+    return v;
+  };
+  const vec = (v: unknown, what: string): Vec3 => {
+    if (!Array.isArray(v) || v.length !== 3) throw new Error(`${String(m.op)}: ${what} is not a vector of 3 numbers`);
+    return v.map((x) => num(x, what)) as Vec3;
+  };
+  if (m.op !== "drag" && m.op !== "rotate") throw new Error(`editObject: unknown op ${JSON.stringify(m.op)}`);
+  const id = num(m.object, "object"), time = num(m.time, "time");
+  if (!scene) throw new Error(`${m.op}: the preview has no scene yet`);
+  const o = scene.objects.find((x) => x.id === id);
+  if (!o) throw new Error(`${m.op}: no object with id ${id} in the current scene`);
+  if (m.op === "drag") return { op: "drag", object: o.name, time, delta: vec(m.delta, "delta") };
+  return { op: "rotate", object: o.name, time, axis: vec(m.axis, "axis"), degrees: num(m.degrees, "degrees") };
 }

@@ -124,7 +124,8 @@ export class PreviewController {
     try {
       const params: FramesParams = {
         textDocument: { uri: this.deps.uri }, start: view.start, end: view.end, count: view.count,
-        width: view.width, height: view.height, camera: view.camera, options: view.options,
+        width: view.width, height: view.height, camera: view.camera, options: { ...view.options, controls: true },
+        focus: view.focus,
       };
       const result = await this.deps.request<FramesResult>("fdd/frames", params);
       if (this.disposed) return;

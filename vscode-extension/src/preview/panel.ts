@@ -20,9 +20,9 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
     private readonly log: vscode.OutputChannel,
     private readonly settings: () => { debounceMs: number; maxFrames: number },
     private readonly onTime: (time: number | null) => void,
-    /** The shared time (views/time.ts) and the editor mode's drag (editor/preview.ts). */
+    /** The shared time (views/time.ts) and the editor mode's gestures (editor/preview.ts). */
     private readonly shared?: { setTime(uri: string, time: number): void;
-      dragObject(uri: string, raw: unknown, scene: PreviewController["scene"]): void },
+      editObject(uri: string, raw: unknown, scene: PreviewController["scene"]): void },
   ) {
     this.subs.push(
       vscode.workspace.onDidChangeTextDocument((e) => {
@@ -57,6 +57,15 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
     for (const x of this.entries) {
       if (x.uri === uri) { x.time = time; void x.panel.webview.postMessage({ type: "setTime", time } satisfies ToWebview); }
     }
+  }
+
+  /** FDD: Focus / Unfocus: the previews of `uri` draw the floor grid in `object`'s CS (null: the world's). */
+  focus(uri: string, object: string | null): boolean {
+    let any = false;
+    for (const x of this.entries) {
+      if (x.uri === uri) { any = true; void x.panel.webview.postMessage({ type: "focus", object } satisfies ToWebview); }
+    }
+    return any;
   }
 
   /** Refreshes every preview (after the server restarted). */
@@ -121,8 +130,8 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
       if ((m as { type?: string })?.type === "ready") {
         post({ type: "document", uri, fileName: vscode.Uri.parse(uri).path.split("/").pop() ?? uri });
       }
-      if ((m as { type?: string })?.type === "dragObject" && this.shared) {
-        this.shared.dragObject(uri, m, entry.controller.scene);
+      if ((m as { type?: string })?.type === "editObject" && this.shared) {
+        this.shared.editObject(uri, m, entry.controller.scene);
         return;
       }
       void entry.controller.handle(m);
@@ -174,6 +183,7 @@ export class PreviewManager implements vscode.WebviewPanelSerializer, vscode.Dis
 <div class="bar">
   ${box("grid", "floor", "Floor grid")} ${box("keys", "keys", "Keys")} ${box("axes", "CS", "Coordinate systems")}
   ${box("traces", "traces", "Paths over time")} ${box("bounds", "bounds", "Bounding boxes")}
+  <span id="focus" title="FDD: Unfocus draws the grid in the world again"></span>
   <span id="status" data-errors="0"></span>
 </div>
 <canvas id="view" tabindex="0" aria-label="Scene wireframe"></canvas>

@@ -31,10 +31,19 @@ export interface FramesParams {
   textDocument: { uri: string };
   start: number; end: number; count: number;
   width: number; height: number;
-  camera: CameraSpec; options: ViewOptions;
+  camera: CameraSpec;
+  /** The toggles, and always "controls": each frame's projection and the objects' CS (editor mode). */
+  options: ViewOptions & { controls: boolean };
+  /** The object whose CS the floor grid is drawn in (Focus), or null for the world's. */
+  focus: string | null;
 }
-export interface FrameLines { object: number; points: number[] }
-export interface Frame { time: number; camera: string | null; lines: FrameLines[] }
+export interface FrameLines { object: number; points: number[]; role?: string }
+export interface Frame {
+  time: number; camera: string | null; lines: FrameLines[];
+  /** With option "controls": the projection the lines were drawn with, and the objects' CS. */
+  view?: import("../camera").Projection;
+  controls?: import("../editor/drag").Controls[];
+}
 export interface FramesResult {
   version: number; width: number; height: number;
   objects: { id: number; name: string; kind: string }[];
@@ -48,6 +57,7 @@ export interface ViewRequest {
   start: number; end: number; count: number;
   width: number; height: number;
   camera: CameraSpec; options: ViewOptions;
+  focus: string | null;
 }
 
 export type ToHost =
@@ -55,9 +65,9 @@ export type ToHost =
   | { type: "view"; seq: number; view: ViewRequest }
   | { type: "select"; object: number }
   | { type: "time"; time: number; playing: boolean }
-  /** Editor mode: Ctrl+drag of an object (handled by editor/preview.ts, not the controller). */
-  | { type: "dragObject"; object: number; time: number; dx: number; dy: number; height: number;
-      camera: import("../camera").FreeCamera | null };
+  /** Editor mode: a gesture on an object (handled by editor/preview.ts, not the controller). */
+  | { type: "editObject"; op: "drag"; object: number; time: number; delta: import("../camera").Vec3 }
+  | { type: "editObject"; op: "rotate"; object: number; time: number; axis: import("../camera").Vec3; degrees: number };
 
 export type ToWebview =
   | { type: "document"; uri: string; fileName: string }
@@ -66,7 +76,9 @@ export type ToWebview =
   | { type: "status"; errors: number; warnings: number; stale: boolean; message: string | null }
   | { type: "highlight"; object: number | null }
   /** The shared time moved elsewhere (the track view, the director): show it. */
-  | { type: "setTime"; time: number };
+  | { type: "setTime"; time: number }
+  /** FDD: Focus / Unfocus: draw the floor grid in this object's CS (null: the world's). */
+  | { type: "focus"; object: string | null };
 
 /** The state the webview keeps with getState/setState and the serializer restores. */
 export interface PreviewState {
@@ -75,6 +87,7 @@ export interface PreviewState {
   camera: "active" | "free" | { named: string };
   free: import("../camera").FreeCamera | null;
   options: ViewOptions;
+  focus: string | null;
 }
 
 /** Validates a message from the webview (it is untrusted input); throws on anything malformed. */
@@ -100,7 +113,7 @@ export function parseToHost(raw: unknown): ToHost {
         type: "view", seq: num(m.seq, "seq"),
         view: { purpose: v.purpose, start: num(v.start, "start"), end: num(v.end, "end"), count,
           width: Math.round(width), height: Math.round(height),
-          camera: parseCamera(v.camera), options: parseOptions(v.options) },
+          camera: parseCamera(v.camera), options: parseOptions(v.options), focus: parseFocus(v.focus) },
       };
     }
     default: throw new Error(`preview message: unknown type ${JSON.stringify(m.type)}`);
@@ -125,6 +138,12 @@ function parseCamera(raw: unknown): CameraSpec {
     return { kind: "free", matrix: m as number[][], distance: d, magnification: g };
   }
   throw new Error("preview message: unknown camera");
+}
+
+function parseFocus(raw: unknown): string | null {
+  if (raw === undefined || raw === null) return null;
+  if (typeof raw !== "string" || raw === "") throw new Error("preview message: focus is not an object's name");
+  return raw;
 }
 
 function parseOptions(raw: unknown): ViewOptions {

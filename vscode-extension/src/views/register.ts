@@ -5,7 +5,7 @@ import * as vscode from "vscode";
 import type { LanguageClient } from "vscode-languageclient/node";
 import { CsTreeProvider } from "../cstree/tree";
 import { DIRECTOR_VIEW_TYPE, DirectorManager } from "../director/panel";
-import { dragRequest } from "../editor/preview";
+import { gestureRequest } from "../editor/preview";
 import { PLAYER_VIEW_TYPE, PlayerManager } from "../player/panel";
 import type { SceneResult } from "../preview/protocol";
 import { TRACK_VIEW_TYPE, TrackViewManager } from "../trackview/panel";
@@ -16,14 +16,16 @@ import { objectAt } from "../preview/protocol";
 import { fetchScene } from "./host";
 
 export interface Views {
-  /** What PreviewManager needs: the shared time and the editor mode's drag. */
-  preview: { setTime(uri: string, time: number): void; dragObject(uri: string, raw: unknown, scene: SceneResult | null): void };
-  /** Called with the preview manager once it exists, so the shared time reaches the previews. */
-  attachPreviews(p: { setTime(uri: string, time: number): void }): void;
+  /** What PreviewManager needs: the shared time and the editor mode's gestures. */
+  preview: { setTime(uri: string, time: number): void; editObject(uri: string, raw: unknown, scene: SceneResult | null): void };
+  /** Called with the preview manager once it exists, so the shared time and Focus reach the previews. */
+  attachPreviews(p: Previews): void;
   /** The server (re)started: refresh what shows its data. */
   serverReady(): void;
   disposables: vscode.Disposable[];
 }
+
+interface Previews { setTime(uri: string, time: number): void; focus(uri: string, object: string | null): boolean }
 
 export function registerViews(context: vscode.ExtensionContext, client: () => LanguageClient | undefined,
   log: vscode.OutputChannel, fddc: ViewHost["fddc"]): Views {
@@ -33,7 +35,21 @@ export function registerViews(context: vscode.ExtensionContext, client: () => La
   const director = new DirectorManager(host);
   const player = new PlayerManager(host);
   const tree = new CsTreeProvider(host);
-  let previews: { setTime(uri: string, time: number): void } | undefined;
+  let previews: Previews | undefined;
+  /** The object whose declaration holds the text cursor of the active .fdd editor (a click on an object
+   * in the preview puts the cursor on its name), with its document; null after telling the user why. */
+  const objectAtCursor = async (): Promise<{ uri: string; name: string } | null> => {
+    const editor = vscode.window.activeTextEditor ?? vscode.window.visibleTextEditors.find((e) => e.document.languageId === "fdd");
+    if (editor?.document.languageId !== "fdd") { void vscode.window.showErrorMessage("FDD: put the cursor in an object's declaration."); return null; }
+    const uri = editor.document.uri.toString();
+    let scene;
+    try { scene = await fetchScene(host, uri); } catch (e) { void vscode.window.showErrorMessage(`FDD: ${(e as Error).message}`); return null; }
+    const p = editor.selection.active;
+    const o = objectAt({ ...scene, objects: scene.objects.filter((x) => x.range !== null) } as unknown as SceneResult,
+      { line: p.line, character: p.character });
+    if (!o) { void vscode.window.showErrorMessage("FDD: the cursor is in no object's declaration."); return null; }
+    return { uri, name: o.name };
+  };
   const reg = vscode.commands.registerCommand;
   const disposables: vscode.Disposable[] = [
     tracks, director, player, tree,
@@ -49,30 +65,28 @@ export function registerViews(context: vscode.ExtensionContext, client: () => La
     reg("fdd.openPlayer", () => player.open()),
     // The editor's "insert key at current time": AddAT for the object whose declaration holds the cursor.
     reg("fdd.insertKey", async () => {
-      const editor = vscode.window.activeTextEditor;
-      if (editor?.document.languageId !== "fdd") { void vscode.window.showErrorMessage("FDD: put the cursor in an object's declaration."); return; }
-      const uri = editor.document.uri.toString();
-      let scene;
-      try { scene = await fetchScene(host, uri); } catch (e) { void vscode.window.showErrorMessage(`FDD: ${(e as Error).message}`); return; }
-      const p = editor.selection.active;
-      const o = objectAt({ ...scene, objects: scene.objects.filter((x) => x.range !== null) } as unknown as SceneResult,
-        { line: p.line, character: p.character });
-      if (!o) { void vscode.window.showErrorMessage("FDD: the cursor is in no object's declaration."); return; }
-      await applyGesture(client(), uri, { op: "addState", object: o.name, time: time.get(uri) }, log);
+      const at = await objectAtCursor();
+      if (at) await applyGesture(client(), at.uri, { op: "addState", object: at.name, time: time.get(at.uri) }, log);
     }),
+    // The thesis's Focus / Unfocus (§3.9, D.1.1): the preview's floor grid moves to the object's CS.
+    reg("fdd.focus", async () => {
+      const at = await objectAtCursor();
+      if (at && !previews?.focus(at.uri, at.name)) void vscode.window.showInformationMessage("FDD: open the preview to see the focus grid.");
+    }),
+    reg("fdd.unfocus", (arg?: unknown) => { const u = targetUri(arg); if (u) previews?.focus(u, null); }),
     reg("fdd.csTree.refresh", () => tree.refresh()),
     reg("fdd.csTree.reveal", (uri: string, range: Parameters<typeof revealRange>[2]) => revealRange(host, uri, range)),
   ];
   return {
     preview: {
       setTime: (uri, t) => time.set(uri, t, "preview"),
-      dragObject: (uri, raw, scene) => {
+      editObject: (uri, raw, scene) => {
         let req;
-        try { req = dragRequest(raw, scene); } catch (e) {
+        try { req = gestureRequest(raw, scene); } catch (e) {
           void vscode.window.showWarningMessage(`FDD: ${(e as Error).message}`);
           return;
         }
-        void applyGesture(client(), uri, { op: "drag", ...req }, log);
+        void applyGesture(client(), uri, req, log);
       },
     },
     attachPreviews: (p) => { previews = p; },

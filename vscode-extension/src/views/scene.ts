@@ -37,7 +37,9 @@ export type EditOp =
   | { op: "removeState"; object: string; track: "at" | "surface"; index: number }
   | { op: "addCut"; time: number; camera: string }
   | { op: "removeCut"; time: number }
-  | { op: "drag"; object: string; time: number; delta: [number, number, number] };
+  | { op: "drag"; object: string; time: number; delta: [number, number, number] }
+  | { op: "rotate"; object: string; time: number; axis: [number, number, number]; degrees: number }
+  | { op: "clearCuts" };
 
 /** Checks a gesture that came from a webview (untrusted) and returns it typed; throws on anything else. */
 export function parseEditOp(raw: unknown): EditOp {

@@ -2,6 +2,7 @@
 // fetched run, and drives the free camera with the thesis's mouse navigation (camera.ts). It never
 // changes the scene text: navigation only changes the view sent with the next fdd/frames request.
 import * as cam from "../camera";
+import * as gesture from "../editor/drag";
 import { contentBox, pick } from "../preview/geometry";
 import {
   DEFAULT_OPTIONS, Frame, FramesResult, PreviewState, SceneResult, ToHost, ToWebview, ViewOptions, ViewRequest,
@@ -27,6 +28,7 @@ const loopBox = $<HTMLInputElement>("loop");
 const speedSel = $<HTMLSelectElement>("speed");
 const cameraSel = $<HTMLSelectElement>("camera");
 const statusEl = $<HTMLSpanElement>("status");
+const focusLabel = $<HTMLSpanElement>("focus");
 
 const saved = vscode.getState() as Partial<PreviewState> | undefined;
 const state: PreviewState = {
@@ -34,6 +36,7 @@ const state: PreviewState = {
   time: saved?.time ?? 0, playing: false, loop: saved?.loop ?? true, speed: saved?.speed ?? 1,
   camera: saved?.camera ?? "active", free: saved?.free ?? null,
   options: { ...DEFAULT_OPTIONS, ...(saved?.options ?? {}) },
+  focus: saved?.focus ?? null,
 };
 let scene: SceneResult | null = null;
 let run: { start: number; end: number; count: number; result: FramesResult } | null = null;
@@ -70,8 +73,10 @@ function request(purpose: "run" | "single"): void {
   const { width, height } = size();
   const d = duration();
   const view: ViewRequest = purpose === "run"
-    ? { purpose, start: 0, end: d, count: runCount(d, MAX_FRAMES), width, height, camera: cameraSpec(), options: state.options }
-    : { purpose, start: state.time, end: state.time, count: 1, width, height, camera: cameraSpec(), options: state.options };
+    ? { purpose, start: 0, end: d, count: runCount(d, MAX_FRAMES), width, height, camera: cameraSpec(), options: state.options,
+      focus: state.focus }
+    : { purpose, start: state.time, end: state.time, count: 1, width, height, camera: cameraSpec(), options: state.options,
+      focus: state.focus };
   seq += 1;
   canvas.dataset.requests = String(seq); // how many fdd/frames requests this view made (the e2e test reads it)
   post({ type: "view", seq, view });
@@ -94,8 +99,10 @@ function color(name: string, fallback: string): string {
   return v || fallback;
 }
 
+// Keys are drawn with their control crosses in cyan, as the thesis's editor draws control points.
+const CYAN = "--vscode-terminal-ansiCyan";
 const KIND_COLOURS: Record<string, string> = {
-  camera: "--vscode-charts-purple", light: "--vscode-charts-yellow", key: "--vscode-charts-green",
+  camera: "--vscode-charts-purple", light: "--vscode-charts-yellow", key: CYAN,
   plane: "--vscode-charts-blue", curve: "--vscode-charts-orange", chain: "--vscode-charts-orange",
   parabola: "--vscode-charts-orange",
 };
@@ -137,6 +144,7 @@ function draw(): void {
       }
     }
     canvas.dataset.camera = frame.camera ?? "free";
+    drawControls(frame, sx, sy);
   } else {
     ctx.fillStyle = color("--vscode-descriptionForeground", "#888");
     ctx.font = `${color("--vscode-font-size", "13px")} ${color("--vscode-font-family", "sans-serif")}`;
@@ -147,6 +155,107 @@ function draw(): void {
   const d = duration();
   timeLabel.textContent = `${state.time.toFixed(2)} / ${d.toFixed(2)} s`;
   if (document.activeElement !== slider) slider.value = String(state.time);
+}
+
+// ---------------------------------------------------------------- editor mode: control points and gestures
+
+/** The object the editor's gestures and control points are about: the one clicked, else the one whose
+ * declaration holds the text cursor. */
+function current(): number | null {
+  return selected ?? highlight;
+}
+
+function controlsOf(frame: Frame | null, object: number | null): gesture.Controls | null {
+  if (!frame || object === null) return null;
+  return frame.controls?.find((c) => c.object === object) ?? null;
+}
+
+function cross(x: number, y: number, r: number): void {
+  ctx.moveTo(x - r, y); ctx.lineTo(x + r, y);
+  ctx.moveTo(x, y - r); ctx.lineTo(x, y + r);
+}
+
+/** The selected object's control points: a cyan cross at its origin and one at the tip of each of its
+ * parent's axes (the handles an axis drag starts on), labelled x, y, z; and the gesture under way. */
+function drawControls(frame: Frame, sx: number, sy: number): void {
+  const c = controlsOf(frame, current());
+  const src = run?.result ?? size();
+  if (!c || !frame.view) { delete canvas.dataset.handles; return; }
+  const h = gesture.handleTips(frame.view, c, src.width, src.height);
+  if (!h) { delete canvas.dataset.handles; return; }
+  const cyan = color(CYAN, "#11a8cd");
+  ctx.strokeStyle = cyan;
+  ctx.fillStyle = cyan;
+  ctx.lineWidth = 1.2;
+  ctx.font = `11px ${color("--vscode-font-family", "sans-serif")}`;
+  ctx.textAlign = "center";
+  const ox = h.origin[0] * sx, oy = h.origin[1] * sy;
+  ctx.beginPath();
+  cross(ox, oy, 5);
+  h.tips.forEach((t, i) => {
+    if (!t) return;
+    ctx.moveTo(ox, oy); ctx.lineTo(t[0] * sx, t[1] * sy);
+    cross(t[0] * sx, t[1] * sy, 4);
+  });
+  ctx.stroke();
+  h.tips.forEach((t, i) => { if (t) ctx.fillText(gesture.AXIS_NAMES[i], t[0] * sx + 9, t[1] * sy - 6); });
+  // where the e2e test (and a person reading the DOM) finds the handles, in canvas pixels
+  canvas.dataset.handles = JSON.stringify({ object: c.object, origin: [ox, oy],
+    tips: h.tips.map((t) => (t ? [t[0] * sx, t[1] * sy] : null)) });
+  if (objectDrag && objectDrag.moved) {
+    const r = canvas.getBoundingClientRect();
+    ctx.strokeStyle = color("--vscode-charts-red", "#f14c4c");
+    ctx.setLineDash([4, 3]);
+    ctx.beginPath();
+    const ax = objectDrag.axis;
+    if (ax !== null && h.tips[ax]) { // the constraint: the axis through the origin
+      const t = h.tips[ax] as [number, number];
+      const k = 20;
+      ctx.moveTo(ox - (t[0] * sx - ox) * k, oy - (t[1] * sy - oy) * k);
+      ctx.lineTo(ox + (t[0] * sx - ox) * k, oy + (t[1] * sy - oy) * k);
+    }
+    ctx.moveTo(objectDrag.x - r.left, objectDrag.y - r.top);
+    ctx.lineTo(objectDrag.nowX - r.left, objectDrag.nowY - r.top);
+    ctx.stroke();
+    ctx.setLineDash([]);
+  }
+}
+
+// X, Y or Z held during a Ctrl+drag: along (or, with Shift, about) that axis of the parent's CS.
+let axisKey: gesture.Axis | null = null;
+window.addEventListener("keydown", (e) => {
+  const i = "xyz".indexOf(e.key.toLowerCase());
+  if (i >= 0 && !e.repeat) axisKey = i as gesture.Axis;
+});
+window.addEventListener("keyup", (e) => { if ("xyz".includes(e.key.toLowerCase())) axisKey = null; });
+window.addEventListener("blur", () => { axisKey = null; });
+
+function frameScale(): { src: { width: number; height: number }; kx: number; ky: number } {
+  const { width, height } = size();
+  const src = run?.result ?? { width, height };
+  return { src, kx: src.width / width, ky: src.height / height };
+}
+
+/** The finished gesture as fdd/edit params for the host, in the frame's pixels; throws with a message
+ * when it cannot be done (an axis seen end on, the object behind the camera). */
+function gestureEdit(d: NonNullable<typeof objectDrag>, endX: number, endY: number): ToHost | null {
+  const frame = currentFrame();
+  const c = controlsOf(frame, d.object);
+  if (!frame?.view || !c) throw new Error("the object is not drawn at this time");
+  const { src, kx, ky } = frameScale();
+  const r = canvas.getBoundingClientRect();
+  const from: [number, number] = [(d.x - r.left) * kx, (d.y - r.top) * ky];
+  const to: [number, number] = [(endX - r.left) * kx, (endY - r.top) * ky];
+  const base = { type: "editObject" as const, object: d.object, time: state.time };
+  if (d.rotate) {
+    const axisDir = c.parentAxes[d.axis ?? 2];
+    const degrees = gesture.rotationDegrees(frame.view, c.origin, axisDir, from, to, src.width, src.height);
+    return Math.abs(degrees) < 0.01 ? null : { ...base, op: "rotate", axis: axisDir, degrees };
+  }
+  const dx = to[0] - from[0], dy = to[1] - from[1];
+  const delta = d.axis === null ? gesture.viewPlaneDrag(frame.view, c.origin, dx, dy, src.height)
+    : gesture.axisDrag(frame.view, c.origin, c.parentAxes[d.axis], dx, dy, src.width, src.height);
+  return { ...base, op: "drag", delta };
 }
 
 // ---------------------------------------------------------------- time and playback
@@ -281,9 +390,12 @@ $("fit").addEventListener("click", startFit);
 
 let drag: { x: number; y: number; moved: boolean; buttons: number } | null = null;
 canvas.addEventListener("contextmenu", (e) => e.preventDefault());
-// Editor mode: Ctrl+left drag of an object moves it in the view plane at the current time (the host
-// turns the motion into fdd/edit's drag: editor/preview.ts).
-let objectDrag: { object: number; x: number; y: number } | null = null;
+// Editor mode (docs/director.md): Ctrl+left drag of an object moves it in the view plane at the current
+// time; starting on one of the selected object's axis handles, or with X/Y/Z held, along that axis of
+// its parent's CS; with Shift, it turns the object about that axis (z when none). The webview computes
+// the world vector or angle (editor/drag.ts) and the host sends it as one fdd/edit (editor/preview.ts).
+let objectDrag: { object: number; x: number; y: number; nowX: number; nowY: number; moved: boolean;
+  axis: gesture.Axis | null; rotate: boolean } | null = null;
 function objectUnder(e: MouseEvent): number | null {
   const frame = currentFrame();
   const r = canvas.getBoundingClientRect();
@@ -294,10 +406,18 @@ function objectUnder(e: MouseEvent): number | null {
 canvas.addEventListener("mousedown", (e) => {
   e.preventDefault();
   if (e.ctrlKey && e.button === 0) {
-    const hit = objectUnder(e);
+    const frame = currentFrame();
+    const cur = controlsOf(frame, current());
+    const r = canvas.getBoundingClientRect();
+    const { src, kx, ky } = frameScale();
+    const handle = cur && frame?.view
+      ? gesture.handleAt(frame.view, cur, (e.clientX - r.left) * kx, (e.clientY - r.top) * ky, src.width, src.height) : null;
+    const hit = handle !== null && cur ? cur.object : objectUnder(e);
     if (hit !== null) {
-      objectDrag = { object: hit, x: e.clientX, y: e.clientY };
+      const axis = axisKey ?? (handle !== null && handle !== "origin" ? handle : null);
+      objectDrag = { object: hit, x: e.clientX, y: e.clientY, nowX: e.clientX, nowY: e.clientY, moved: false, axis, rotate: e.shiftKey };
       selected = hit;
+      canvas.focus();
       draw();
       return;
     }
@@ -305,6 +425,13 @@ canvas.addEventListener("mousedown", (e) => {
   drag = { x: e.clientX, y: e.clientY, moved: false, buttons: e.buttons };
 });
 window.addEventListener("mousemove", (e) => {
+  if (objectDrag) {
+    objectDrag.nowX = e.clientX; objectDrag.nowY = e.clientY;
+    if (axisKey !== null) objectDrag.axis = axisKey;
+    objectDrag.moved ||= Math.hypot(e.clientX - objectDrag.x, e.clientY - objectDrag.y) >= 3;
+    draw();
+    return;
+  }
   if (!drag) return;
   const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
   if (!drag.moved && Math.hypot(dx, dy) < 3) return;
@@ -324,11 +451,16 @@ window.addEventListener("mouseup", (e) => {
   if (objectDrag) {
     const d = objectDrag;
     objectDrag = null;
-    const dx = e.clientX - d.x, dy = e.clientY - d.y;
-    if (Math.hypot(dx, dy) >= 3) {
-      post({ type: "dragObject", object: d.object, time: state.time, dx, dy, height: size().height,
-        camera: state.camera === "free" ? state.free : null });
+    if (axisKey !== null) d.axis = axisKey;
+    if (Math.hypot(e.clientX - d.x, e.clientY - d.y) >= 3) {
+      try {
+        const m = gestureEdit(d, e.clientX, e.clientY);
+        if (m) post(m);
+      } catch (err) {
+        showStatus(scene?.errors ?? 0, scene?.warnings ?? 0, false, (err as Error).message);
+      }
     }
+    draw();
     return;
   }
   if (!drag) return;
@@ -390,6 +522,7 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
       save();
       return;
     case "scene": {
+      if (state.focus !== null && !m.scene.objects.some((o) => o.name === state.focus)) setFocus(null, false);
       const oldDuration = duration();
       const oldCameras = (scene?.cameras ?? []).join("\n");
       scene = m.scene;
@@ -423,6 +556,9 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
     case "setTime":
       if (Math.abs(m.time - state.time) > 1e-9) setTime(m.time);
       return;
+    case "focus":
+      setFocus(m.object);
+      return;
     case "highlight":
       // The text cursor is the selection from here on (a click moved it to the clicked object's name).
       highlight = m.object;
@@ -432,7 +568,17 @@ window.addEventListener("message", (ev: MessageEvent<ToWebview>) => {
   }
 });
 
+/** Focus (the thesis's §3.9): the floor grid is drawn in this object's CS; null: the world's. */
+function setFocus(object: string | null, ask = true): void {
+  state.focus = object;
+  focusLabel.textContent = object ? `focus: ${object}` : "";
+  canvas.dataset.focus = object ?? "";
+  save();
+  if (ask) { single = null; request("run"); }
+}
+
 setPlaying(false);
 fillCameras();
+setFocus(state.focus, false);
 draw();
 post({ type: "ready" });

@@ -15,7 +15,7 @@ function sceneV(version: number, errors = 0): SceneResult {
 const framesV = (version: number): FramesResult => ({ version, width: 100, height: 80, objects: [],
   frames: [{ time: 0, camera: "cam", lines: [{ object: 0, points: [version, 0, 10, 10] }] }] });
 const view: ViewRequest = { purpose: "run", start: 0, end: 4, count: 121, width: 100, height: 80,
-  camera: { kind: "active" }, options: { grid: true, keys: true, axes: false, traces: false, bounds: false } };
+  camera: { kind: "active" }, options: { grid: true, keys: true, axes: false, traces: false, bounds: false }, focus: "ball" };
 
 function harness() {
   const posted: ToWebview[] = [];
@@ -57,7 +57,7 @@ test("ready sends the scene and its status; a view asks fdd/frames with the docu
   const fr = h.requests[1];
   assert.equal(fr.method, "fdd/frames");
   assert.deepEqual(fr.params, { textDocument: { uri: "file:///w/demo.fdd" }, start: 0, end: 4, count: 121, width: 100,
-    height: 80, camera: { kind: "active" }, options: view.options });
+    height: 80, camera: { kind: "active" }, options: { ...view.options, controls: true }, focus: "ball" });
   const f = h.posted.at(-1) as Extract<ToWebview, { type: "frames" }>;
   assert.equal(f.type, "frames");
   assert.equal(f.seq, 1);

@@ -29,7 +29,13 @@ test("parseToHost keeps the options it knows and rejects wrong types", () => {
   const m = parseToHost({ type: "view", seq: 2, view: { purpose: "run", start: 0, end: 1, count: 2, width: 10.4, height: 20,
     camera: { kind: "named", name: "cam" }, options: { grid: false } } });
   assert.deepEqual(m, { type: "view", seq: 2, view: { purpose: "run", start: 0, end: 1, count: 2, width: 10, height: 20,
-    camera: { kind: "named", name: "cam" }, options: { grid: false, keys: true, axes: false, traces: false, bounds: false } } });
+    camera: { kind: "named", name: "cam" }, options: { grid: false, keys: true, axes: false, traces: false, bounds: false },
+    focus: null } });
+  const f = parseToHost({ type: "view", seq: 3, view: { purpose: "single", start: 1, end: 1, count: 1, width: 10, height: 20,
+    camera: { kind: "active" }, options: {}, focus: "ball" } });
+  assert.equal(f.type === "view" && f.view.focus, "ball");
+  assert.throws(() => parseToHost({ type: "view", seq: 2, view: { purpose: "run", start: 0, end: 1, count: 2, width: 10,
+    height: 20, camera: { kind: "active" }, options: {}, focus: 3 } }), /focus is not/);
   assert.throws(() => parseToHost({ type: "view", seq: 2, view: { purpose: "run", start: 0, end: 1, count: 2, width: 10,
     height: 20, camera: { kind: "active" }, options: { grid: "yes" } } }), /grid is not a boolean/);
 });

@@ -7,8 +7,6 @@ import * as cam from "../../src/camera";
 import { csItems } from "../../src/cstree/items";
 import { cutCamera, nxny, tileAt } from "../../src/director/layout";
 import { parseDirectorToHost } from "../../src/director/messages";
-import { dragVector } from "../../src/editor/drag";
-import { dragRequest } from "../../src/editor/preview";
 import { findFilms, fpsOfTimes, frameFiles } from "../../src/player/films";
 import { SharedTime } from "../../src/views/time";
 import { scene } from "./scene-fixture";
@@ -51,34 +49,6 @@ test("director messages are validated", () => {
   assert.deepEqual(parseDirectorToHost({ type: "size", width: 200.4, height: 150 }), { type: "size", width: 200, height: 150 });
   assert.throws(() => parseDirectorToHost({ type: "cut", camera: "" }), /camera/);
   assert.throws(() => parseDirectorToHost({ type: "size", width: 0, height: 10 }), /out of/);
-});
-
-test("the drag vector lies in the view plane and moves a point at the focus with the mouse", () => {
-  const c = cam.lookAt([7, -9, 5], [0, 0, 0.5]);
-  const W = 640, H = 480;
-  const p = cam.focusPoint(c);
-  const v = dragVector(c, 40, -25, H);
-  assert.ok(Math.abs(cam.dot(v, cam.axis(c.matrix, 0))) < 1e-6, "no component along the view direction");
-  const a = cam.project(c, p, W, H)!, b = cam.project(c, cam.add(p, v), W, H)!;
-  assert.ok(Math.abs(b[0] - a[0] - 40) < 0.01 && Math.abs(b[1] - a[1] + 25) < 0.01, `moved by ${b[0] - a[0]}, ${b[1] - a[1]}`);
-  // From the front (looking along +y), right on the screen is world +x and up is world +z.
-  const front = cam.lookAt([0, -10, 0], [0, 0, 0]);
-  const r = dragVector(front, 10, 0, H), u = dragVector(front, 0, -10, H);
-  assert.ok(r[0] > 0 && Math.abs(r[1]) < 1e-9 && Math.abs(r[2]) < 1e-9);
-  assert.ok(u[2] > 0 && Math.abs(u[0]) < 1e-9);
-  assert.throws(() => dragVector(c, 1, 1, 0), /height/);
-});
-
-test("dragRequest names the object and needs the free view's camera", () => {
-  const s = scene() as unknown as Parameters<typeof dragRequest>[1];
-  const c = cam.lookAt([0, -10, 0], [0, 0, 0]);
-  const r = dragRequest({ type: "dragObject", object: 1, time: 2.5, dx: 10, dy: 0, height: 480, camera: c }, s);
-  assert.equal(r.object, "ball");
-  assert.equal(r.time, 2.5);
-  assert.ok(r.delta[0] > 0);
-  assert.throws(() => dragRequest({ object: 1, time: 2, dx: 1, dy: 1, height: 480, camera: null }, s), /free view/);
-  assert.throws(() => dragRequest({ object: 9, time: 2, dx: 1, dy: 1, height: 480, camera: c }, s), /no object/);
-  assert.throws(() => dragRequest({ object: 1, time: "x", dx: 1, dy: 1, height: 480, camera: c }, s), /time/);
 });
 
 test("the shared time tells the other views, never repeats, and names who moved it", () => {

@@ -2,15 +2,19 @@
 // "Player"), run by run.mjs against the real server (fdd/edit lives there): every gesture must change
 // the .fdd text through fdd/edit, Ctrl+Z must undo it, the preview must follow.
 //   trackview: drag a state bar -> the text and the preview change; Ctrl+Z restores the text
-//   editor:    Ctrl+drag the ball in the free view at t -> a new state at t in the text (AddAT)
-//   director:  click a camera's tile -> `cut t NAME`; scrubbing moves the recording mark with the cut list
+//   editor:    Ctrl+drag the ball in the free view at t -> a new state at t in the text (AddAT); with a
+//              scene camera, Ctrl+drag of the z handle -> only the state's z changes; Ctrl+Shift+drag
+//              -> `d rotate((0, 0, ±1), …)`; FDD: Focus moves the grid to the ball's CS
+//   director:  click a camera's tile -> `cut t NAME`; scrubbing moves the recording mark with the cut list;
+//              Reset cuts removes them all and one Ctrl+Z brings them all back
+//   viewreload: the track view, director and player panels come back after Developer: Reload Window
 //   player:    a .fddfilm (unpacked by fddc film unpack) plays at its fps
 //   cstree:    the explorer's CS tree lists the ambient light and the objects; a click shows the text
 import { execFileSync } from "node:child_process";
 import { mkdirSync, writeFileSync } from "node:fs";
 import * as path from "node:path";
 
-export const VIEW_CHECKS = ["trackview", "editor", "director", "player", "cstree"];
+export const VIEW_CHECKS = ["trackview", "editor", "director", "player", "cstree", "viewreload"];
 
 export const TRACKS_FDD = `# The track view's, the director's and the editor mode's end-to-end scene.
 scene {
@@ -217,6 +221,67 @@ export async function viewChecks(h) {
       await page.keyboard.press("Control+Z");
       await waitFor("the drag undone", async () => !(await editorText()).includes(at));
     });
+    /** The selected object's handles the preview draws (canvas pixels), once they are drawn. */
+    const handles = async (pv, other = null) => waitFor("the ball's control crosses drawn", async () => {
+      const h = await pv.locator("#view").getAttribute("data-handles");
+      return h && h !== other ? JSON.parse(h) : null;
+    }, 30000);
+    await check("with a scene camera, Ctrl+dragging the ball's z handle changes only the z of its state at t", async () => {
+      const pv = await previewFrame();
+      await pv.locator("#camera").selectOption("named:front");
+      await pv.locator("#time").fill("2.5"); // inside the state `at 2 .. 3: p (2, 0, 0.5)`
+      await waitFor("the preview at 2.5 s", async () => (await previewLabel()).startsWith("2.50 /"));
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      await gotoLine(8, 3); // the cursor in `sphere ball`: its control points are shown
+      const h = await handles(pv);
+      if (!h.tips[2]) throw new Error("no z handle drawn for the front camera");
+      const box = await pv.locator("#view").boundingBox();
+      // up by 40 px and 25 px sideways: only the motion along z's picture counts
+      await dragBy(box.x + h.tips[2][0], box.y + h.tips[2][1], 25, -40, "Control");
+      let z = null;
+      await waitFor("`at 2 .. 3: p (2, 0, z)` with z above 0.5", async () => {
+        const m = /at 2 \.\. 3: p \(2, 0, ([\d.]+)\)/.exec(await editorText());
+        if (m && Number(m[1]) > 0.7) z = Number(m[1]);
+        return z !== null;
+      }, 30000);
+      await snap("editor-axis-drag");
+      h.after = await handles(pv, JSON.stringify(h)); // redrawn where the ball went
+      if (!(h.after.origin[1] < h.origin[1] - 20)) throw new Error(`the ball's origin did not go up on screen (${h.origin} -> ${h.after.origin})`);
+    });
+    await check("Ctrl+Shift+dragging the z handle a quarter round turns the ball about z: `d rotate` in its state", async () => {
+      const pv = await previewFrame();
+      const h = await handles(pv);
+      const box = await pv.locator("#view").boundingBox();
+      const [ox, oy] = h.origin, [tx, ty] = h.tips[2];
+      // from the z tip a quarter round the origin, clockwise on screen
+      await page.keyboard.down("Shift");
+      const [vx, vy] = [tx - ox, ty - oy]; // turned a quarter clockwise (y down): (-vy, vx)
+      await dragBy(box.x + tx, box.y + ty, ox - vy - tx, oy + vx - ty, "Control");
+      await page.keyboard.up("Shift");
+      await waitFor("`d rotate((0, 0, ±1), angle)` in the state at 2 .. 3", async () =>
+        /at 2 \.\. 3: p \(2, 0, [\d.]+\) d rotate\(\(0, 0, -?1\), [\d.]+\)/.test(await editorText()), 30000);
+      await snap("editor-rotate");
+      await focusText();
+      await page.keyboard.press("Control+Z");
+      await page.keyboard.press("Control+Z");
+      await waitFor("both gestures undone", async () => /at 2 \.\. 3: p \(2, 0, 0\.5\)$/m.test(await editorText()));
+    });
+    await check("FDD: Focus draws the grid in the ball's CS; FDD: Unfocus puts it back", async () => {
+      const pv = await previewFrame();
+      await pv.locator("#camera").selectOption("named:side");
+      await waitFor("the side view", async () => (await pv.locator("#view").getAttribute("data-camera")) === "side");
+      await page.waitForTimeout(500);
+      const before = await canvasStats();
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      await gotoLine(8, 3);
+      await runCommand("FDD: Focus (Grid to the Object's CS)");
+      await waitFor("the preview focused on the ball", async () => (await pv.locator("#view").getAttribute("data-focus")) === "ball");
+      await waitFor("the grid moved (a different picture)", async () => { const s = await canvasStats(); return s.ink > 300 && s.hash !== before.hash; });
+      if (!/focus: ball/.test(await pv.locator("#focus").innerText())) throw new Error("the bar does not say what is focused");
+      await snap("editor-focus");
+      await runCommand("FDD: Unfocus");
+      await waitFor("the focus gone", async () => (await pv.locator("#view").getAttribute("data-focus")) === "");
+    });
   }
 
   if (has("director")) {
@@ -238,6 +303,13 @@ export async function viewChecks(h) {
       await d.locator('.tile.recording[data-camera="side"]').waitFor({ timeout: 30000 });
       await d.locator("#reset").click();
       await waitFor("the cut list reset", async () => !/^cut /m.test(await editorText()), 30000);
+      // one edit: one Ctrl+Z brings every cut back
+      await focusText();
+      await page.keyboard.press("Control+Z");
+      await waitFor("both cuts back after one Ctrl+Z", async () => {
+        const t = await editorText();
+        return /^cut 0 front$/m.test(t) && /^cut 2 side$/m.test(t);
+      });
     });
   }
 
@@ -269,6 +341,29 @@ export async function viewChecks(h) {
       await pane.locator('.monaco-list-row:has-text("sphere")').first().click();
       await waitFor("the cursor on `sphere ball`", async () => /Ln 8,/.test(await page.locator("#status\\.editor\\.selection").innerText()));
       await snap("cstree");
+    });
+  }
+
+  if (has("viewreload")) {
+    await check("the track view, the director and the player come back after a window reload (serializers)", async () => {
+      await page.locator('.tab:has-text("tracks.fdd")').first().click();
+      for (const cmd of ["FDD: Open Track View", "FDD: Open Director"]) {
+        await page.locator('.tab:has-text("tracks.fdd")').first().click();
+        await runCommand(cmd);
+      }
+      await runCommand("FDD: Open Player");
+      for (const t of ["Tracks tracks.fdd", "Director tracks.fdd", "FDD Player"]) await page.locator(`.tab:has-text("${t}")`).first().waitFor();
+      await runCommand("Developer: Reload Window");
+      await page.waitForTimeout(1000);
+      await page.locator(".monaco-workbench").waitFor({ timeout: 60000 });
+      for (const [tab, sel] of [["Tracks tracks.fdd", '#tracks .row[data-object="ball"]'], ["Director tracks.fdd", ".tile"],
+        ["FDD Player", ".film"]]) {
+        const t = page.locator(`.tab:has-text("${tab}")`).first();
+        await t.waitFor({ timeout: 120000 });
+        await t.click();
+        await (await frameWith(sel, 120000)).locator(sel).first().waitFor({ timeout: 60000 });
+      }
+      await snap("views-reloaded");
     });
   }
 }

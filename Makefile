@@ -61,7 +61,7 @@ ext-test: $(STAMP) ext
 E2E_TOOLS  ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/fdd/e2e-tools
 E2E_REAL   ?= language,diagnostics,hover,completion,preview,commands,film,crosscheck,reload
 # the track view, editor mode, director, player and CS tree in a session of their own (a fresh window)
-E2E_VIEWS  ?= language,trackview,editor,director,player,cstree
+E2E_VIEWS  ?= language,trackview,editor,director,player,cstree,viewreload
 E2E_DOUBLE ?=
 e2e: $(STAMP) ext
 	bash $(EXT)/scripts/e2e-tools.sh $(E2E_TOOLS)

@@ -355,7 +355,7 @@ def frames(scene: ir.Scene, version: int | None, start: float, end: float, count
             emit(j, w[which], *_box(la, lb), which, role="bounds")
     out = [{"time": float(times[k]), "camera": cams.names[k], "lines": lines[k]} for k in range(n)]
     if opts["controls"]:
-        _controls(out, scene, objs, cams, arrays)
+        _controls(out, objs, cams, arrays)
     return {
         "version": version, "width": width, "height": height,
         "objects": [{"id": j, "name": o.name, "kind": o.kind} for j, o in enumerate(objs)],
@@ -363,25 +363,30 @@ def frames(scene: ir.Scene, version: int | None, start: float, end: float, count
     }
 
 
-def _controls(out: list[dict], scene: ir.Scene, objs: list[ir.Object], cams: _Cameras, arrays) -> None:
+def _controls(out: list[dict], objs: list[ir.Object], cams: _Cameras, arrays) -> None:
     """Per frame: "view" (the camera's CS -> world matrix, distance, magnification: the projection the
     lines were drawn with) and "controls", per object that exists there and is not the camera
     looking: its world origin, its axes and its parent's axes (columns of the world rotations)."""
-    worlds = at.invert(np.asarray(cams.inverse))
-    r = lambda a: np.round(a, 6).tolist()  # noqa: E731
+    worlds = np.round(at.invert(np.asarray(cams.inverse)), 6).tolist()
     for k, frame in enumerate(out):
         v = cams.views[int(cams.which[k])]
-        frame["view"] = {"matrix": r(worlds[k]), "distance": v.distance, "magnification": v.magnification}
-        ctl = []
-        for j, o in enumerate(objs):
-            col = arrays.index(o.name)
-            if not arrays.exists[k, col] or cams.names[k] == o.name:
-                continue
-            w = arrays.world[k, col]
-            parent = o.parent.name if o.parent is not None and o.parent.name in arrays.names else None
-            pr = arrays.world[k, arrays.index(parent), :3, :3] if parent is not None else np.eye(3)
-            ctl.append({"object": j, "origin": r(w[:3, 3]), "axes": r(w[:3, :3].T), "parentAxes": r(pr.T)})
-        frame["controls"] = ctl
+        frame["view"] = {"matrix": worlds[k], "distance": v.distance, "magnification": v.magnification}
+        frame["controls"] = []
+    for j, o in enumerate(objs):  # each object's arrays rounded and listed once for all frames
+        col = arrays.index(o.name)
+        live = arrays.exists[:, col] & np.array([name != o.name for name in cams.names])
+        if not live.any():
+            continue
+        w = arrays.world[:, col]
+        parent = o.parent.name if o.parent is not None and o.parent.name in arrays.names else None
+        pr = (arrays.world[:, arrays.index(parent), :3, :3] if parent is not None
+              else np.broadcast_to(np.eye(3), (len(out), 3, 3)))
+        origin = np.round(w[:, :3, 3], 6).tolist()
+        axes = np.round(np.swapaxes(w[:, :3, :3], 1, 2), 6).tolist()
+        paxes = np.round(np.swapaxes(pr, 1, 2), 6).tolist()
+        for k in np.flatnonzero(live).tolist():
+            out[k]["controls"].append({"object": j, "origin": origin[k], "axes": axes[k],
+                                       "parentAxes": paxes[k]})
 
 
 def _json_points(pts: np.ndarray) -> dict:

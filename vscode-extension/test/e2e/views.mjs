@@ -229,8 +229,8 @@ export async function viewChecks(h) {
     await check("with a scene camera, Ctrl+dragging the ball's z handle changes only the z of its state at t", async () => {
       const pv = await previewFrame();
       await pv.locator("#camera").selectOption("named:front");
-      await pv.locator("#time").fill("2.5"); // inside the state `at 2 .. 3: p (2, 0, 0.5)`
-      await waitFor("the preview at 2.5 s", async () => (await previewLabel()).startsWith("2.50 /"));
+      await pv.locator("#time").fill("2.6"); // inside the state `at 2 .. 3: p (2, 0, 0.5)` (a whole frame)
+      await waitFor("the preview at 2.6 s", async () => (await previewLabel()).startsWith("2.60 /"));
       await page.locator('.tab:has-text("tracks.fdd")').first().click();
       await gotoLine(8, 3); // the cursor in `sphere ball`: its control points are shown
       const h = await handles(pv);

@@ -10,6 +10,10 @@ table and tree-less callbacks in one loop, no recovery, no per-token calls into 
 statement that this pass rejects goes through Lark's interactive parser, token by token, with the
 recovery below. Both build the same nodes: they run the same reductions and callbacks.
 
+Lark itself is imported only to build the table (once, then it is read from the user's cache
+folder) and for the recovery of a statement the plain pass rejects: a file without syntax errors is
+parsed without loading Lark, which is a third of `fddc check`'s start-up.
+
 Recovery inside a statement: when exactly one terminal could follow, a synthetic one is inserted
 (if the real token is then accepted); otherwise the parser skips to a synchronising token (a
 keyword, a brace, or `)` in classic states) and pops its stack until that token fits. At the end
@@ -20,14 +24,13 @@ reports nothing from the damaged part on, so one mistake gives one diagnostic.
 from __future__ import annotations
 
 import gc
+import importlib.util
+import marshal
 import os
 import re
 import sys
-from typing import Any, NamedTuple
-
-import lark
-from lark import Lark, Token, Transformer
-from lark.exceptions import UnexpectedInput
+from functools import partial
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from fdd_lang import kinds
 from fdd_lang import syntax as S
@@ -47,6 +50,9 @@ from fdd_lang.lexer import (
     LineTok,
 )
 from fdd_lang.syntax import RSpan
+
+if TYPE_CHECKING:
+    from lark import Lark
 
 # --------------------------------------------------------------------------- token classification
 
@@ -139,6 +145,45 @@ def _tok_text(t: Token) -> str:
     return str(t)
 
 
+# --------------------------------------------------------------------------- grammar tokens
+
+
+class Token(str):
+    """A grammar token: its text, terminal name (`type`) and position relative to the statement.
+
+    What Lark's parser reads of a token (`type`; the positions, and `start_pos`/`end_pos`, when it
+    borrows them for the end of a statement), so that Lark's interactive parser takes it, while the
+    plain pass makes and reads these without importing Lark."""
+
+    __slots__ = ("type", "line", "column", "end_line", "end_column")
+    start_pos = None  # offsets into a whole text, which a statement's tokens do not have
+    end_pos = None
+
+    def __new__(cls, type: str, value: str, line: int, column: int, end_line: int, end_column: int) -> Token:
+        return _new_token(type, value, line, column, end_line, end_column)
+
+    @property
+    def value(self) -> str:
+        return str(self)
+
+    def __repr__(self) -> str:
+        return f"Token({self.type!r}, {str(self)!r})"
+
+
+_str_new = str.__new__
+
+
+def _new_token(ttype: str, text: str, line: int, col: int, end_line: int, end_col: int) -> Token:
+    """A Token without a call through `Token.__new__` (the hot path: every token of a file)."""
+    t = _str_new(Token, text)
+    t.type = ttype
+    t.line = line
+    t.column = col
+    t.end_line = end_line
+    t.end_column = end_col
+    return t
+
+
 # --------------------------------------------------------------------------- results
 
 
@@ -199,17 +244,13 @@ def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[
             ttype = "DOTDOT"
         else:
             raise ValueError(f"unknown token kind {kind!r}")
-        append(new_token(ttype, text, None, line, col, line, end))
+        append(new_token(ttype, text, line, col, line, end))
         if last_bad is not None:
             if last_bad == (line, col):
                 tainted.add(len(out) - 1)
             last_bad = None
     return out, diags, tainted
 
-
-# Token(type, value, start_pos, line, column, end_line, end_column) without the argument shuffling
-# of Token.__new__ (which only maps the deprecated `type_` keyword, unused here, onto this).
-_new_token = Token._future_new
 
 
 # --------------------------------------------------------------------------- tree building
@@ -277,8 +318,11 @@ def _curve_decl(kind: str, c: list) -> S.CurveDecl:
 
 
 
-class _Build(Transformer):
-    """Callbacks run by the LALR parser on each reduction: they build syntax nodes directly."""
+class _Build:
+    """Callbacks run by the LALR parser on each reduction: they build syntax nodes directly.
+
+    Lark calls a transformer's method by rule name; a rule without one gets Lark's `Tree` (no FDD
+    rule does once pass-through `?rules` are folded)."""
 
     def start(self, c):
         return c[0]
@@ -495,6 +539,7 @@ class _Build(Transformer):
         return tuple(x for x in c if not isinstance(x, Token) or x.type != "COMMA")
 
 
+_BUILD = _Build()
 _GRAMMAR = os.path.join(os.path.dirname(__file__), "grammars", "fdd.lark")
 _LARK: Lark | None = None
 _LARK_GENERATION = -1
@@ -533,6 +578,11 @@ def fill_grammar(text: str) -> str:
     return text
 
 
+def _grammar_text() -> str:
+    with open(_GRAMMAR, encoding="utf-8") as f:
+        return fill_grammar(f.read())
+
+
 def lark_parser() -> Lark:
     """The compiled LALR parser, built once per process and kind table, cached on disk between processes.
 
@@ -541,22 +591,29 @@ def lark_parser() -> Lark:
     one. A folder that cannot be created or written (a read-only home) only costs the 0.1 s rebuild."""
     global _LARK, _LARK_GENERATION
     if _LARK is None or _LARK_GENERATION != kinds.generation:
-        with open(_GRAMMAR, encoding="utf-8") as f:
-            grammar = fill_grammar(f.read())
-        _LARK = Lark(grammar, parser="lalr", lexer="basic", transformer=_Build(), cache=_cache_file())
+        from lark import Lark
+
+        _LARK = Lark(_grammar_text(), parser="lalr", lexer="basic", transformer=_BUILD, cache=_cache_file())
         _LARK_GENERATION = kinds.generation
     return _LARK
 
 
-def _cache_file() -> str:
+def _cache_folder() -> str:
+    """$XDG_CACHE_HOME/fdd, else ~/.cache/fdd (created if it can be; writes into it may still fail)."""
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     folder = os.path.join(base, "fdd")
     try:
         os.makedirs(folder, exist_ok=True)
     except OSError:
-        pass  # Lark then fails to write the cache, quietly, and builds the parser each time
+        pass  # writing the caches then fails, quietly, and they are rebuilt in each process
+    return folder
+
+
+def _cache_file() -> str:
+    import lark
+
     py = "".join(map(str, sys.version_info[:2]))
-    return os.path.join(folder, f"grammar-py{py}-lark{lark.__version__}.lark-cache")
+    return os.path.join(_cache_folder(), f"grammar-py{py}-lark{lark.__version__}.lark-cache")
 
 
 # --------------------------------------------------------------------------- the plain LALR pass
@@ -577,37 +634,67 @@ def _cache_file() -> str:
 # below) and looked up after that.
 _Table = tuple[list[dict[str, Any]], int, int]
 _TABLE: _Table | None = None
-_TABLE_OF: Lark | None = None  # the parser _TABLE was recoded from
+_TABLE_GENERATION = -1  # the kind table's generation _TABLE was made for
+_TABLE_FORMAT = 1  # of the stored table (`_describe`)
 
 
-def _callback(cb: Any, size: int) -> Any:
-    """Lark's callback for one rule as one function of the (fresh) list of its children; None for a
-    `?rule` of one symbol, which passes its child through."""
-    from functools import partial
-
+def _spec(cb: Any, size: int, transformer: Any) -> tuple | None:
+    """What Lark's callback for one rule does, as plain data (it is stored with the table): None for
+    a `?rule` of one symbol, which passes its child through; else (builder, expand1, to_include) with
+    builder ("m", method name) for the transformer's method, ("d", rule) for its `__default__`,
+    ("t", rule) for Lark's Tree, or None for an inlined rule."""
     from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
 
     to_include = None
     if isinstance(cb, ChildFilterLALR_NoPlaceholders):
-        to_include, cb = cb.to_include, cb.node_builder
+        to_include, cb = tuple((i, bool(x)) for i, x in cb.to_include), cb.node_builder
     expand1 = isinstance(cb, ExpandSingleChild)
     if expand1:
         cb = cb.node_builder
-    if isinstance(cb, partial) and cb.args[0].startswith("_"):
-        build = None  # an inlined rule: its children, to be spliced into the rule that uses it
-    elif callable(cb):  # the transformer's method, or Lark's Tree for a rule without one
-        build = cb
+    builder: tuple | None
+    if isinstance(cb, partial):
+        name = str(cb.args[0])  # str: Lark's names may be its Tokens, which marshal does not store
+        if name.startswith("_"):
+            builder = None  # an inlined rule: its children, to be spliced into the rule that uses it
+        else:  # no method for the rule: Lark's create_callback took `__default__` if there is one
+            builder = ("d" if getattr(transformer, "__default__", None) else "t", name)
+    elif callable(cb) and getattr(transformer, getattr(cb, "__name__", ""), None) == cb:
+        builder = ("m", str(cb.__name__))
     else:
         raise TypeError(f"unexpected Lark callback {cb!r}")
+    if to_include is None and expand1 and size == 1:
+        return None
+    return (builder, expand1, to_include)
+
+
+def _tree(name: str, children: list) -> Any:
+    from lark import Tree
+
+    return Tree(name, children)
+
+
+def _callback(spec: tuple, size: int, transformer: Any) -> Any:
+    """One rule's callback (see `_spec`) as one function of the (fresh) list of its children."""
+    builder, expand1, to_include = spec
+    build: Any
+    if builder is None:
+        build = None
+    elif builder[0] == "m":
+        build = getattr(transformer, builder[1])
+    elif builder[0] == "d":
+        default, rule = transformer.__default__, builder[1]
+        build = lambda c: default(rule, c, None)  # noqa: E731
+    elif builder[0] == "t":
+        build = partial(_tree, builder[1])
+    else:
+        raise ValueError(f"unknown callback builder {builder!r}")
     if to_include is None:
-        if expand1 and size == 1:
-            return None
         if build is None:
             return list  # already a fresh list: a copy keeps that promise for the caller that splices it
         if expand1:
             return lambda c: c[0] if len(c) == 1 else build(c)
         return build
-    if to_include == [(0, True), (1, False)] and build is None:  # `x*` growing on the left
+    if to_include == ((0, True), (1, False)) and build is None:  # `x*` growing on the left
 
         def grow(c: list) -> list:
             items = c[0]
@@ -665,35 +752,100 @@ class _Fold(dict):
 
 
 def _table() -> _Table:
-    """The plain pass's table, recoded from the current parser (rebuilt when a kind is registered)."""
-    global _TABLE, _TABLE_OF
-    lark_ = lark_parser()
-    if _TABLE is None or _TABLE_OF is not lark_:
-        _TABLE, _TABLE_OF = recode(lark_), lark_
+    """The plain pass's table for the current kind table: read from the user's cache folder when the
+    stored one was made from the same grammar, Lark, Python and this module, else recoded from Lark's
+    parser and stored (a damaged or stale file is rebuilt; an unwritable folder costs the rebuild)."""
+    global _TABLE, _TABLE_GENERATION
+    if _TABLE is None or _TABLE_GENERATION != kinds.generation:
+        _TABLE, _TABLE_GENERATION = _load_table(_stored_description(), _BUILD), kinds.generation
     return _TABLE
+
+
+def _table_key(grammar: str) -> bytes:
+    """Everything the stored table depends on, compared whole (no hash: hashlib alone costs 7 ms)."""
+    spec = importlib.util.find_spec("lark")  # locates Lark without importing it
+    if spec is None or spec.origin is None:
+        raise ImportError("lark is not installed")
+    with open(spec.origin, "rb") as f:  # lark/__init__.py: its version, and where it lives
+        lark_init = f.read()
+    with open(__file__, "rb") as f:  # how the table is recoded and which callbacks exist
+        own = f.read()
+    head = f"fdd table {_TABLE_FORMAT}\0{sys.version}\0{spec.origin}\0".encode()
+    return b"\0".join((head, lark_init, own, grammar.encode()))
+
+
+def _stored_description() -> dict:
+    grammar = _grammar_text()
+    key = _table_key(grammar)
+    py = "".join(map(str, sys.version_info[:2]))
+    path = os.path.join(_cache_folder(), f"table-py{py}.marshal")
+    try:
+        with open(path, "rb") as f:
+            stored = marshal.load(f)
+        if stored[0] == key:
+            return stored[1]
+    except (OSError, EOFError, ValueError, TypeError, IndexError, KeyError):
+        pass  # missing or damaged: rebuilt below
+    data = _describe(lark_parser())
+    tmp = f"{path}.{os.getpid()}.tmp"
+    try:
+        with open(tmp, "wb") as f:
+            marshal.dump((key, data), f)
+        os.replace(tmp, path)  # whole or not at all, for a process reading it at the same time
+    except OSError:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+    return data
 
 
 def recode(parser: Lark, start: str = "start") -> _Table:
     """The plain pass's form of a Lark LALR parser built with a transformer (see above)."""
+    return _load_table(_describe(parser, start), parser.options.transformer)
+
+
+def _describe(parser: Lark, start: str = "start") -> dict:
+    """A Lark LALR parser's table and callbacks as plain data (marshal-able): per state, a terminal or
+    nonterminal name -> the next state (>= 0) or -1 - the index of the rule to reduce by."""
     from lark.parsers.lalr_analysis import Shift
 
     inner = parser.parser.parser.parser  # ParsingFrontend -> LALR_Parser -> _Parser
     table, callbacks = inner.parse_table, inner.callbacks
-    ops: dict[Any, Any] = {}
+    transformer = parser.options.transformer
+    index: dict[Any, int] = {}
+    rules: list[tuple] = []
     for rule, cb in callbacks.items():
         size = len(rule.expansion)
-        fn = _callback(cb, size)
-        ops[rule] = None if fn is None else (size, fn, rule.origin.name)
-    states: list[dict[str, Any]] = [{} for _ in range(max(table.states) + 1)]
+        index[rule] = len(rules)
+        rules.append((size, str(rule.origin.name), _spec(cb, size, transformer)))
+    states: list[dict[str, int]] = [{} for _ in range(max(table.states) + 1)]
     for state, acts in table.states.items():
-        recoded = states[state]
-        for name, (action, arg) in acts.items():
-            if action is Shift:
-                recoded[name] = arg
+        states[state] = {
+            str(name): arg if action is Shift else -1 - index[arg] for name, (action, arg) in acts.items()
+        }
+    return {"rules": rules, "states": states, "start": table.start_states[start],
+            "end": table.end_states[start]}
+
+
+def _load_table(data: dict, transformer: Any) -> _Table:
+    """The plain pass's table from `_describe`'s data: reductions become (size, callback, lhs) and
+    pass-through runs `_Fold`s."""
+    rules = data["rules"]
+    ops = [
+        None if spec is None else (size, _callback(spec, size, transformer), lhs) for size, lhs, spec in rules
+    ]
+    states: list[dict[str, Any]] = []
+    for acts in data["states"]:
+        recoded: dict[str, Any] = {}
+        for name, a in acts.items():
+            if a >= 0:
+                recoded[name] = a
             else:
-                op = ops[arg]
-                recoded[name] = _Fold(states, arg.origin.name, name) if op is None else op
-    return (states, table.start_states[start], table.end_states[start])
+                op = ops[-1 - a]
+                recoded[name] = _Fold(states, rules[-1 - a][1], name) if op is None else op
+        states.append(recoded)
+    return (states, data["start"], data["end"])
 
 
 def _parse_plain(tokens: list[Token], table: _Table | None = None) -> Any:
@@ -771,13 +923,15 @@ def _value_start(v: Any) -> tuple[int, int] | None:
 def _synthetic(ttype: str, before: Token | None, last: Token | None) -> Token:
     """A token the user left out, placed (zero-width) just before `before` or after `last`."""
     if before is not None:
-        return Token(ttype, "", None, before.line, before.column, before.line, before.column)
+        return Token(ttype, "", before.line, before.column, before.line, before.column)
     if last is not None:
-        return Token(ttype, "", None, last.end_line, last.end_column, last.end_line, last.end_column)
-    return Token(ttype, "", None, 0, 0, 0, 0)
+        return Token(ttype, "", last.end_line, last.end_column, last.end_line, last.end_column)
+    return Token(ttype, "", 0, 0, 0, 0)
 
 
 def _try_feed(ip: Any, pops: int, tok: Token) -> Any | None:
+    from lark.exceptions import UnexpectedInput
+
     trial = ip.copy(deepcopy_values=False)
     st = trial.parser_state
     if pops:
@@ -796,6 +950,8 @@ def parse_tokens(
     tokens: list[Token], classic: bool, lex_diags: list[Diag] | None = None, tainted: set[int] | None = None
 ) -> ParsedStatement:
     """Parse one statement's grammar tokens with recovery; never raises."""
+    from lark.exceptions import UnexpectedInput
+
     diags: list[Diag] = list(lex_diags or ())
     tainted = tainted or set()
     sync = _CLASSIC_SYNC if classic else _EXTENDED_SYNC
@@ -888,6 +1044,8 @@ def parse_tokens(
 
 def _finish(ip: Any, last: Token | None) -> tuple[Any, str | None, tuple[int, int] | None]:
     """Close what is open at a premature end: insert closers, else pop until the statement can end."""
+    from lark.exceptions import UnexpectedInput
+
     accepts = ip.accepts()
     message = expected_text(accepts)
     damage: tuple[int, int] | None = None

@@ -121,14 +121,36 @@ def test_plain_pass_equals_lark_on_any_text(text):
 
 
 _COMPILE = "from fdd_lang import compile_text; print(compile_text('sphere s radius 1').ok)"
+_LARK_LOADED = "import sys; print('lark' in sys.modules)"
+_CACHES = ["grammar-py{0}{1}-lark{2}.lark-cache", "table-py{0}{1}.marshal"]
 
 
-def test_the_compiled_grammar_is_cached_in_the_user_cache_folder(tmp_path):
+def _cache_names() -> list[str]:
+    import lark
+
+    return sorted(n.format(*sys.version_info[:2], lark.__version__) for n in _CACHES)
+
+
+def test_the_compiled_grammar_and_table_are_cached_in_the_user_cache_folder(tmp_path):
     env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
-    for _ in range(2):  # the first run writes the cache, the second reads it
-        p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
-        assert (p.stdout, p.stderr) == ("True\n", "")
-    assert [f.name.endswith(".lark-cache") for f in (tmp_path / "fdd").iterdir()] == [True]
+    loaded = []
+    for _ in range(2):  # the first run writes the caches, the second reads the table
+        p = subprocess.run([sys.executable, "-c", f"{_COMPILE}; {_LARK_LOADED}"], env=env,
+                           capture_output=True, text=True)
+        assert p.stderr == ""
+        ok, lark_loaded = p.stdout.split()
+        assert ok == "True"
+        loaded.append(lark_loaded == "True")
+    assert sorted(f.name for f in (tmp_path / "fdd").iterdir()) == _cache_names()
+    assert loaded == [True, False]  # with the table stored, a well-formed file never imports Lark
+
+
+def test_a_syntax_error_loads_lark_for_the_recovery(tmp_path):
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+    code = "from fdd_lang import compile_text; print(compile_text('sphere s radius {').ok); " + _LARK_LOADED
+    for _ in range(2):
+        p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        assert (p.stdout, p.stderr) == ("False\nTrue\n", "")
 
 
 def test_an_unusable_cache_folder_costs_nothing_but_time(tmp_path):
@@ -139,14 +161,29 @@ def test_an_unusable_cache_folder_costs_nothing_but_time(tmp_path):
     assert (p.stdout, p.stderr) == ("True\n", "")
 
 
-def test_a_damaged_cache_file_is_rebuilt(tmp_path):
+@pytest.mark.parametrize("damage", ["truncate", "garbage", "other key"])
+def test_a_damaged_or_stale_cache_is_rebuilt(tmp_path, damage):
+    import marshal
+
     env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
     subprocess.run([sys.executable, "-c", _COMPILE], env=env, check=True, capture_output=True)
-    (cache,) = (tmp_path / "fdd").iterdir()
-    cache.write_bytes(cache.read_bytes()[:200])
+    caches = sorted((tmp_path / "fdd").iterdir())
+    good = {c.name: c.read_bytes() for c in caches}
+    for c in caches:
+        if damage == "truncate":
+            c.write_bytes(good[c.name][:200])
+        elif damage == "garbage":
+            c.write_bytes(b"\x00garbage" * 30)
+        elif c.suffix == ".marshal":  # a table stored for another grammar: same shape, other key
+            key, data = marshal.loads(good[c.name])
+            c.write_bytes(marshal.dumps((key + b" changed", data)))
     p = subprocess.run([sys.executable, "-c", _COMPILE], env=env, capture_output=True, text=True)
     assert (p.stdout, p.stderr) == ("True\n", "")
-    assert cache.stat().st_size > 200
+    table = next(c for c in caches if c.suffix == ".marshal")
+    # rebuilt for this grammar (Lark's state numbers may differ between builds, so not byte for byte)
+    assert marshal.loads(table.read_bytes())[0] == marshal.loads(good[table.name])[0]
+    assert all(c.stat().st_size > 200 for c in caches)
+    assert sorted(f.name for f in (tmp_path / "fdd").iterdir()) == _cache_names()  # no temporary left
 
 
 # A grammar with every shape Lark's tree builder handles: an inlined `_rule`, `x*` and `x+` helpers,

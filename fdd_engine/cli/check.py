@@ -15,7 +15,6 @@ import sys
 from collections.abc import Iterable
 from typing import TextIO
 
-from fdd_engine.atomic import rewrite_text, write_text
 from fdd_lang import compile_file
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.sources import SourceError, read_source
@@ -195,6 +194,8 @@ def run_compile(args: argparse.Namespace) -> int:
         return 1
     text = result.scene.dumps() + "\n"
     if args.output:
+        from fdd_engine.atomic import write_text  # tempfile and shutil: not for every `fddc check`
+
         try:
             os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
             write_text(args.output, text)
@@ -211,6 +212,7 @@ def run_compile(args: argparse.Namespace) -> int:
 
 
 def run_fmt(args: argparse.Namespace) -> int:
+    from fdd_engine.atomic import rewrite_text
     from fdd_lang.fmt import format_text
 
     status = 0

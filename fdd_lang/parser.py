@@ -732,6 +732,15 @@ def _callback(spec: tuple, size: int, transformer: Any) -> Any:
     return filtered
 
 
+class _ShiftReduce(tuple):
+    """A shift into a state whose only action is one reduction of one symbol (`atom: NUMBER -> num`,
+    a name, a keyword): (callback, left-hand side), done at once. Reducing before looking at the
+    next token is LR's default reduction: it changes no parse, and a wrong next token is still
+    rejected before it is shifted (in the state the reduction leads to)."""
+
+    __slots__ = ()
+
+
 class _Fold(dict):
     """A run of pass-through reductions from one state on one lookahead: maps the state below to the
     state the run ends in, each entry worked out the first time it is needed."""
@@ -845,6 +854,14 @@ def _load_table(data: dict, transformer: Any) -> _Table:
                 op = ops[-1 - a]
                 recoded[name] = _Fold(states, rules[-1 - a][1], name) if op is None else op
         states.append(recoded)
+    nonterminals = {lhs for _, lhs, _ in rules}  # whose entries are gotos, not shifts
+    for recoded in states:
+        for name, a in recoded.items():
+            if a.__class__ is int and name not in nonterminals:
+                there = list(states[a].values())
+                op = there[0] if there else None
+                if op.__class__ is tuple and op[0] == 1 and all(x is op for x in there):
+                    recoded[name] = _ShiftReduce((op[1], op[2]))
     return (states, data["start"], data["end"])
 
 
@@ -869,6 +886,12 @@ def _parse_plain(tokens: list[Token], table: _Table | None = None) -> Any:
             if cls is _Fold:
                 top = ss[-1] = act[ss[-2]]
                 continue
+            if cls is _ShiftReduce:
+                fn, lhs = act
+                push_value(fn([tok]))
+                top = states[top][lhs]
+                push_state(top)
+                break
             if act is None:
                 return _MISS
             size, fn, lhs = act

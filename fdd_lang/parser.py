@@ -202,7 +202,7 @@ def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[
     types = _CLASSIC_TYPES if classic else _EXTENDED_TYPES
     punct_types = _PUNCT_TYPES
     interp = _INTERP_RE.match
-    new_token = _new_token
+    str_new = _str_new
     out: list[Token] = []
     append = out.append
     diags: list[Diag] = []
@@ -244,7 +244,12 @@ def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[
             ttype = "DOTDOT"
         else:
             raise ValueError(f"unknown token kind {kind!r}")
-        append(new_token(ttype, text, line, col, line, end))
+        t = str_new(Token, text)  # _new_token, inlined: this runs for every token of a file
+        t.type = ttype
+        t.line = t.end_line = line
+        t.column = col
+        t.end_column = end
+        append(t)
         if last_bad is not None:
             if last_bad == (line, col):
                 tainted.add(len(out) - 1)

@@ -16,6 +16,10 @@ one-line file and `fddc --help`, target 0.25 s. Times are medians of interleaved
 the CPU time of the child is printed too, fairer on a shared machine).
 
     .venv/bin/python -m benchmarks.bench_frontend [--sizes 1000,10000] [--huge] [--repeat 3]
+        [--variants extended,...] [--baseline /other/tree/.venv/bin/fddc]
+
+`--baseline` times another tree's `fddc` (and, in process, its venv's python) interleaved with
+ours and USD, for before/after figures from one run.
 
 `--huge` adds 100,000 objects (slow). USD needs `pip install -e '.[bench]'` (usd-core); without it
 only our numbers are printed. Exits 0.
@@ -207,8 +211,11 @@ def fddc(*args: str) -> list[str]:
     return [_FDDC, *args] if os.path.exists(_FDDC) else [sys.executable, "-m", "fdd_engine.cli", *args]
 
 
-def in_process_fdd(path: str) -> tuple[float, float]:
-    """(wall, CPU) seconds of fdd_lang.compile_file: parse, lower and check."""
+# fdd_lang.compile_file timed in this interpreter, or (with its __main__) in the baseline's.
+_FDD_TIMER = """
+import sys, time
+
+def timed(path):
     from fdd_lang import compile_file
 
     t, c = time.perf_counter(), time.process_time()
@@ -217,6 +224,25 @@ def in_process_fdd(path: str) -> tuple[float, float]:
     if not r.ok or r.diagnostics:
         raise RuntimeError(f"{path}: the generated scene has diagnostics: {r.diagnostics[:3]}")
     return dt, dc
+
+if __name__ == "__main__":
+    print(*timed(sys.argv[1]))
+"""
+
+
+def in_process_fdd(path: str) -> tuple[float, float]:
+    """(wall, CPU) seconds of fdd_lang.compile_file: parse, lower and check."""
+    ns: dict = {"__name__": "bench_fdd"}
+    exec(_FDD_TIMER, ns)  # the same timer the baseline's interpreter runs
+    return ns["timed"](path)
+
+
+def in_process_baseline(python: str, path: str) -> tuple[float, float]:
+    """(wall, CPU) seconds of compile_file in the baseline's own interpreter (its modules are loaded
+    before the clock starts, as they are here)."""
+    p = subprocess.run([python, "-c", _FDD_TIMER, path], capture_output=True, text=True, check=True)
+    w, c = p.stdout.split()
+    return float(w), float(c)
 
 
 _usd_read: Callable[[str], tuple[int, int]] | None = None
@@ -259,7 +285,9 @@ VARIANTS: dict[str, tuple[str, dict]] = {
 }
 
 
-def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> None:
+def bench(
+    sizes: list[int], repeat: int, variants: list[str], folder: str, baseline: str | None = None
+) -> None:
     usd = have_usd()
     print(f"USD reader: {'usd-core ' + _usd_version() if usd else 'not installed (pip install -e .[bench])'}")
     one = os.path.join(folder, "one.fdd")
@@ -291,11 +319,18 @@ def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> No
             if with_usd:
                 with open(upath, "w", encoding="utf-8") as f:
                     f.write(usda_scene(n, **kw))
-            runs: dict[str, list[Run]] = {"ours": [], "usd": []}
-            ins: dict[str, list[tuple[float, float]]] = {"ours": [], "usd": []}
-            for r in range(repeat):  # interleaved, alternating which goes first
-                for who in (["ours", "usd"] if r % 2 == 0 else ["usd", "ours"]):
-                    if who == "ours":
+            runs: dict[str, list[Run]] = {"ours": [], "usd": [], "base": []}
+            ins: dict[str, list[tuple[float, float]]] = {"ours": [], "usd": [], "base": []}
+            order = ["ours", "usd"] + (["base"] if baseline else [])
+            for r in range(repeat):  # interleaved, rotating which goes first
+                for who in order[r % len(order) :] + order[: r % len(order)]:
+                    if who == "base":
+                        assert baseline is not None
+                        runs["base"].append(run_process([baseline, "check", path]))
+                        ins["base"].append(
+                            in_process_baseline(os.path.join(os.path.dirname(baseline), "python"), path)
+                        )
+                    elif who == "ours":
                         runs["ours"].append(run_process(fddc("check", path)))
                         ins["ours"].append(in_process_fdd(path))
                     elif with_usd:
@@ -325,6 +360,14 @@ def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> No
                 f"{whole_usd} | in-proc: {iw:6.3f} {ic:6.3f} {n / iw:7,.0f} {in_usd} | {per_object}",
                 flush=True,
             )
+            if baseline:
+                bw, bc = _med([x.wall for x in runs["base"]]), _med([x.cpu for x in runs["base"]])
+                bic = _med([x[1] for x in ins["base"]])
+                print(
+                    f"{'':<12} {'':>7} {'':>7} | baseline: fddc {bw:6.2f} s, CPU {bc:6.2f} s (ours "
+                    f"{bc / c:4.2f}x as fast); in process CPU {bic:6.3f} s (ours {bic / ic:4.2f}x)",
+                    flush=True,
+                )
         if len(sizes) > 1:
             print(
                 f"{name}: log-log slope of time over size: whole process "
@@ -333,20 +376,25 @@ def bench(sizes: list[int], repeat: int, variants: list[str], folder: str) -> No
             )
 
 
-def startup(repeat: int, folder: str) -> None:
+def startup(repeat: int, folder: str, baseline: str | None = None) -> None:
     one = os.path.join(folder, "one.fdd")
     with open(one, "w", encoding="utf-8") as f:
         f.write("sphere s radius 1\n")
-    runs: dict[str, list[Run]] = {"check": [], "help": [], "python": []}
+    runs: dict[str, list[Run]] = {"check": [], "help": [], "python": [], "base check": [], "base help": []}
     for _ in range(repeat):
         runs["python"].append(run_process([sys.executable, "-c", "pass"]))
         runs["check"].append(run_process(fddc("check", one)))
         runs["help"].append(run_process(fddc("--help")))
+        if baseline:
+            runs["base check"].append(run_process([baseline, "check", one]))
+            runs["base help"].append(run_process([baseline, "--help"]))
     print()
     labels = {"check": "fddc check one-line.fdd", "help": "fddc --help", "python": "python -c pass"}
+    if baseline:
+        labels.update({"base check": "baseline check one-line", "base help": "baseline --help"})
     for k, label in labels.items():
         w, c = _med([x.wall for x in runs[k]]), _med([x.cpu for x in runs[k]])
-        target = "  (target 0.25 s)" if k != "python" else ""
+        target = "  (target 0.25 s)" if k in ("check", "help") else ""
         print(f"start-up: {label:<24} {w:.3f} s wall, {c:.3f} s CPU{target}")
 
 
@@ -362,6 +410,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--huge", action="store_true", help="add 100,000 objects (slow)")
     ap.add_argument("--repeat", type=int, default=3, help="interleaved runs per measurement (median)")
     ap.add_argument("--variants", default=",".join(VARIANTS), help=f"of {', '.join(VARIANTS)}")
+    ap.add_argument("--baseline", metavar="FDDC",
+                    help="another tree's fddc (its venv's python beside it), timed interleaved with ours")
     args = ap.parse_args([] if argv is None and __name__ != "__main__" else argv)
     if os.environ.get("FDD_BENCH_QUICK"):
         args.sizes, args.repeat = "300,1000", 1
@@ -373,8 +423,8 @@ def main(argv: list[str] | None = None) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"machine: {os.cpu_count()} cpus, load average {load:.1f} (shared: compare ratios within a run)")
     with tempfile.TemporaryDirectory(prefix="fdd-bench-") as folder:
-        startup(max(args.repeat, 5), folder)
-        bench(sizes, args.repeat, variants, folder)
+        startup(max(args.repeat, 5), folder, args.baseline)
+        bench(sizes, args.repeat, variants, folder, args.baseline)
     return 0
 
 

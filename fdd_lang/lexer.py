@@ -56,9 +56,6 @@ _KIND = {
     "bad": BAD,
 }
 _COMMENT_END = re.compile(r"\*\)")
-# The same by group number (`Match.lastindex`, a plain int, is cheaper than `lastgroup`'s name).
-_KIND_AT = (None, *(_KIND.get(n) for n in sorted(_TOKEN_RE.groupindex, key=_TOKEN_RE.groupindex.get)))
-_BC = _TOKEN_RE.groupindex["bc"]
 
 
 class LineTok(NamedTuple):
@@ -108,8 +105,7 @@ def scan_line(line: str, in_comment: bool) -> LineScan:
     out: list[LineTok] = []
     append = out.append
     new = tuple.__new__  # LineTok(...) without the Python-level __new__ of a NamedTuple
-    kinds = _KIND_AT
-    bc = _BC
+    kinds = _KIND
     pos = 0
     n = len(line)
     if in_comment:
@@ -120,9 +116,11 @@ def scan_line(line: str, in_comment: bool) -> LineScan:
         pos = m.end()
     while True:
         for m in _TOKEN_RE.finditer(line, pos):
-            g = m.lastindex
-            col, end = m.span(g)
-            if g == bc:
+            group = m.lastgroup
+            text = m[group]  # type: ignore[index]
+            end = m.end()
+            if group == "bc":
+                col = end - 2
                 close = _COMMENT_END.search(line, end)
                 if close is None:
                     append(LineTok(COMMENT, line[col:], col, n))
@@ -130,7 +128,7 @@ def scan_line(line: str, in_comment: bool) -> LineScan:
                 pos = close.end()
                 append(LineTok(COMMENT, line[col:pos], col, pos))
                 break  # go on after the comment
-            append(new(LineTok, (kinds[g], line[col:end], col, end)))
+            append(new(LineTok, (kinds[group], text, end - len(text), end)))
         else:
             return LineScan(tuple(out), False, -1)
 

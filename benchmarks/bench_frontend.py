@@ -226,6 +226,7 @@ def timed(path):
     return dt, dc
 
 if __name__ == "__main__":
+    timed(sys.argv[1])  # warm, as the benchmark's own process is after its first size
     print(*timed(sys.argv[1]))
 """
 
@@ -238,8 +239,8 @@ def in_process_fdd(path: str) -> tuple[float, float]:
 
 
 def in_process_baseline(python: str, path: str) -> tuple[float, float]:
-    """(wall, CPU) seconds of compile_file in the baseline's own interpreter (its modules are loaded
-    before the clock starts, as they are here)."""
+    """(wall, CPU) seconds of compile_file in the baseline's own interpreter, timed on a second run
+    (modules, caches and the heap warm, as they are in this process)."""
     p = subprocess.run([python, "-c", _FDD_TIMER, path], capture_output=True, text=True, check=True)
     w, c = p.stdout.split()
     return float(w), float(c)

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 from fdd_lang import graph, ir, kinds
 from fdd_lang.diagnostics import Diagnostic, Related, error, warning
-from fdd_lang.span import NO_SPAN, Span
+from fdd_lang.span import NO_SPAN, Span, shift_span
 
-__all__ = ["VELOCITY_RANGE", "check_scene"]
+__all__ = ["VELOCITY_RANGE", "CheckCache", "check_scene"]
 
 #: va/vb inside this range keep the time warp between two states monotonic whatever the
 #: neighbour's velocity (Fritsch-Carlson); outside it the warp can run backwards.
@@ -31,11 +31,72 @@ _VERTICAL_SINE = 1e-6
 _isfinite = math.isfinite
 
 
-def check_scene(scene: ir.Scene) -> list[Diagnostic]:
-    """All semantic diagnostics of a lowered scene, sorted by file and position."""
-    c = _Checker(scene)
+def check_scene(scene: ir.Scene, cache: CheckCache | None = None) -> list[Diagnostic]:
+    """All semantic diagnostics of a lowered scene, sorted by file and position.
+
+    With a `cache` (one per document, kept across its versions) the per-object checks of an object
+    seen in the last call, or moved from one (`CheckCache.moved`), are reused instead of re-run;
+    the result is the same as without it.
+    """
+    c = _Checker(scene, cache if cache is not None else CheckCache())
     c.run()
-    return sorted(c.out, key=lambda d: (d.span.file, d.span.start, d.span.end, d.code))
+    return sorted(c.out, key=lambda d: (d.span.file, d.span.start, d.span.end, d.code, d.message))
+
+
+def shift_diagnostic(d: Diagnostic, lines: int) -> Diagnostic:
+    """`d` for text moved down by `lines` (its message must not name a position)."""
+    if lines == 0:
+        return d
+    related = tuple((shift_span(s, lines), what) for s, what in d.related) if d.related else ()
+    return Diagnostic(d.severity, d.code, d.message, shift_span(d.span, lines), related)
+
+
+@dataclass(slots=True)
+class _Local:
+    """What the object checks found for one object: a pure function of the object and `duration`."""
+
+    obj: ir.Object  # held so that its id, the cache key, is not reused while the entry lives
+    duration: float | None
+    diags: list[Diagnostic]
+    positional: bool  # a message names a line (E302/E303): a moved copy is checked again
+    names: tuple[str, ...]  # the names the object refers to (parent, then per state p, l)
+    is_key: bool
+    pictures: bool  # has picture surface states: their files are looked up on every check
+
+
+@dataclass(slots=True)
+class _Refs:
+    """What the reference checks found for one object, and the declarations its names resolved to."""
+
+    obj: ir.Object
+    targets: tuple[ir.Object | str | None, ...]  # per name: its first declaration, else the did-you-mean hint
+    diags: list[Diagnostic]
+    deps: list[str]  # resolved targets in order (the causality graph's edges)
+    used: list[str]  # targets other than the object itself (for W504)
+    positional: bool
+
+
+class CheckCache:
+    """Per-object check results of one document, kept from one version to the next.
+
+    An object's *object checks* (`_Checker.object_checks`) read only the object and the scene's
+    duration, so their results are reused while the same object (identity: lowering reuses the
+    objects of unchanged statements) is in the scene. Its *reference checks* read the objects its
+    names resolve to as well, so they are reused while those resolve to the same declarations.
+    `moved` maps id(object) -> (the object of the last version it is a copy of, lines it moved
+    down, renamed): lowering fills it for statements that only moved, and their results are reused
+    shifted. A renamed copy (a classic auto name whose number changed) reuses only an empty result:
+    an object check may name the object in its messages, and must not read the name otherwise.
+    The causality graph's cycles are reused while the graph is equal. Everything else (names,
+    cuts, settings, unused keys, picture files) is re-checked on every call: one pass, cheap.
+    """
+
+    def __init__(self) -> None:
+        self.local: dict[int, _Local] = {}
+        self.refs: dict[int, _Refs] = {}
+        self.moved: dict[int, tuple[ir.Object, int, bool]] = {}
+        self.parents: tuple[list[str], dict[str, list[str]], list[list[str]]] | None = None
+        self.deps: tuple[list[str], dict[str, list[str]], list[list[str]]] | None = None
 
 
 # --------------------------------------------------------------------------- helpers
@@ -87,11 +148,13 @@ Where = tuple[Span, ...]
 
 
 class _Checker:
-    def __init__(self, scene: ir.Scene) -> None:
+    def __init__(self, scene: ir.Scene, cache: CheckCache) -> None:
         self.scene = scene
+        self.cache = cache
         self.out: list[Diagnostic] = []
         self.first = graph.declared(scene)
-        self.lower = {n.lower(): n for n in self.first}
+        self._lower: dict[str, str] | None = None
+        self.positional = False  # set by `where`: the message being built names a position
         self.used: set[str] = set()
         self.pictures: dict[str, bool] = {}
         #: name -> names it depends on (first declarations, defined targets), filled by `run`
@@ -108,26 +171,134 @@ class _Checker:
     def warn(self, code: str, message: str, where: Where) -> None:
         self.out.append(warning(code, message, _site(*where)))
 
+    @property
+    def lower(self) -> dict[str, str]:
+        """Lower-cased name -> declared name, for did-you-mean hints (built when first needed)."""
+        if self._lower is None:
+            self._lower = {n.lower(): n for n in self.first}
+        return self._lower
+
+    def where(self, span: Span, here: Span) -> str:
+        """`_where` for a message; marks the diagnostic being built as naming a position."""
+        self.positional = True
+        return _where(span, here)
+
     def run(self) -> None:
         self.check_names()
         seen: set[str] = set()
+        cache = self.cache
+        old_local, old_refs = cache.local, cache.refs
+        new_local: dict[int, _Local] = {}
+        new_refs: dict[int, _Refs] = {}
+        keys: set[str] = set()
+        out = self.out
+        used = self.used
         for obj in self.scene.objects:
+            loc = self.local_results(obj, old_local, new_local)
+            out.extend(loc.diags)
+            if loc.pictures:
+                self.check_pictures(obj)
             # Only a name's first declaration takes part in the graph (later ones are E211).
-            if obj.name in seen:
-                deps: list[str] = []
-            else:
+            first = obj.name not in seen
+            if first:
                 seen.add(obj.name)
-                deps = self.deps[obj.name]
-            self.check_parent(obj, deps)
-            self.check_geometry(obj)
-            if obj.track:
-                self.check_at_track(obj, deps)
-            if obj.surface:
-                self.check_surface_track(obj)
+                if loc.is_key:
+                    keys.add(obj.name)
+            if loc.names:
+                refs = self.reference_results(obj, loc.names, old_refs, new_refs)
+                out.extend(refs.diags)
+                used.update(refs.used)
+                if first:
+                    self.deps[obj.name] = refs.deps
+        cache.local, cache.refs, cache.moved = new_local, new_refs, {}
         self.check_cuts()
         self.check_causality()
         self.check_settings()
-        self.check_unused_keys()
+        self.check_unused_keys(keys)
+
+    # ----------------------------------------------------------------- per-object caching
+
+    def local_results(self, obj: ir.Object, old: dict[int, _Local], new: dict[int, _Local]) -> _Local:
+        """The object checks of `obj`: reused, shifted from the copy it moved from, or run."""
+        i = id(obj)
+        hit = new.get(i) or old.get(i)
+        if hit is not None and hit.obj is obj and hit.duration == self.duration:
+            new[i] = hit
+            return hit
+        moved = self.cache.moved.get(i)
+        if moved is not None:
+            src, lines, renamed = moved
+            j = id(src)
+            hit = new.get(j) or old.get(j)
+            if (hit is not None and hit.obj is src and not hit.positional and hit.duration == self.duration
+                    and not (renamed and hit.diags)):
+                loc = _Local(obj, hit.duration, [shift_diagnostic(d, lines) for d in hit.diags], False,
+                             hit.names, hit.is_key, hit.pictures)
+                new[i] = loc
+                return loc
+        n = len(self.out)
+        self.positional = False
+        self.object_checks(obj)
+        diags = self.out[n:]
+        del self.out[n:]
+        loc = _Local(obj, self.duration, diags, self.positional, _names(obj),
+                     kinds.by_name(obj.geometry.kind).key,
+                     any(st.kind == "picture" and st.picture for st in obj.surface))
+        new[i] = loc
+        return loc
+
+    def reference_results(self, obj: ir.Object, names: tuple[str, ...], old: dict[int, _Refs],
+                          new: dict[int, _Refs]) -> _Refs:
+        """The reference checks of `obj`: reused while its names resolve to the same declarations."""
+        first = self.first
+        targets = tuple(first.get(n) or self.lower.get(n.lower()) for n in names)
+        i = id(obj)
+        hit = new.get(i) or old.get(i)
+        if hit is not None and hit.obj is obj and _same(hit.targets, targets):
+            new[i] = hit
+            return hit
+        moved = self.cache.moved.get(i)
+        if moved is not None and not moved[2]:  # renamed: `used` compares names with its own
+            src, lines, _ = moved
+            j = id(src)
+            hit = new.get(j) or old.get(j)
+            if hit is not None and hit.obj is src and not hit.positional and _same(hit.targets, targets):
+                refs = _Refs(obj, targets, [shift_diagnostic(d, lines) for d in hit.diags], hit.deps,
+                             hit.used, False)
+                new[i] = refs
+                return refs
+        n = len(self.out)
+        self.positional = False
+        deps: list[str] = []
+        used: set[str] = set()
+        saved, self.used = self.used, used
+        try:
+            self.reference_checks(obj, deps)
+        finally:
+            self.used = saved
+        diags = self.out[n:]
+        del self.out[n:]
+        refs = _Refs(obj, targets, diags, deps, sorted(used), self.positional)
+        new[i] = refs
+        return refs
+
+    def object_checks(self, obj: ir.Object) -> None:
+        """Every check that reads only `obj` (and the scene's duration): its results are cached per
+        object (CheckCache). A new check of one object's own values is one more call here; it may
+        put the object's name into messages but must not decide anything by it, and a message that
+        names a line must be built with `self.where`."""
+        self.check_geometry(obj)
+        if obj.track:
+            self.check_at_values(obj)
+        if obj.surface:
+            self.check_surface_track(obj)
+
+    def reference_checks(self, obj: ir.Object, deps: list[str]) -> None:
+        """Every check that reads the objects `obj` names (`_names`, resolved through `first`):
+        cached per object and the declarations those names resolve to."""
+        self.check_parent(obj, deps)
+        if obj.track:
+            self.check_at_references(obj, deps)
 
     # ----------------------------------------------------------------- names and kinds
 
@@ -141,8 +312,8 @@ class _Checker:
                 orig = first[obj.name]
                 here = _site(obj.name_span, obj.span)
                 there = _site(orig.name_span, orig.span)
-                self.err("E211", f"duplicate name '{obj.name}': first declared at "
-                         f"{_where(there, here)}", (here,), ((there, f"'{obj.name}' first declared here"),))
+                self.err("E211", f"duplicate name '{obj.name}': first declared at {self.where(there, here)}",
+                         (here,), ((there, f"'{obj.name}' first declared here"),))
 
     def resolve(self, ref: ir.Ref, where: Where) -> ir.Object | None:
         """The first declaration `ref` names, or None after reporting E210."""
@@ -187,7 +358,14 @@ class _Checker:
         parents = {n: [o.parent.name] if o.parent is not None and o.parent.name in first else []
                    for n, o in first.items()}
         in_parent_cycle: set[str] = set()
-        for cyc in graph.find_cycles(parents, names):
+        cache = self.cache
+        hit = cache.parents
+        if hit is not None and hit[0] == names and hit[1] == parents:
+            parent_cycles = hit[2]
+        else:
+            parent_cycles = graph.find_cycles(parents, names)
+            cache.parents = (names, parents, parent_cycles)
+        for cyc in parent_cycles:
             in_parent_cycle.update(cyc)
             closer = first[cyc[0]]
             assert closer.parent is not None
@@ -203,7 +381,13 @@ class _Checker:
         for n in in_parent_cycle:
             deps[n] = [e.target for e in graph.object_edges(first[n])
                        if e.relation != "child of" and e.target in first]
-        for cyc in graph.find_cycles(deps, names):
+        got = cache.deps
+        if got is not None and got[0] == names and got[1] == deps:
+            dep_cycles = got[2]
+        else:
+            dep_cycles = graph.find_cycles(deps, names)
+            cache.deps = (names, {n: list(d) for n, d in deps.items()}, dep_cycles)
+        for cyc in dep_cycles:
             steps = [self.edge(cyc[i], cyc[(i + 1) % len(cyc)], in_parent_cycle) for i in range(len(cyc))]
             closing = steps[0]
             if len(cyc) == 1:
@@ -268,7 +452,7 @@ class _Checker:
                 here = _site(st.span, obj.span)
                 there = _site(prev.span, obj.span)
                 self.err("E303", f"{what}s of '{obj.name}' are not sorted by time: this one starts at "
-                         f"{_num(ta)}, before the one at {_where(there, here)} "
+                         f"{_num(ta)}, before the one at {self.where(there, here)} "
                          f"(starts at {_num(prev.ta)})", (here,), ((there, f"the {what} before it"),))
             if duration is not None and ta > duration:
                 self.warn("W503", f"{what} starts at {_num(ta)}, after the scene's end "
@@ -285,40 +469,44 @@ class _Checker:
                 here = _site(st.span, obj.span)
                 there = _site(holder.span, obj.span)
                 self.err("E302", f"{what} [{_num(ta)}, {_num(tb)}] overlaps the {what} "
-                         f"[{_num(h_ta)}, {_num(h_tb)}] at {_where(there, here)}",
+                         f"[{_num(h_ta)}, {_num(h_tb)}] at {self.where(there, here)}",
                          (here,), ((there, f"the earlier {what} [{_num(h_ta)}, {_num(h_tb)}]"),))
             if tb > h_tb:
                 h_ta, h_tb, holder = ta, tb, st
 
-    def check_at_track(self, obj: ir.Object, deps: list[str]) -> None:
-        """References (E210, E212), velocities (E305), values (E404, E405) and W502, one pass."""
+    def check_at_values(self, obj: ir.Object) -> None:
+        """Times (check_times), velocities (E305), values (E404, E405) of the AT track, one pass."""
         self.check_times(obj, obj.track, "state")
         lo, hi = VELOCITY_RANGE
-        name = obj.name
-        first = self.first
-        used = self.used
         for st in obj.track:
             va, vb = st.va, st.vb
             if not (lo <= va <= hi and lo <= vb <= hi):  # NaN fails every comparison
                 self.check_velocity(obj, st)
             pos = st.position
-            if pos is not None:
-                if pos.__class__ is ir.RefPosition:
-                    target = first.get(pos.target.name)  # type: ignore[union-attr]
-                    if target is None:
-                        self.resolve(pos.target, (pos.span, st.span, obj.span))  # type: ignore[union-attr]
-                    else:
-                        deps.append(target.name)
-                        if target.name != name:
-                            used.add(target.name)
-                elif not _finite(pos.point):  # type: ignore[union-attr]
-                    self.err("E405", f"position is not finite {pos.point}",  # type: ignore[union-attr]
-                             (pos.span, st.span, obj.span))
+            if pos is not None and pos.__class__ is not ir.RefPosition and not _finite(pos.point):  # type: ignore[union-attr]
+                self.err("E405", f"position is not finite {pos.point}",  # type: ignore[union-attr]
+                         (pos.span, st.span, obj.span))
             for d in st.displacements:
                 params = d.params
                 if not _finite(params) or (len(params) >= 3 and d.kind != "translation"
                                            and not (params[0] or params[1] or params[2])):
                     self.check_displacement(obj, st, d)
+
+    def check_at_references(self, obj: ir.Object, deps: list[str]) -> None:
+        """The AT track's references: E210, E212 and W502, and the causality graph's edges."""
+        name = obj.name
+        first = self.first
+        used = self.used
+        for st in obj.track:
+            pos = st.position
+            if pos is not None and pos.__class__ is ir.RefPosition:
+                target = first.get(pos.target.name)  # type: ignore[union-attr]
+                if target is None:
+                    self.resolve(pos.target, (pos.span, st.span, obj.span))  # type: ignore[union-attr]
+                else:
+                    deps.append(target.name)
+                    if target.name != name:
+                        used.add(target.name)
             la = st.look_at
             if la is not None:
                 target = first.get(la.target.name)
@@ -367,8 +555,12 @@ class _Checker:
                 self.err("E405", f"texture scale is not finite ({st.scale})", at)
             elif st.scale <= 0:
                 self.err("E404", f"texture scale must be positive, got {_num(st.scale)}", at)
+
+    def check_pictures(self, obj: ir.Object) -> None:
+        """E403 for picture files: the disk can change between two checks, so never cached."""
+        for st in obj.surface:
             if st.kind == "picture" and st.picture:
-                self.check_picture(st.picture, at)
+                self.check_picture(st.picture, (st.span, obj.span))
 
     def check_picture(self, path: str, at: Where) -> None:
         full = path
@@ -507,13 +699,34 @@ class _Checker:
                           "emission (add a light, or use 'shading wireframe')",
                           (s.span, objs[0].span))
 
-    def check_unused_keys(self) -> None:
+    def check_unused_keys(self, keys: set[str]) -> None:
+        """W504 for each declared key (`keys`: the first declarations whose kind is a key) never used."""
         used = self.used
-        for name, obj in self.first.items():
+        first = self.first
+        for name in keys - used:
+            obj = first[name]
             own_parent = obj.parent is not None and obj.parent.name == name  # E213 already says it
-            if name not in used and kinds.by_name(obj.geometry.kind).key and not own_parent:
+            if not own_parent:
                 self.warn("W504", f"key '{name}' is never used (no p, l, parent or cut refers to it)",
                           (obj.name_span, obj.span))
+
+
+def _names(obj: ir.Object) -> tuple[str, ...]:
+    """The names `obj` refers to, as `reference_checks` reads them: parent, then per state p, l."""
+    out = [obj.parent.name] if obj.parent is not None else []
+    for st in obj.track:
+        pos = st.position
+        if pos is not None and pos.__class__ is ir.RefPosition:
+            out.append(pos.target.name)  # type: ignore[union-attr]
+        if st.look_at is not None:
+            out.append(st.look_at.target.name)
+    return tuple(out)
+
+
+def _same(a: tuple, b: tuple) -> bool:
+    """The same declarations (identity) and the same hints, name by name."""
+    return len(a) == len(b) and all(
+        x is y or (x.__class__ is str and x == y) for x, y in zip(a, b, strict=True))
 
 
 def _vertical_path(g: ir.Geometry) -> bool:

@@ -12,7 +12,7 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 
 from fdd_lang import ir
-from fdd_lang.checks import check_scene
+from fdd_lang.checks import CheckCache, check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, LineCache, normalize
@@ -179,10 +179,6 @@ def _sorted(diags: list[Diagnostic]) -> tuple[Diagnostic, ...]:
     return tuple(out)
 
 
-def _semantic(scene: ir.Scene) -> list[Diagnostic]:
-    return list(check_scene(scene))
-
-
 class IncrementalParser:
     """Compiles successive versions of one document; only changed statements are parsed again.
 
@@ -216,6 +212,7 @@ class IncrementalParser:
         self._includes: dict[str, tuple[Hashable, DocumentParser, SourceFile]] = {}
         self.one_shot = one_shot  # compile_text: keep no caches for a next version (less peak memory)
         self._lowered: dict = {}
+        self._checked = CheckCache()  # per-object check results, for the next version
         #: the parsed main file of the last update, and the included files it read (by path)
         self.source: SourceFile | None = None
         self.included: dict[str, SourceFile] = {}
@@ -254,10 +251,15 @@ class IncrementalParser:
             low = Lowering(self._load, self._lowered, picture=self.project.picture)
             low.lower_file(src, main)
             scene = low.scene(self.file)
-            self._lowered = low.new_cache
             self.doc.stats.lowered = low.lowered
+            if self.one_shot:
+                checked = CheckCache()
+            else:
+                self._lowered = low.new_cache
+                checked = self._checked
+                checked.moved = low.moved
             diags = list(low.diags)
-            diags.extend(_semantic(scene))
+            diags.extend(check_scene(scene, checked))
             return CompileResult(scene, _sorted(diags))
 
 

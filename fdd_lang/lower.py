@@ -19,7 +19,7 @@ from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
-from fdd_lang.span import Pos, Span
+from fdd_lang.span import Pos, Span, shifted
 from fdd_lang.syntax import RSpan
 
 
@@ -51,10 +51,13 @@ class Lowering:
                  picture: Callable[[str], str] | None = None) -> None:
         self.loader = loader
         self.picture_check = picture  # raises SourceError for a picture outside the project (sources.py)
-        #: lowered objects by (file, statement key, line, environment, auto index): reused across
-        #: updates by the incremental parser, so an edit re-lowers only the statements it touched
+        #: lowered objects by (file, statement key, environment, auto index), with the line they
+        #: were lowered at: reused across updates by the incremental parser, so an edit re-lowers
+        #: only the statements it touched (a moved one is shifted)
         self.old_cache: dict = cache if cache is not None else {}
         self.new_cache: dict = {}
+        #: id(copy) -> (the cached object it copies, lines it moved, renamed): for checks.CheckCache
+        self.moved: dict[int, tuple[ir.Object, int, bool]] = {}
         self.env = 0  # a hash of the constants and displacements defined so far
         self.lowered = 0
         self.diags: list[Diagnostic] = []
@@ -165,22 +168,46 @@ class Lowering:
             )
 
     def cached_object(self, node: S.Statement, unit: Unit) -> None:
-        """Lower an object statement, or reuse its objects and diagnostics from the last update."""
+        """Lower an object statement, or reuse its objects and diagnostics from the last update.
+
+        The key holds no line: a statement that only moved is reused with its spans shifted
+        (span.shifted). Nor does it hold a classic statement's auto-name index: a classic object
+        whose number changed (a classic line was inserted above it) is reused renamed, when its
+        statement had no diagnostic (a message may name the object). `moved` records each copy's
+        original, for the checks' cache.
+        """
+        n: int | None = None
         if type(node) is S.ClassicNew:
             gen = kinds.by_generator(node.generator)  # type: ignore[union-attr]
             kind = gen.name if gen is not None else ""
             n = self.auto_count.get(kind, 0) + 1
-            key = (self.file, unit.key, unit.line, None, kind, n)
+            key = (self.file, unit.key, None, kind)
         else:
-            key = (self.file, unit.key, unit.line, self.env)
+            key = (self.file, unit.key, self.env)
         hit = self.new_cache.get(key) or self.old_cache.get(key)
+        if hit is not None and hit[3] != n and hit[1]:
+            hit = None
         if hit is None:
             n_obj, n_diag = len(self.objects), len(self.diags)
             self.guarded(node)
             self.lowered += 1
-            hit = (tuple(self.objects[n_obj:]), tuple(self.diags[n_diag:]))
+            hit = (tuple(self.objects[n_obj:]), tuple(self.diags[n_diag:]), unit.line, n)
         else:
-            for o in hit[0]:
+            lines = unit.line - hit[2]
+            renamed = hit[3] != n
+            objs = hit[0]
+            if lines or renamed:
+                copies = []
+                for o in objs:
+                    c = shifted(o, lines)
+                    if renamed and o.auto_named:
+                        k = kinds.by_name(o.kind)
+                        c = replace(c, name=f"{k.prefix}_{self.auto_count.get(o.kind, 0) + 1}")
+                    self.moved[id(c)] = (o, lines, renamed)
+                    copies.append(c)
+                objs = tuple(copies)
+                hit = (objs, tuple(shifted(d, lines) for d in hit[1]), unit.line, n)
+            for o in objs:
                 if o.auto_named:
                     self.auto_count[o.kind] = self.auto_count.get(o.kind, 0) + 1
                     self.auto.append(len(self.objects))

@@ -6,8 +6,10 @@ language server converts columns to UTF-16 itself.
 
 from __future__ import annotations
 
-from dataclasses import MISSING, dataclass, fields
-from typing import TypeVar
+from collections.abc import Callable
+from dataclasses import MISSING, dataclass, fields, is_dataclass
+from types import UnionType
+from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_hints
 
 T = TypeVar("T", bound=type)
 
@@ -82,3 +84,118 @@ class Span:
 
 
 NO_SPAN = Span("", Pos(0, 0), Pos(0, 0))
+
+
+def shift_span(s: Span, lines: int) -> Span:
+    """`s` moved down by `lines`; NO_SPAN (no place at all) stays where it is."""
+    if lines == 0 or (not s.file and s == NO_SPAN):
+        return s
+    st, en = s.start, s.end
+    return Span(s.file, Pos(st.line + lines, st.character), Pos(en.line + lines, en.character))
+
+
+
+# --------------------------------------------------------------------------- moving a lowered value
+
+_Shift = Callable[[Any, int], Any]
+_SCALARS = (int, float, str, bool, type(None), complex, bytes)
+_SHIFTS: dict[type, _Shift | None] = {t: None for t in _SCALARS}
+
+
+def shifted(value: Any, lines: int) -> Any:
+    """`value` (an IR node, or a tuple of them) with every span in it moved down by `lines`.
+
+    What the incremental compiler does to the objects of a statement that only moved (lines were
+    inserted or deleted above it) instead of lowering it again. Parts that cannot hold a span
+    (by their type hints) are shared, not copied. Works for any frozen dataclass (slotted or not)
+    whose fields hold scalars, spans, dataclasses and tuples of those; anything else (a list, a
+    dict, another object) raises TypeError rather than be left unmoved.
+    """
+    if lines == 0:
+        return value
+    f = _SHIFTS.get(value.__class__, MISSING)
+    if f is MISSING:
+        f = _shift_for(value.__class__)
+    return value if f is None else f(value, lines)
+
+
+def _shift_for(cls: type) -> _Shift | None:
+    if cls is Span:
+        f: _Shift | None = shift_span
+    elif cls is tuple:
+        f = _shift_tuple
+    elif is_dataclass(cls):
+        f = _dataclass_shift(cls)
+    elif issubclass(cls, _SCALARS):  # an enum of strings (Severity), a literal's subclass
+        f = None
+    else:
+        raise TypeError(f"cannot move a {cls.__name__} (not a span, dataclass, tuple or scalar)")
+    _SHIFTS[cls] = f
+    return f
+
+
+def _shift_tuple(t: tuple, lines: int) -> tuple:
+    if not t or t[0].__class__ in _SCALARS:  # IR tuples are homogeneous: numbers, points, names
+        return t
+    return tuple([shifted(x, lines) for x in t])
+
+
+def _holds_span(tp: Any, seen: set[type]) -> bool:
+    """Whether a value of type hint `tp` may contain a Span (True when the hint says too little)."""
+    if tp is Span or tp is Any:
+        return True
+    if tp in _SCALARS or tp is type(None):
+        return False
+    origin = get_origin(tp)
+    if origin is Literal:
+        return False
+    if origin is Union or origin is UnionType or origin is tuple:
+        return any(_holds_span(a, seen) for a in get_args(tp) if a is not Ellipsis)
+    if isinstance(tp, type):
+        if issubclass(tp, _SCALARS):
+            return False
+        if is_dataclass(tp):
+            if tp in seen:
+                return True
+            seen.add(tp)
+            hints = get_type_hints(tp)
+            return any(_holds_span(hints[f.name], seen) for f in fields(tp))
+    return True
+
+
+def _dataclass_shift(cls: type) -> _Shift | None:
+    """A shift function written for `cls`: its span fields moved, the rest copied (None: no spans).
+
+    A Span field is moved inline; any other field whose hint may hold a span goes through `shifted`.
+    """
+    hints = get_type_hints(cls)
+    flds = [f.name for f in fields(cls)]
+    moving = [n for n in flds if _holds_span(hints[n], {cls})]
+    if not moving:
+        return None
+    slotted = "__slots__" in cls.__dict__
+    env: dict[str, Any] = {"new": object.__new__, "cls": cls, "shifted": shifted, "Span": Span, "Pos": Pos,
+                           "NO_SPAN": NO_SPAN}
+    body = ["def shift(o, n):", "    c = new(cls)"]
+    if not slotted:
+        body.append("    d = c.__dict__")
+    for name in flds:
+        hint = hints[name]
+        if name not in moving:
+            value = f"o.{name}"
+        elif hint is Span:
+            body += [f"    v = o.{name}",
+                     "    if v.file or v != NO_SPAN:",
+                     "        a = v.start; b = v.end",
+                     "        v = Span(v.file, Pos(a.line + n, a.character), Pos(b.line + n, b.character))"]
+            value = "v"
+        else:
+            value = f"shifted(o.{name}, n)"
+        if slotted:
+            env[f"_s_{name}"] = cls.__dict__[name].__set__
+            body.append(f"    _s_{name}(c, {value})")
+        else:
+            body.append(f"    d[{name!r}] = {value}")
+    body.append("    return c")
+    exec("\n".join(body) + "\n", env)  # noqa: S102
+    return env["shift"]

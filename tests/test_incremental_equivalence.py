@@ -1,0 +1,154 @@
+"""Random edit sequences: every version the incremental compiler gives equals a compile from scratch.
+
+`IncrementalParser.update` reuses lines, statements, lowered objects (shifted when they only
+moved, renamed when a classic auto number changed) and per-object check results; none of that
+may show. After each edit the scene's JSON (every span included) and the diagnostics (ranges,
+messages, related information) must be exactly those of `compile_text` on the same text.
+"""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import pytest
+
+from fdd_lang import compile_text
+from fdd_lang.compiler import CompileResult, IncrementalParser
+
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.fdd"))
+
+#: lines an edit may insert: valid ones of both dialects, and ones that make each kind of finding
+POOL = [
+    'NEW "FDDObj.ReadSphere" 0.5 t( 0 1 C1 p 1 2 3 ) ( 2 3 C1 d "FDDDis.NewWheel" 0 0 1 2 )',
+    'NEW "FDDObj.ReadSphere" 0.7 t( 0 1 C1 p 1 2 3 ) ( 0.5 3 C1 p 0 0 0 )',  # E302 (names a line)
+    'NEW "FDDObj.ReadSphere" -1 t( 0 1 C1 p 1 2 3 )',  # E404 from the kind table
+    'NEW "FDDObj.ReadCylinder" 1 2 t( 3 1 C1 p 0 0 1 )',  # E301
+    'NEW "FDDObj.ReadSphere" 1 t( 2 3 C1 p 0 0 0 ) ( 0 1 C1 p 1 1 1 )',  # E303
+    "sphere s1 radius 0.5 { track { at 0 .. 1: p (1, 2, 1) at 2 .. 3: p (1, 0, 2) va 5 } }",  # E305
+    "sphere s2 radius 0.5 { track { at 0: p lamp l s1 target } }",
+    "sphere s1 radius 1",  # E211 when s1 exists
+    "key k at (0, 0, 0)",  # W504 while unused
+    "key k2 at (0, 0, 5)",
+    "sphere up radius 1 { track { at 0: p k l k2 target } }",  # W502: k2 straight above k
+    "sphere loop1 radius 1 in loop2",
+    "sphere loop2 radius 1 in loop1",  # E213
+    "sphere q1 radius 1 { track { at 0: p q2 } }",
+    "sphere q2 radius 1 { track { at 0: p q1 } }",  # E214
+    "sphere lost radius 1 in nowhere",  # E210
+    "sphere Lamp2 radius 1 in lamp2",  # E210 with a did-you-mean
+    "light lamp at (0, -5, 6)",
+    "light lamp2 at (0, 5, 6)",
+    "cut 1 lamp",  # E212
+    "let r = 2",
+    "let r = 3",
+    "sphere uses_r radius r",
+    "scene { duration 2 }",  # W503 for later states
+    "sphere pic radius 1 { surface { at 0: picture \"missing.png\" } }",  # E403
+    "sphere s3 radius 0.5 {",  # an open brace: the rest is one damaged statement
+    "}",
+    "  track { at 0: p (0, 0, 1) }",
+    "(* a comment",
+    "*)",
+    "@@@",
+    "",
+]
+
+
+def _lines_of(path: Path) -> list[str]:
+    return path.read_text(encoding="utf-8").split("\n")
+
+
+def _generated(seed: int) -> list[str]:
+    rnd = random.Random(seed)
+    out = ["light lamp at (0, -5, 6)"]
+    for i in range(30):
+        if rnd.random() < 0.5:
+            out.append(
+                f'NEW "FDDObj.ReadSphere" 0.{i % 9 + 1} t( 0 1 C1 p {i} {i % 7} 1 ) '
+                f'( 2 3 C1 d "FDDDis.NewWheel" 0 0 1 {i % 3 + 1} va 1 )'
+            )
+        else:
+            out.append(
+                f"sphere g{i} radius 0.5 {{ track {{ at 0 .. 1: p ({i}, {i % 7}, 1) "
+                f"d wheel((0, 0, 1), {i % 3 + 1}) at 2 .. 3: p (1, {i}, 2) va 1 }} }}"
+            )
+    return out
+
+
+def _edit(rnd: random.Random, lines: list[str], pool: list[str]) -> None:
+    """One random edit of `lines`, in place."""
+    op = rnd.choice(["insert", "insert", "delete", "change", "duplicate", "swap", "top", "block", "join"])
+    i = rnd.randrange(len(lines) + 1)
+    j = min(i, len(lines) - 1)
+    if op == "insert" or not lines:
+        lines.insert(i, rnd.choice(pool))
+    elif op == "delete":
+        del lines[j]
+    elif op == "change":
+        line = lines[j]
+        digits = [k for k, c in enumerate(line) if c.isdigit()]
+        if digits:
+            k = rnd.choice(digits)
+            lines[j] = line[:k] + str(rnd.randrange(10)) + line[k + 1 :]
+        else:
+            lines[j] = line + " "
+    elif op == "duplicate":
+        lines.insert(i, lines[j])
+    elif op == "swap" and j + 1 < len(lines):
+        lines[j], lines[j + 1] = lines[j + 1], lines[j]
+    elif op == "top":
+        lines.insert(0, rnd.choice(["", "(* moved *)", 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )']))
+    elif op == "block":  # move a block of lines elsewhere
+        k = min(len(lines), j + rnd.randrange(1, 6))
+        block = lines[j:k]
+        del lines[j:k]
+        at = rnd.randrange(len(lines) + 1)
+        lines[at:at] = block
+    elif op == "join" and j + 1 < len(lines):
+        lines[j : j + 2] = [lines[j] + " " + lines[j + 1]]
+
+
+def _same(inc: CompileResult, ref: CompileResult, text: str) -> None:
+    assert (inc.scene is None) == (ref.scene is None), text
+    if ref.scene is not None:
+        assert inc.scene.to_json() == ref.scene.to_json(), text  # spans included
+    assert inc.diagnostics == ref.diagnostics, text
+
+
+def _run(lines: list[str], file: str, seed: int, steps: int) -> None:
+    rnd = random.Random(seed)
+    base = str(Path(file).parent)
+    pool = POOL + [ln for ln in lines if ln.strip()]
+    ip = IncrementalParser(file, base)
+    for _ in range(steps):
+        text = "\n".join(lines)
+        _same(ip.update(text), compile_text(text, file, base_dir=base), text)
+        _edit(rnd, lines, pool)
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=lambda p: p.stem)
+def test_random_edits_of_an_example(example: Path) -> None:
+    _run(_lines_of(example), str(example), seed=len(example.name), steps=40)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_random_edits_of_a_generated_scene(seed: int, tmp_path: Path) -> None:
+    _run(_generated(seed), str(tmp_path / "gen.fdd"), seed=seed, steps=60)
+
+
+def test_an_inserted_line_moves_the_rest_without_lowering_it(tmp_path: Path) -> None:
+    """The work an inserted line costs: one statement parsed, nothing after it lowered again."""
+    lines = _generated(7)
+    ip = IncrementalParser(str(tmp_path / "m.fdd"), str(tmp_path))
+    ip.update("\n".join(lines))
+    lines.insert(10, "sphere fresh radius 1")
+    text = "\n".join(lines)
+    inc = ip.update(text)
+    assert ip.stats.reparsed == 1 and ip.stats.lowered == 1
+    _same(inc, compile_text(text, str(tmp_path / "m.fdd"), base_dir=str(tmp_path)), text)
+    lines.insert(5, 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )')  # later classic auto names shift
+    text = "\n".join(lines)
+    inc = ip.update(text)
+    assert ip.stats.lowered == 1
+    _same(inc, compile_text(text, str(tmp_path / "m.fdd"), base_dir=str(tmp_path)), text)

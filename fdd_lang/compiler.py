@@ -20,7 +20,7 @@ from fdd_lang.lower import Lowering, SourceFile, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
 from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Pos, Span
-from fdd_lang.statements import split, statement_text, statement_tokens
+from fdd_lang.statements import SplitMemo, split, statement_text, statement_tokens
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,7 @@ class DocumentParser:
         self.fast = fast
         self.lines = LineCache(fast)
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
+        self.split_memo = SplitMemo()
         self.stats = ParseStats()
 
     def parse(self, text: str, base_dir: str) -> SourceFile:
@@ -61,7 +62,7 @@ class DocumentParser:
         scans = self.lines.scan(lines)
         if self.fast:
             self.lines.unfast(lines, scans)
-        sp = split(scans)
+        sp = split(scans, self.split_memo)
         file = self.file
         old = self.cache
         new: dict[tuple[int, str], ParsedStatement] = {}
@@ -132,6 +133,7 @@ class DocumentParser:
         """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""
         self.lines = LineCache(self.fast)
         self.cache = {}
+        self.split_memo = SplitMemo()
 
     def _end_error(
         self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]

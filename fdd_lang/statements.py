@@ -24,7 +24,8 @@ from fdd_lang.lexer import (
 )
 
 __all__ = [
-    "HEADER_PREFIX", "Split", "Stmt", "is_statement_start", "split", "statement_text", "statement_tokens",
+    "HEADER_PREFIX", "LineSummary", "Split", "SplitMemo", "Stmt", "is_statement_start", "split",
+    "statement_text", "statement_tokens", "summarize",
 ]
 
 
@@ -45,12 +46,77 @@ class Split(NamedTuple):
     open_comment: tuple[int, int, int] | None  # (line, col, end) of a `(*` never closed
 
 
-def split(scans: list[LineScan]) -> Split:
+#: one line's part in the split, for a given bracket depth at its start: (first and last
+#: significant token before its first statement keyword or -1, -1; (first, last token) of each
+#: statement that starts on it; the depth at its end; the column of a terminating `~` or -1)
+LineSummary = tuple[int, int, tuple[tuple[int, int], ...], int, int]
+
+
+class SplitMemo:
+    """Line summaries kept between two splits of one document: a line whose scan (the lexer's
+    object, shared by every unchanged line) starts at the same depth is not walked again."""
+
+    def __init__(self) -> None:
+        self.old: dict[tuple[int, int], tuple[LineScan, LineSummary]] = {}
+        self.new: dict[tuple[int, int], tuple[LineScan, LineSummary]] = {}
+
+    def summary(self, scan: LineScan, depth: int) -> LineSummary:
+        key = (id(scan), depth)
+        hit = self.new.get(key) or self.old.get(key)
+        if hit is None or hit[0] is not scan:
+            hit = (scan, summarize(scan, depth))
+        self.new[key] = hit
+        return hit[1]
+
+    def rotate(self) -> None:
+        """After a split: keep only the summaries it used (the lines of the current version)."""
+        self.old, self.new = self.new, {}
+
+
+def summarize(scan: LineScan, depth: int) -> LineSummary:
+    """What `split` needs of one tokenized line that starts at bracket depth `depth`."""
+    pre_first = pre_last = -1
+    starts: list[list[int]] = []
+    first = True
+    tilde = -1
+    words = STATEMENT_WORDS
+    for ti, tok in enumerate(scan.tokens):
+        kind = tok.kind
+        if kind is COMMENT:
+            continue
+        if kind is PUNCT:
+            t = tok.text
+            if t == "(" or t == "{":
+                depth += 1
+            elif t == ")" or t == "}":
+                if depth:
+                    depth -= 1
+            elif t == "~" and (depth == 0 or first):
+                tilde = tok.col
+                break
+        elif (kind is WORD and tok.text in words) or (kind is DOTTED and tok.text.startswith(HEADER_PREFIX)):
+            if depth == 0 or first:
+                starts.append([ti, ti])
+                depth = 0
+                first = False
+                continue
+        if starts:
+            starts[-1][1] = ti
+        elif pre_first < 0:
+            pre_first = pre_last = ti
+        else:
+            pre_last = ti
+        first = False
+    return pre_first, pre_last, tuple((a, b) for a, b in starts), depth, tilde
+
+
+def split(scans: list[LineScan], memo: SplitMemo | None = None) -> Split:
+    """The statements of a file. With a `memo` (kept per document) unchanged lines are not walked."""
     stmts: list[Stmt] = []
     depth = 0
     cur: list[int] | None = None  # [line, index, end_line, end_index, junk]
     tilde = None
-    words = STATEMENT_WORDS
+    summary = memo.summary if memo is not None else summarize
     for li, scan in enumerate(scans):
         if scan.fast is not None:
             if cur is not None:
@@ -59,39 +125,24 @@ def split(scans: list[LineScan]) -> Split:
             stmts.append(Stmt(li, -1, li, -1, False, True))
             depth = 0
             continue
-        first = True
-        for ti, tok in enumerate(scan.tokens):
-            kind = tok.kind
-            if kind is COMMENT:
-                continue
-            if kind is PUNCT:
-                t = tok.text
-                if t == "(" or t == "{":
-                    depth += 1
-                elif t == ")" or t == "}":
-                    if depth:
-                        depth -= 1
-                elif t == "~" and (depth == 0 or first):
-                    tilde = (li, tok.col)
-                    break
-            elif (kind is WORD and tok.text in words) or (
-                kind is DOTTED and tok.text.startswith(HEADER_PREFIX)
-            ):
-                if depth == 0 or first:
-                    if cur is not None:
-                        stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
-                    cur = [li, ti, li, ti, 0]
-                    depth = 0
-                    first = False
-                    continue
+        if not scan.tokens:
+            continue
+        pre_first, pre_last, starts, depth, col = summary(scan, depth)
+        if pre_first >= 0:
             if cur is None:
-                cur = [li, ti, li, ti, 1]
+                cur = [li, pre_first, li, pre_last, 1]
             else:
                 cur[2] = li
-                cur[3] = ti
-            first = False
-        if tilde is not None:
+                cur[3] = pre_last
+        for ti, last in starts:
+            if cur is not None:
+                stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
+            cur = [li, ti, li, last, 0]
+        if col >= 0:
+            tilde = (li, col)
             break
+    if memo is not None:
+        memo.rotate()
     if cur is not None:
         stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
     open_comment = None

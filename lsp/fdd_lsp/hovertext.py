@@ -35,6 +35,14 @@ SWATCH = 96
 
 
 @dataclass(frozen=True)
+class PictureSizes:
+    """(width, height) in pixels of the object pictures (the `fdd.hover.*` settings)."""
+
+    timeline: tuple[int, int] = (timeline.WIDTH, timeline.HEIGHT)
+    path: tuple[int, int] = (pathview.WIDTH, pathview.HEIGHT)
+
+
+@dataclass(frozen=True)
 class Picture:
     key: tuple  # what it shows, within one document version
     alt: str
@@ -135,17 +143,18 @@ def surface_table(o: ir.Object, highlight: int | None = None) -> str:
 # --------------------------------------------------------------------------- pictures
 
 
-def object_pictures(scene: ir.Scene, name: str, duration: float, highlight: tuple[str, int] | None = None
-                    ) -> tuple[Picture, ...]:
+def object_pictures(scene: ir.Scene, name: str, duration: float, highlight: tuple[str, int] | None = None,
+                    sizes: PictureSizes = PictureSizes()) -> tuple[Picture, ...]:
     """The timeline strip and the path view of object `name` (`highlight`: ('at' | 'surface', i))."""
     obj = scene.object(name)
     assert obj is not None
     hl_at = highlight[1] if highlight is not None and highlight[0] == "at" else None
+    (tw, th), (pw, ph) = sizes.timeline, sizes.path
     return (
-        Picture(("timeline", name, highlight), f"timeline of {name}", (timeline.WIDTH, timeline.HEIGHT),
-                lambda: timeline.strip(obj, scene.cuts, duration, highlight)),
-        Picture(("path", name, hl_at), f"path of {name}", (pathview.WIDTH, pathview.HEIGHT),
-                lambda: pathview.path_view(scene, name, duration, hl_at).image),
+        Picture(("timeline", name, highlight, tw, th), f"timeline of {name}", (tw, th),
+                lambda: timeline.strip(obj, scene.cuts, duration, highlight, width=tw, height=th)),
+        Picture(("path", name, hl_at, pw, ph), f"path of {name}", (pw, ph),
+                lambda: pathview.path_view(scene, name, duration, hl_at, width=pw, height=ph).image),
     )
 
 
@@ -183,7 +192,7 @@ def _span(s: Span) -> tuple[Pos, Pos]:
     return s.start, s.end
 
 
-def _object(scene: ir.Scene, hit: ObjectHit, duration: float) -> HoverContent:
+def _object(scene: ir.Scene, hit: ObjectHit, duration: float, sizes: PictureSizes) -> HoverContent:
     o = hit.obj
     head = f"**`{o.name}`** · {o.kind}"
     geo = _geometry(o)
@@ -204,7 +213,7 @@ def _object(scene: ir.Scene, hit: ObjectHit, duration: float) -> HoverContent:
     span = hit.word.span if hit.word is not None else None
     caption = ("timeline 0–" + _n(duration) + " s: AT states (top), surface states, cuts (red) · "
                "path: keys numbered, parent's axes x/y/z red/green/blue")
-    return HoverContent(_md(lines), object_pictures(scene, o.name, duration), span, caption)
+    return HoverContent(_md(lines), object_pictures(scene, o.name, duration, sizes=sizes), span, caption)
 
 
 def _world_rows(scene: ir.Scene, o: ir.Object, times: list[float]) -> str:
@@ -224,7 +233,7 @@ def _world_rows(scene: ir.Scene, o: ir.Object, times: list[float]) -> str:
     return "\n".join(rows)
 
 
-def _state(scene: ir.Scene, hit: StateHit, duration: float) -> HoverContent:
+def _state(scene: ir.Scene, hit: StateHit, duration: float, sizes: PictureSizes) -> HoverContent:
     o, st = hit.obj, hit.state
     span = _span(st.span)
     times = [st.ta] if st.tb == st.ta else [st.ta, st.tb]
@@ -238,7 +247,7 @@ def _state(scene: ir.Scene, hit: StateHit, duration: float) -> HoverContent:
         lines.append(_surface_what(st))
     lines += ["", _world_rows(scene, o, times)]
     pics = [scene_picture(scene, t, o.name) for t in times]
-    pics.append(object_pictures(scene, o.name, duration, (hit.track, hit.index))[0])
+    pics.append(object_pictures(scene, o.name, duration, (hit.track, hit.index), sizes)[0])
     caption = f"`{o.name}` highlighted, from the active camera · timeline: this state highlighted"
     return HoverContent(_md(lines), tuple(pics), span, caption)
 
@@ -283,15 +292,16 @@ def _number(hit: NumberHit) -> HoverContent:
     return HoverContent(f"**{hit.role}** — {hit.where}", (), hit.word.span)
 
 
-def hover_content(scene: ir.Scene, file: str, lines: list[str], pos: Pos, duration: float
-                  ) -> HoverContent | None:
+def hover_content(scene: ir.Scene, file: str, lines: list[str], pos: Pos, duration: float,
+                  sizes: PictureSizes = PictureSizes()) -> HoverContent | None:
+    """What a hover at `pos` shows; `sizes` are the object pictures' sizes (the server's settings)."""
     hit: Hit | None = locate(scene, file, lines, pos)
     if hit is None:
         return None
     if isinstance(hit, ObjectHit):
-        return _object(scene, hit, duration)
+        return _object(scene, hit, duration, sizes)
     if isinstance(hit, StateHit):
-        return _state(scene, hit, duration)
+        return _state(scene, hit, duration, sizes)
     if isinstance(hit, CutHit):
         return _cut(scene, hit)
     if isinstance(hit, DisplacementHit):

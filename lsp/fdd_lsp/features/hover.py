@@ -12,7 +12,7 @@ from fdd_engine.time import scene_duration
 from fdd_lang.lexer import normalize
 from fdd_lang.span import Span
 from fdd_lsp.hovercache import ImageCache, Prewarmer, Stale
-from fdd_lsp.hovertext import HoverContent, hover_content
+from fdd_lsp.hovertext import HoverContent, PictureSizes, hover_content
 from fdd_lsp.positions import from_client_position, span_to_range
 
 if TYPE_CHECKING:
@@ -23,8 +23,8 @@ if TYPE_CHECKING:
 WAIT_S = 0.25
 
 
-def _content(a: Analysis, lines: list[str], pos) -> HoverContent | None:
-    return hover_content(a.scene, a.path, lines, pos, scene_duration(a.scene))
+def _content(a: Analysis, lines: list[str], pos, sizes: PictureSizes) -> HoverContent | None:
+    return hover_content(a.scene, a.path, lines, pos, scene_duration(a.scene), sizes)
 
 
 def markdown(content: HoverContent, uris: list[str | None], errors: tuple[str, ...] = ()) -> str:
@@ -69,7 +69,9 @@ def register(server: FddServer) -> None:
         lines = normalize(a.text).split("\n")
         codec = ls.workspace.position_codec
         pos = from_client_position(lines, params.position, codec)
-        content = await loop.run_in_executor(None, _content, a, lines, pos)
+        cfg = ls.settings
+        sizes = PictureSizes(cfg.hover_timeline_size, cfg.hover_path_size)
+        content = await loop.run_in_executor(None, _content, a, lines, pos, sizes)
         if content is None:
             return None
         futures = [cache.request(uri, a.version, p) for p in content.pictures]
@@ -81,7 +83,7 @@ def register(server: FddServer) -> None:
         errors = tuple(str(f.exception()) for f in done
                        if f.exception() is not None and not isinstance(f.exception(), Stale))
         if content.pictures:
-            warm.remember_hover(uri, lambda b, pos=pos: _pictures(b, pos))
+            warm.remember_hover(uri, lambda b, pos=pos, sizes=sizes: _pictures(b, pos, sizes))
         rng = None
         if content.span is not None:
             rng = span_to_range(lines, Span(a.path, *content.span), codec)
@@ -89,9 +91,9 @@ def register(server: FddServer) -> None:
         return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, value), rng)
 
 
-def _pictures(a: Analysis, pos) -> tuple:
+def _pictures(a: Analysis, pos, sizes: PictureSizes) -> tuple:
     """The pictures of a hover at `pos` in another version of the document (for pre-warming)."""
     if a.scene is None:
         return ()
-    c = _content(a, normalize(a.text).split("\n"), pos)
+    c = _content(a, normalize(a.text).split("\n"), pos, sizes)
     return c.pictures if c is not None else ()

@@ -7,8 +7,8 @@ import pytest
 import pytest_lsp
 from fdd_lsp import canvas, timeline
 from lsp_session import CONFIG, FddClient, start
-from lspview_client import EXAMPLES, decode_png, hover_until_images, images, open_doc
 from lsprotocol import types
+from lspview_client import EXAMPLES, decode_png, hover_until_images, images, open_doc
 
 pytestmark = pytest.mark.asyncio
 
@@ -27,7 +27,8 @@ async def _sizes(client: FddClient, uri: str) -> dict[str, tuple[int, ...]]:
 
 async def test_hover_picture_sizes_come_from_the_settings(client: FddClient):
     uri = open_doc(client, EXAMPLES / "thesis_demo.fdd")
-    assert await _sizes(client, uri) == {"timeline of sphere_1": (72, 480, 3), "path of sphere_1": (200, 320, 3)}
+    default = {"timeline of sphere_1": (72, 480, 3), "path of sphere_1": (200, 320, 3)}
+    assert await _sizes(client, uri) == default
     client.set_configuration({"hover": {"timelineSize": [600, 90], "pathSize": [160, 100]}}, section="fdd")
     client.workspace_did_change_configuration(types.DidChangeConfigurationParams(settings=None))
     want = {"timeline of sphere_1": (90, 600, 3), "path of sphere_1": (100, 160, 3)}

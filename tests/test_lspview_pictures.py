@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 import pytest
-from fdd_lsp import canvas, catalog, pathview, png, snapshot, timeline
+from fdd_lsp import canvas, pathview, png, snapshot, timeline, vocabulary
 from fdd_lsp.hovercache import ImageCache, Prewarmer, Stale
 from fdd_lsp.hovertext import Picture, hover_content, texture_swatch
 from fdd_lsp.locate import NumberHit, ObjectHit, classic_roles, locate, tokens
@@ -94,20 +94,24 @@ def test_fitted_view_sees_every_point():
 
 def test_vocabulary_documents_every_registry_entry():
     for gen in registry.PRIMITIVES:
-        e = catalog.generator(gen)
-        assert e is not None and e.doc and e.params == registry.PRIMITIVES[gen].params
+        e = vocabulary.generator(gen)
+        assert e is not None and e.doc and e.names == registry.PRIMITIVES[gen].params
     for gen, d in registry.CLASSIC_DISPLACEMENTS.items():
-        assert catalog.generator(f'"{gen}"').params == catalog.flat_params(d)
+        e = vocabulary.generator(f'"{gen}"')
+        assert e.what == "classic displacement" and e.names == e.flat_names
+        assert len(e.flat_names) == sum(3 if s == "v" else 1 for s in d.signature)
+        ext = next(n for n, x in registry.DISPLACEMENTS.items() if x.kind == d.kind)
+        assert vocabulary.displacement_params(ext) == e.flat_names  # one naming in both dialects
     for name in registry.DISPLACEMENTS:
-        assert catalog.displacement(name).doc
+        assert vocabulary.displacement(name).doc
     for name in registry.TEXTURES:
-        e = catalog.texture(name)
+        e = vocabulary.texture(name)
         assert e is not None and len(e.doc) > 20
         sw = texture_swatch(name, 1.0)
         assert sw.shape == (96, 96, 3) and np.ptp(sw) > 0.1, name
     for kind in (*registry.OBJECT_PARAMS, "hermite", "bspline", "parabola"):
-        assert catalog.kind(kind) is not None
-    assert catalog.texture("plaid") is None and catalog.generator("FDDObj.ReadTorus") is None
+        assert vocabulary.kind(kind) is not None
+    assert vocabulary.texture("plaid") is None and vocabulary.generator("FDDObj.ReadTorus") is None
 
 
 def test_classic_roles_of_every_number():

@@ -18,7 +18,8 @@ from fdd_engine.time import EvalError, evaluate_objects
 from fdd_engine.time.rotations import log
 from fdd_lang import ir
 from fdd_lang.span import Pos, Span
-from fdd_lsp import catalog, pathview, snapshot, timeline
+from fdd_lsp import pathview, snapshot, timeline
+from fdd_lsp import vocabulary as V
 from fdd_lsp.locate import (
     CutHit,
     DisplacementHit,
@@ -199,8 +200,8 @@ def _object(scene: ir.Scene, hit: ObjectHit, duration: float, sizes: PictureSize
     if geo:
         head += f" ({geo})"
     lines = [head]
-    entry = catalog.generator(o.generator) if o.generator else None
-    kind = catalog.kind(o.kind)
+    entry = V.generator(o.generator) if o.generator else None
+    kind = V.kind(o.kind)
     if entry is not None:
         lines.append(f"classic `{o.generator}`{', auto-named' if o.auto_named else ''}: {entry.doc}")
     elif kind is not None:
@@ -267,10 +268,10 @@ def _cut(scene: ir.Scene, hit: CutHit) -> HoverContent:
 def _displacement(hit: DisplacementHit) -> HoverContent:
     e = hit.entry
     lines = [f"**{e.name}** · {e.what}", e.doc[0].upper() + e.doc[1:], "",
-             "Parameters: " + ", ".join(f"`{p}`" for p in e.params)]
+             "Parameters: " + ", ".join(f"`{p}`" for p in e.names)]
     d = hit.displacement
     if d is not None:
-        names = catalog.displacement_params(d.generator or d.kind) or ()
+        names = V.displacement_params(d.generator or d.kind) or ()
         lines.append("Here: " + ", ".join(f"{n} = {_n(v)}" for n, v in zip(names, d.params, strict=False)))
     return HoverContent(_md(lines), (), hit.word.span)
 

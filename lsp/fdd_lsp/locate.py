@@ -14,7 +14,7 @@ from fdd_lang import ir
 from fdd_lang.keywords import STATEMENT_WORDS
 from fdd_lang.lexer import COMMENT, DOTTED, NUMBER, PUNCT, STRING, WORD, LineTok, scan_line
 from fdd_lang.span import Pos, Span
-from fdd_lsp import catalog
+from fdd_lsp import vocabulary as V
 
 OBJECT_WORDS = frozenset({"sphere", "cylinder", "plane", "light", "camera", "key", "curve", "chain"})
 
@@ -45,7 +45,7 @@ class StateHit:
 
 @dataclass(frozen=True)
 class DisplacementHit:
-    entry: catalog.Entry
+    entry: V.Entry
     word: Tok
     displacement: ir.Displacement | None  # the IR entry when the cursor is in a state
 
@@ -61,7 +61,7 @@ class StackHit:
 
 @dataclass(frozen=True)
 class TextureHit:
-    entry: catalog.Entry
+    entry: V.Entry
     word: Tok
     scale: float
 
@@ -149,7 +149,7 @@ def _outside_objects(lines: list[str], pos: Pos) -> Hit | None:
         return None
     t = toks[i]
     nxt = toks[i + 1].tok.text if i + 1 < len(toks) else None
-    entry = catalog.displacement(t.tok.text) if t.tok.kind is WORD and nxt == "(" else None
+    entry = V.displacement(t.tok.text) if t.tok.kind is WORD and nxt == "(" else None
     return DisplacementHit(entry, t, None) if entry is not None else None
 
 
@@ -171,13 +171,13 @@ def _word_hit(scene: ir.Scene, obj: ir.Object, toks: list[Tok], i: int, pos: Pos
         return ObjectHit(obj, t)
     prev = toks[i - 1].tok.text if i > 0 else None
     if kind is WORD and prev == "texture":
-        entry = catalog.texture(text)
+        entry = V.texture(text)
         if entry is not None:
             return TextureHit(entry, t, _texture_scale(obj, file, pos))
     if kind in (STRING, DOTTED) or kind is WORD:
-        entry = catalog.generator(text) if kind is not WORD else None
+        entry = V.generator(text) if kind is not WORD else None
         if entry is None and kind is WORD and prev == "d":
-            entry = catalog.displacement(text)
+            entry = V.displacement(text)
         if entry is not None and entry.what != "classic generator":
             return DisplacementHit(entry, t, _displacement_at(obj, file, pos))
         if entry is None and kind is WORD and prev == "d":
@@ -239,7 +239,7 @@ def classic_roles(toks: list[Tok]) -> dict[int, tuple[str, str]]:
         return roles
     gen = toks[i].tok.text.strip('"')
     i += 1
-    params = catalog.primitive_params(gen) or ()
+    params = V.primitive_params(gen) or ()
     if params == ("tips",):
         where = f"parameter of {gen}"
         nxt = take(i, "tips (number of points)", where)
@@ -290,7 +290,7 @@ def classic_roles(toks: list[Tok]) -> dict[int, tuple[str, str]]:
             elif word == "d" and i < n:
                 dgen = toks[i].tok.text.strip('"')
                 i += 1
-                for p in catalog.displacement_params(dgen) or ():
+                for p in V.displacement_params(dgen) or ():
                     nxt = take(i, f"{p} of {dgen}", where)
                     if nxt is None:
                         break

@@ -1,8 +1,10 @@
 """Everything the server knows about the language's words, read from ONE place.
 
 Kinds, parameters, generators, displacements, textures and reserved words come from
-`fdd_lang.registry` and `fdd_lang.keywords` today; every feature of the server reads them through
-this module only, so that switching to a per-kind table (`fdd_lang.kinds`) is a change here alone.
+`fdd_lang.kinds` (the descriptions), `fdd_lang.registry` (the signatures) and `fdd_lang.keywords`;
+every feature of the server reads them through this module only: completion, signature help,
+inlay hints, semantic tokens and code actions through `entry`/`entries`, the hover through
+`kind`, `generator`, `displacement`, `texture` and the flat parameter names.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from fdd_engine.render.textures import TEXTURE_DIMS
 from fdd_lang import keywords as K
 from fdd_lang import kinds
 from fdd_lang import registry as R
@@ -48,6 +51,11 @@ class Param:
     doc: str
 
 
+#: what each category is called in a hover's title
+_WHAT = {"kind": "object kind", "generator": "classic generator", "displacement": "displacement",
+         "classic-displacement": "classic displacement", "texture": "texture", "function": "function"}
+
+
 @dataclass(frozen=True)
 class Entry:
     """One word of the vocabulary: what it is, its parameters and a sentence about it."""
@@ -57,6 +65,28 @@ class Entry:
     params: tuple[Param, ...]
     doc: str
     kind: str = ""  # the IR kind a generator or displacement builds
+
+    @property
+    def name(self) -> str:
+        return self.word
+
+    @property
+    def what(self) -> str:
+        """The category as a hover says it ("classic displacement")."""
+        return _WHAT[self.category]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The parameter names in positional order, a vector as one name."""
+        return tuple(p.name for p in self.params)
+
+    @property
+    def flat_names(self) -> tuple[str, ...]:
+        """The names of the numbers as a classic list writes them (a vector's three: ax ay az)."""
+        out: list[str] = []
+        for p in self.params:
+            out.extend(_flat(p.name) if p.vector else (p.name,))
+        return tuple(out)
 
 
 _PARAM_DOCS = {
@@ -73,7 +103,18 @@ _PARAM_DOCS = {
     "turns": "full turns over the state's interval (eased)",
     "offset": "offset reached at the state's end (dx, dy, dz)",
     "degrees": "constant rotation angle in degrees",
+    "scale": "size of one repeat of the pattern",
 }
+
+#: the three numbers of a vector parameter, as classic lists and inlay hints name them
+_FLAT = {"axis": ("ax", "ay", "az"), "offset": ("dx", "dy", "dz")}
+
+
+def _flat(name: str) -> tuple[str, str, str]:
+    got = _FLAT.get(name)
+    return got if got is not None else (f"{name}.x", f"{name}.y", f"{name}.z")
+
+
 def _sentence(doc: str) -> str:
     return f"{doc[0].upper()}{doc[1:]}."
 
@@ -103,14 +144,17 @@ def _build() -> dict[tuple[str, str], Entry]:
         flat: list[Param] = []
         for s, n in zip(spec.signature, spec.names, strict=True):
             if s == "v":
-                flat.extend(Param(f"{n[0]}{c}", False, f"{_PARAM_DOCS[n]}: {c}") for c in "xyz")
+                flat.extend(Param(f, False, f"{_PARAM_DOCS[n]}: {c}")
+                            for f, c in zip(_flat(n), "xyz", strict=True))
             else:
                 flat.append(_param(n))
         out["classic-displacement", gen] = Entry(
             gen, "classic-displacement", tuple(flat), _DIS_DOCS[spec.kind], spec.kind
         )
     for t in R.TEXTURES:
-        out["texture", t] = Entry(t, "texture", (), f"Procedural texture: {_TEXTURE_DOCS[t]}.")
+        where = "(u, v)" if TEXTURE_DIMS[t] == 2 else "the object-space point"
+        doc = f"{_sentence(_TEXTURE_DOCS[t])} Reads {where}."
+        out["texture", t] = Entry(t, "texture", (_param("scale"),), doc)
     for f, (sig, _) in FUNCTIONS.items():
         args = ", ".join("a vector" if c == "v" else "a number" for c in sig)
         out["function", f] = Entry(f, "function", (), f"Built-in function `{f}` of {args}.")
@@ -154,3 +198,40 @@ CLASSIC_STATE_PARAMS: tuple[Param, ...] = (
     Param("tb", False, "the state's end time (s)"),
     Param("interpolation", False, "C0 or C1: how the track moves on toward the next state"),
 )
+
+
+# --------------------------------------------------------------------------- the hover's reads
+
+
+def kind(name: str) -> Entry | None:
+    """An object kind word of the extended language (`sphere`) or any IR geometry kind (`hermite`)."""
+    got = ENTRIES.get(("kind", name))
+    if got is None and name in _KIND_DOCS:  # a kind with no word of its own: no parameters to list
+        got = Entry(name, "kind", (), _KIND_DOCS[name], name)
+    return got
+
+
+def generator(name: str) -> Entry | None:
+    """A classic `NEW "FDDObj.Read…"` generator or a classic `d "FDDDis.New…"` displacement."""
+    name = name.strip('"')
+    return ENTRIES.get(("generator", name)) or ENTRIES.get(("classic-displacement", name))
+
+
+def displacement(name: str) -> Entry | None:
+    return ENTRIES.get(("displacement", name))
+
+
+def texture(name: str) -> Entry | None:
+    return ENTRIES.get(("texture", name))
+
+
+def displacement_params(kind_or_generator: str) -> tuple[str, ...] | None:
+    """The flat names of a displacement's numbers, given its extended name or classic generator."""
+    name = kind_or_generator.strip('"')
+    e = ENTRIES.get(("displacement", name)) or ENTRIES.get(("classic-displacement", name))
+    return e.flat_names if e is not None else None
+
+
+def primitive_params(generator_name: str) -> tuple[str, ...] | None:
+    e = ENTRIES.get(("generator", generator_name.strip('"')))
+    return e.names if e is not None else None

@@ -152,3 +152,29 @@ def test_an_inserted_line_moves_the_rest_without_lowering_it(tmp_path: Path) -> 
     inc = ip.update(text)
     assert ip.stats.lowered == 1
     _same(inc, compile_text(text, str(tmp_path / "m.fdd"), base_dir=str(tmp_path)), text)
+
+
+def test_random_edits_of_an_included_file(tmp_path: Path) -> None:
+    """Statements of an included file move and change too (the editor's unsaved text, via `reader`);
+    the same text on disk compiled from scratch gives the same result."""
+    rnd = random.Random(11)
+    main = tmp_path / "main.fdd"
+    inc = tmp_path / "inc.fdd"
+    main_lines = ['include "inc.fdd"', *(_generated(5)[1:8]), "sphere tail radius 1 in g3"]
+    inc_lines = _generated(6)
+    main.write_text("\n".join(main_lines), encoding="utf-8")
+    version = [0]
+
+    def reader(path: str):
+        assert path == str(inc)
+        return ("editor", version[0]), "\n".join(inc_lines)
+
+    ip = IncrementalParser(str(main), str(tmp_path), reader=reader)
+    for _ in range(40):
+        inc.write_text("\n".join(inc_lines), encoding="utf-8")
+        text = "\n".join(main_lines)
+        _same(ip.update(text), compile_text(text, str(main), base_dir=str(tmp_path)), text)
+        version[0] += 1
+        _edit(rnd, inc_lines, POOL + inc_lines)
+        if rnd.random() < 0.3:
+            _edit(rnd, main_lines, POOL)

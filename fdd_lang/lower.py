@@ -198,11 +198,13 @@ class Lowering:
             objs = hit[0]
             if lines or renamed:
                 copies = []
+                taken: dict[str, int] = {}  # auto names this statement gave so far, by kind
                 for o in objs:
                     c = shifted(o, lines)
                     if renamed and o.auto_named:
-                        k = kinds.by_name(o.kind)
-                        c = replace(c, name=f"{k.prefix}_{self.auto_count.get(o.kind, 0) + 1}")
+                        i = taken[o.kind] = taken.get(o.kind, 0) + 1
+                        prefix = kinds.by_name(o.kind).prefix
+                        c = replace(c, name=f"{prefix}_{self.auto_count.get(o.kind, 0) + i}")
                     self.moved[id(c)] = (o, lines, renamed)
                     copies.append(c)
                 objs = tuple(copies)

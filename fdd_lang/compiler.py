@@ -12,7 +12,7 @@ from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 
 from fdd_lang import ir
-from fdd_lang.checks import check_scene
+from fdd_lang.checks import CheckCache, check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, LineCache, normalize
@@ -20,7 +20,7 @@ from fdd_lang.lower import Lowering, SourceFile, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
 from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Pos, Span
-from fdd_lang.statements import split, statement_text, statement_tokens
+from fdd_lang.statements import SplitMemo, split, statement_text, statement_tokens
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,7 @@ class DocumentParser:
         self.fast = fast
         self.lines = LineCache(fast)
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
+        self.split_memo = SplitMemo()
         self.stats = ParseStats()
 
     def parse(self, text: str, base_dir: str) -> SourceFile:
@@ -61,7 +62,7 @@ class DocumentParser:
         scans = self.lines.scan(lines)
         if self.fast:
             self.lines.unfast(lines, scans)
-        sp = split(scans)
+        sp = split(scans, self.split_memo)
         file = self.file
         old = self.cache
         new: dict[tuple[int, str], ParsedStatement] = {}
@@ -132,6 +133,7 @@ class DocumentParser:
         """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""
         self.lines = LineCache(self.fast)
         self.cache = {}
+        self.split_memo = SplitMemo()
 
     def _end_error(
         self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]
@@ -179,10 +181,6 @@ def _sorted(diags: list[Diagnostic]) -> tuple[Diagnostic, ...]:
     return tuple(out)
 
 
-def _semantic(scene: ir.Scene) -> list[Diagnostic]:
-    return list(check_scene(scene))
-
-
 class IncrementalParser:
     """Compiles successive versions of one document; only changed statements are parsed again.
 
@@ -216,6 +214,7 @@ class IncrementalParser:
         self._includes: dict[str, tuple[Hashable, DocumentParser, SourceFile]] = {}
         self.one_shot = one_shot  # compile_text: keep no caches for a next version (less peak memory)
         self._lowered: dict = {}
+        self._checked = CheckCache()  # per-object check results, for the next version
         #: the parsed main file of the last update, and the included files it read (by path)
         self.source: SourceFile | None = None
         self.included: dict[str, SourceFile] = {}
@@ -254,10 +253,15 @@ class IncrementalParser:
             low = Lowering(self._load, self._lowered, picture=self.project.picture)
             low.lower_file(src, main)
             scene = low.scene(self.file)
-            self._lowered = low.new_cache
             self.doc.stats.lowered = low.lowered
+            if self.one_shot:
+                checked = CheckCache()
+            else:
+                self._lowered = low.new_cache
+                checked = self._checked
+                checked.moved = low.moved
             diags = list(low.diags)
-            diags.extend(_semantic(scene))
+            diags.extend(check_scene(scene, checked))
             return CompileResult(scene, _sorted(diags))
 
 

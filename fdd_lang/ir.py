@@ -74,6 +74,16 @@ class Plane:
 
 
 @dataclass(frozen=True)
+class Torus:
+    """A ring torus around the CS's z axis, centred on the origin: the circle of radius `radius` in the
+    xy-plane swept by a tube of radius `tube` (0 < tube < radius)."""
+
+    radius: float = 1.0
+    tube: float = 0.25
+    kind: Literal["torus"] = "torus"
+
+
+@dataclass(frozen=True)
 class Light:
     """A point light at the CS origin."""
 
@@ -125,7 +135,8 @@ class ParabolaChain:
     kind: Literal["parabola"] = "parabola"
 
 
-Geometry = Sphere | Cylinder | Plane | Light | Camera | Key | HermiteCurve | BSplineCurve | ParabolaChain
+Geometry = (Sphere | Cylinder | Plane | Torus | Light | Camera | Key | HermiteCurve | BSplineCurve
+            | ParabolaChain)
 #: Geometry kinds that are paths (curves `p NAME` follows): filled from the kind table
 #: (fdd_lang.kinds), which also registers every geometry class for JSON decoding.
 PATH_KINDS: set[str] = set()

@@ -294,6 +294,15 @@ def _check_parabola(g: Any, name: str) -> list[tuple[str, str]]:
     return out
 
 
+def _check_torus(g: Any, name: str) -> list[tuple[str, str]]:
+    """A ring torus only: a tube as wide as the ring or wider (a horn or spindle torus) would pass
+    through the axis, where (u, v) and the outline fold over."""
+    r, t = g.radius, g.tube
+    if positive(r) is None and positive(t) is None and not t < r:
+        return [("E404", f"torus tube of '{name}' must be less than its radius {_g(r)}, got {_g(t)}")]
+    return []
+
+
 def _one_second_per_arc(values: Mapping[str, Any]) -> tuple[float, ...]:
     """1 s per arc"""
     return (1.0,) * max(len(values["points"]) - 1, 0)
@@ -320,6 +329,11 @@ _BUILTIN: tuple[Kind, ...] = (
         Param("depth", "number", 2.0, _LEN, "extent along y", positive, "size"),
     ), "a bounded rectangle in the xy-plane, centred on the origin, normal +z",
         generator="FDDObj.ReadPlane", classic=Positional(()), drawable=True),
+    Kind("torus", ir.Torus, "torus", (
+        Param("radius", "number", 1.0, _LEN, "radius of the ring (the tube's centre circle) in the xy-plane",
+              positive, "radius"),
+        Param("tube", "number", 0.25, _LEN, "radius of the tube; less than `radius`", positive, "tube"),
+    ), "a ring torus around the z axis, centred on the origin", drawable=True, check=_check_torus),
     Kind("light", ir.Light, "light", (
         Param("color", "color", (1.0, 1.0, 1.0), "RGB", "colour of the light", colour, "color", "colour"),
         Param("intensity", "number", 1.0, "", "brightness factor", non_negative, "intensity"),

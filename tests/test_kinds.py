@@ -4,16 +4,15 @@ its IR class and its table entry.
 `missing_pieces(kind)` checks, for one kind, every piece of the language side: the IR knows its
 class, its keyword is reserved and in the grammar, extended and classic statements lower to it on
 every parser path, its value checks run, `scene_to_text` and `fddc fmt` round-trip it, and the
-docs table has its row. The torus below is defined only here and registered for one test at a
-time: it passes the same checks, and taking away any piece makes them name it.
+docs table has its row. The torus is the demonstration of a kind added through the table: its IR
+class and one entry (fdd_lang.kinds), nothing else on the language side; it passes the same checks,
+and taking away any piece makes them name it.
 """
 
 from __future__ import annotations
 
 import typing
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
 
 import pytest
 
@@ -28,46 +27,20 @@ ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "language.md"
 
 
-@dataclass(frozen=True)
-class Torus:
-    """A torus around the CS's z axis (test-only: it shows what a new kind needs)."""
-
-    major: float = 1.0
-    minor: float = 0.25
-    kind: Literal["torus"] = "torus"
-
-
-TORUS = kinds.Kind(
-    "torus",
-    Torus,
-    "torus",
-    (
-        kinds.Param("major", "number", 1.0, "scene units", "radius of the centre circle", kinds.positive,
-                    "major"),
-        kinds.Param("minor", "number", 0.25, "scene units", "radius of the tube", kinds.positive, "minor"),
-    ),
-    "a torus around the z axis",
-    generator="FDDObj.ReadTorus",
-    classic=kinds.Positional(("major", "minor")),
-    drawable=True,
-)
-
-
 @pytest.fixture
 def torus():
-    kinds.register(TORUS)
-    yield TORUS
-    kinds.unregister("torus")
+    return kinds.by_name("torus")
 
 
 def _compile(text: str, fast: bool):
     return IncrementalParser(fast=fast).update(text)
 
 
-def _sample_value(p: kinds.Param):
-    """A value other than the default, of the parameter's type."""
+def _sample_value(p: kinds.Param, i: int):
+    """A value other than the default, of the parameter's type; numbers fall with the parameter's
+    place i (a torus's tube must be less than its radius)."""
     if p.type in ("number",):
-        return 2.5
+        return 2.5 / (i + 1)
     if p.type == "integer":
         return 2
     if p.type in ("vector", "color"):
@@ -101,7 +74,7 @@ def _extended_text(kind: kinds.Kind) -> tuple[str, dict]:
     for word, params in kind.words().items():
         parts.append(word)
         for p in params:
-            v = _sample_value(p)
+            v = _sample_value(p, len(values))
             values[p.name] = v
             parts.append(vec(v) if isinstance(v, tuple) else num(v))
     return " ".join(parts) + "\n", values
@@ -235,40 +208,45 @@ def test_a_registered_torus_is_known_everywhere(torus):
 
 @pytest.mark.parametrize("fast", [True, False])
 def test_torus_statements_lower_to_the_torus_on_every_path(torus, fast):
-    text = 'torus t major 2 minor 0.5\nNEW "FDDObj.ReadTorus" 3 0.25 t( 0 0 C1 p 1 2 3 )\n'
+    text = "torus t radius 2 tube 0.5\ntorus u\n"
     r = _compile(text, fast)
     assert [d.code for d in r.diagnostics] == ["W501"]  # drawable, and no light: the role flag counts
     got = [(o.name, o.geometry) for o in r.scene.objects]
-    assert got == [("t", Torus(2.0, 0.5)), ("torus_1", Torus(3.0, 0.25))]
+    assert got == [("t", ir.Torus(2.0, 0.5)), ("u", ir.Torus(1.0, 0.25))]
     assert ir.Scene.loads(r.scene.dumps()) == r.scene
 
 
 def test_torus_round_trips_through_text_and_fmt(torus):
-    text = (
-        "torus t major 2 minor 0.5 {\n  track {\n    at 0: p (1, 0, 0)\n  }\n}\n"
-        'NEW "FDDObj.ReadTorus" 3 0.25 t\n'
-    )
+    text = "torus t radius 2 tube 0.5 {\n  track {\n    at 0: p (1, 0, 0)\n  }\n}\n"
     scene = _compile(text, True).scene
     out = scene_to_text(scene)
-    assert "torus t major 2 minor 0.5" in out and 'NEW "FDDObj.ReadTorus" 3 0.25 t' in out
+    assert "torus t radius 2 tube 0.5" in out
     assert _compile(out, True).scene == scene
     formatted, errors = format_text(text)
     assert errors == [] and formatted == text
 
 
 def test_torus_values_are_checked_and_its_mistakes_reported(torus):
-    r = _compile('torus t major -1\nNEW "FDDObj.ReadTorus" 1 t\ntorus u radius 2\n', True)
+    r = _compile("torus t radius -1\ntorus u radius 1 tube 2\ntorus v height 2\n", True)
     assert [(d.code, d.message) for d in r.diagnostics if d.is_error] == [
-        ("E404", "torus major of 't' must be positive, got -1"),
-        ("E204", "FDDObj.ReadTorus takes 2 parameters (major minor), got 1"),
-        ("E205", "a torus has no parameter 'radius' (it takes major, minor, at, rotate)"),
+        ("E404", "torus radius of 't' must be positive, got -1"),
+        ("E404", "torus tube of 'u' must be less than its radius 1, got 2"),
+        ("E205", "a torus has no parameter 'height' (it takes radius, tube, at, rotate)"),
     ]
 
 
-def test_an_unregistered_torus_is_unknown_again():
-    assert "torus" not in STATEMENT_WORDS and kinds.by_generator("FDDObj.ReadTorus") is None
-    r = _compile('NEW "FDDObj.ReadTorus" 2 0.5 t\n', True)
-    assert [d.code for d in r.diagnostics] == ["E201"]
+@pytest.fixture
+def no_torus(torus):
+    kinds.unregister("torus")
+    yield
+    kinds.register(torus)
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_an_unregistered_torus_is_unknown_again(no_torus, fast):
+    assert "torus" not in STATEMENT_WORDS and "Torus" not in ir._CLASSES
+    r = _compile("torus t radius 2 tube 0.5\n", fast)
+    assert [d.code for d in r.diagnostics] == ["E101"]
     with pytest.raises(kinds.UnknownKind):
         kinds.build("torus", {})
 
@@ -283,7 +261,8 @@ def _break_keyword(monkeypatch):
 
 
 def _break_grammar(monkeypatch):
-    monkeypatch.setattr(parser, "fill_grammar", lambda text: text)
+    fill = parser.fill_grammar  # as if the object rule were written by hand, without the torus
+    monkeypatch.setattr(parser, "fill_grammar", lambda text: fill(text).replace(" | TORUS", ""))
     monkeypatch.setattr(parser, "_LARK", None)
 
 
@@ -295,8 +274,9 @@ def _break_unparse(monkeypatch):
 
 
 def _break_checks(monkeypatch):
-    TORUS.validators  # noqa: B018 - computed once, then held by the entry
-    monkeypatch.setitem(TORUS.__dict__, "validators", ())
+    torus = kinds.by_name("torus")
+    torus.validators  # noqa: B018 - computed once, then held by the entry
+    monkeypatch.setitem(torus.__dict__, "validators", ())
 
 
 @pytest.mark.parametrize("brk,named", [
@@ -320,15 +300,15 @@ def test_taking_a_piece_away_is_named(torus, monkeypatch, brk, named):
 def test_registration_refuses_what_the_language_could_not_say():
     with pytest.raises(ValueError, match="already"):
         kinds.register(kinds.by_name("sphere"))
-    bad = kinds.Kind("blob", Torus, "blob", (), "wrong class")
+    bad = kinds.Kind("blob", ir.Torus, "blob", (), "wrong class")
     with pytest.raises(ValueError, match="kind must default to 'blob'"):
         kinds.register(bad)
-    two = kinds.Kind("torus", Torus, "torus", (
-        kinds.Param("major", "number", 1.0, word="radii"), kinds.Param("minor", "number", 1.0, word="radii")),
+    two = kinds.Kind("torus", ir.Torus, "torus", (
+        kinds.Param("radius", "number", 1.0, word="radii"), kinds.Param("tube", "number", 1.0, word="radii")),
         "two values for one word")
     with pytest.raises(ValueError, match="only 'size'"):
         kinds.register(two)
-    assert "torus" not in kinds.KINDS
+    assert kinds.by_name("torus") is not two
 
 
 def test_lookups_and_editor_data():

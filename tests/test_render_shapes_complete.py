@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import typing
 from dataclasses import dataclass
-from types import ModuleType
 
 import numpy as np
 import pytest
@@ -25,9 +24,9 @@ from fdd_engine.shapes import MODULES, NOT_DRAWN, SHAPES, UnknownKind, primitive
 from fdd_engine.shapes.layout import PI_KIND
 from fdd_lang import ir
 
-ANALYTIC = ("params", "local_bound", "intersect", "surface")
+ANALYTIC = ("params", "bounds", "intersect", "surface")
 IN_WORLD = ("build", "hit", "surface")
-COMMON = ("IR", "KINDS", "KERNEL_ID", "EXAMPLES", "outline", "mitsuba_nodes")
+COMMON = ("IR", "KINDS", "KERNEL_ID", "CONVEX", "EXAMPLES", "outline", "mitsuba_nodes")
 
 
 def geometry_classes() -> dict[str, type]:
@@ -49,31 +48,58 @@ def test_the_ir_geometry_union_and_the_scan_agree() -> None:
     assert set(KINDS.values()) == set(typing.get_args(ir.Geometry)), "ir.Geometry and the IR classes differ"
 
 
+def missing_engine_pieces(kind: str) -> list[str]:
+    """What of the engine side does not know IR geometry `kind` (empty: everything does), each
+    message naming the missing piece."""
+    drawn, other = kind in SHAPES, kind in NOT_DRAWN
+    if not (drawn or other):
+        return [f"IR geometry {KINDS[kind].__name__} (kind '{kind}') has no shape module in "
+                f"fdd_engine.shapes (MODULES) and is not listed in fdd_engine.shapes.NOT_DRAWN"]
+    if drawn and other:
+        return [f"kind '{kind}' is both in SHAPES and NOT_DRAWN"]
+    if other:
+        return []
+    module = SHAPES[kind]
+    name = module.__name__
+    out = [f"{name} lacks {a}" for a in COMMON if not hasattr(module, a)]
+    analytic = any(hasattr(module, a) for a in ANALYTIC if a != "surface")
+    kernel = ANALYTIC if analytic else IN_WORLD
+    out += [f"{name} lacks {a} (the kernel's functions)" for a in kernel if not hasattr(module, a)]
+    if out:
+        return out
+    classes = module.IR if isinstance(module.IR, tuple) else (module.IR,)
+    if KINDS[kind] not in classes:
+        out.append(f"{name}.IR does not include {KINDS[kind].__name__}")
+    if not any(g.kind == kind for g in module.EXAMPLES):
+        out.append(f"{name}.EXAMPLES has no '{kind}' geometry")
+    stem = "shapes/" + name.rsplit(".", 1)[1]
+    if stem not in jit_cache.JIT_MODULES:
+        out.append(f"'{stem}' is missing from render/jit_cache.JIT_MODULES")
+    return out
+
+
 @pytest.mark.parametrize("kind", sorted(KINDS))
 def test_every_ir_geometry_is_drawn_by_a_shape_module_or_handled_elsewhere(kind: str) -> None:
-    drawn, other = kind in SHAPES, kind in NOT_DRAWN
-    assert drawn or other, (f"IR geometry {KINDS[kind].__name__} (kind '{kind}') has no shape module in "
-                            f"fdd_engine.shapes (MODULES) and is not listed in fdd_engine.shapes.NOT_DRAWN")
-    assert not (drawn and other), f"kind '{kind}' is both in SHAPES and NOT_DRAWN"
+    assert missing_engine_pieces(kind) == []
 
 
-def _drawables() -> list[tuple[str, ModuleType]]:
-    return sorted((k, m) for k, m in SHAPES.items())
+@pytest.mark.parametrize(("piece", "named"), [
+    ("SHAPES", "has no shape module"),
+    *((a, f"torus lacks {a}") for a in (*COMMON, *ANALYTIC)),
+])
+def test_taking_a_piece_of_the_torus_away_is_named(piece: str, named: str,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """The torus (a real kind added through one module) shows what each piece is for: without any
+    one of them the completeness check fails, naming it."""
+    from fdd_engine.shapes import torus
 
-
-@pytest.mark.parametrize(("kind", "module"), _drawables())
-def test_each_shape_module_is_complete(kind: str, module: ModuleType) -> None:
-    name = module.__name__
-    missing = [a for a in COMMON if not hasattr(module, a)]
-    assert not missing, f"{name} lacks {', '.join(missing)}"
-    kernel = ANALYTIC if hasattr(module, "params") else IN_WORLD
-    missing = [a for a in kernel if not hasattr(module, a)]
-    assert not missing, f"{name} lacks {', '.join(missing)} (the kernel's functions)"
-    classes = module.IR if isinstance(module.IR, tuple) else (module.IR,)
-    assert KINDS[kind] in classes, f"{name}.IR does not include {KINDS[kind].__name__}"
-    assert any(g.kind == kind for g in module.EXAMPLES), f"{name}.EXAMPLES has no '{kind}' geometry"
-    stem = "shapes/" + name.rsplit(".", 1)[1]
-    assert stem in jit_cache.JIT_MODULES, f"'{stem}' is missing from render/jit_cache.JIT_MODULES"
+    assert missing_engine_pieces("torus") == []
+    if piece == "SHAPES":
+        monkeypatch.delitem(SHAPES, "torus")
+    else:
+        monkeypatch.delattr(torus, piece)
+    found = missing_engine_pieces("torus")
+    assert any(named in m for m in found), found
 
 
 def test_kernel_ids_are_distinct() -> None:
@@ -147,18 +173,18 @@ def test_the_kinds_not_drawn_have_their_own_handling() -> None:
 
 
 @dataclass(frozen=True)
-class Torus:
+class Blob:
     """A geometry the engine does not know."""
 
-    kind: str = "torus"
+    kind: str = "blob"
 
 
 def test_an_unknown_kind_raises_everywhere_and_never_becomes_a_default() -> None:
-    s = hm.state("t", Torus())  # type: ignore[arg-type]
+    s = hm.state("t", Blob())  # type: ignore[arg-type]
     frame = hm.frame([s], hm.camera_state((-6, -1, 2), (0, 0, 0.3)))
-    with pytest.raises(UnknownKind, match="'torus' has no shape module"):
+    with pytest.raises(UnknownKind, match="'blob' has no shape module"):
         primitives(frame.objects)
-    with pytest.raises(UnknownKind, match="'torus'"):
+    with pytest.raises(UnknownKind, match="'blob'"):
         object_segments(s, frame)
-    with pytest.raises(UnknownKind, match="'torus'"):
+    with pytest.raises(UnknownKind, match="'blob'"):
         frame_to_dict(frame, size=(16, 12), spp=1)

@@ -49,7 +49,7 @@ class ShapeBuilder(mitsuba_build.ShapeBuilder):
             return [("", {"type": "point", "position": point(w[:3, 3]), "intensity": rgb(rad)})]
         if isinstance(g, ir.Camera | ir.Key):
             return []
-        if isinstance(g, ir.Sphere | ir.Cylinder | ir.Plane) and is_degenerate(w[:3, :3]):
+        if g.kind not in ir.PATH_KINDS and is_degenerate(w[:3, :3]):  # paths are tubes in the world
             self.ctx.note("degenerate (flattened) transform: not exported")
             return []
         return shape_of(g.kind).mitsuba_nodes(self, s, w)

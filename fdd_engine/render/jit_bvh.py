@@ -35,48 +35,64 @@ STACK = 64
 _MARGIN = 1e-9
 
 
-def _enclosing(centres: Array, radii: Array) -> tuple[Array, float]:
-    """A sphere containing all the given spheres (centre of their bounding box), with a margin."""
-    lo = np.min(centres - radii[:, None], axis=0)
-    hi = np.max(centres + radii[:, None], axis=0)
-    c = 0.5 * (lo + hi)
-    r = float(np.max(np.linalg.norm(centres - c, axis=1) + radii))
-    return c, r * (1.0 + _MARGIN) + _MARGIN * (1.0 + float(np.max(np.abs(c))))
-
-
 def build(centres: Array, r2: Array) -> tuple[Array, IntArray, IntArray]:
-    """(node_f, node_i, order) over spheres (centres (N, 3), squared radii (N,))."""
+    """(node_f, node_i, order) over spheres (centres (N, 3), squared radii (N,)).
+
+    Built a level at a time with numpy over all the nodes of the level (no Python per node: 10,000
+    spheres have about 5,000 nodes): a node's sphere is centred on the bounding box of its spheres
+    and holds them all, with a margin; a node with more than LEAF_SIZE spheres splits at the median
+    of its centres along the axis where they spread most (ties by index, as a stable sort gives)."""
     n = len(r2)
     radii = np.sqrt(np.asarray(r2, dtype=np.float64))
-    node_f: list[list[float]] = []
-    node_i: list[list[int]] = []
-    order: list[int] = []
-
-    def node(idx: IntArray) -> int:
-        m = len(node_f)
-        if idx.size:
-            c, r = _enclosing(centres[idx], radii[idx])
-        else:
-            c, r = np.zeros(3), 0.0
-        node_f.append([float(c[0]), float(c[1]), float(c[2]), r * r])
-        node_i.append([len(order), 0, -1, -1])
-        if idx.size <= LEAF_SIZE:
-            order.extend(int(k) for k in idx)
-            node_i[m][1] = int(idx.size)
-            return m
-        spread = np.ptp(centres[idx], axis=0)
-        axis = int(np.argmax(spread))
-        half = idx.size // 2
-        part = np.argpartition(centres[idx, axis], half)
-        left = node(idx[part[:half]])
-        right = node(idx[part[half:]])
-        node_i[m][2], node_i[m][3] = left, right
-        return m
-
-    node(np.arange(n, dtype=np.int64))
-    return (np.ascontiguousarray(np.array(node_f, dtype=np.float64).reshape(-1, 4)),
-            np.ascontiguousarray(np.array(node_i, dtype=np.int64).reshape(-1, 4)),
-            np.ascontiguousarray(np.array(order, dtype=np.int64)))
+    centres = np.asarray(centres, dtype=np.float64).reshape(-1, 3)
+    cap = 2 * max(n, 1) + 1
+    node_f = np.zeros((cap, 4), dtype=np.float64)
+    node_i = np.zeros((cap, 4), dtype=np.int64)
+    node_i[:, 2:] = -1
+    order = np.arange(n, dtype=np.int64)
+    made = 1
+    # the nodes of one level, in order along `order`: first index, size, node id
+    starts = np.zeros(1, dtype=np.int64)
+    sizes = np.array([n], dtype=np.int64)
+    ids = np.zeros(1, dtype=np.int64)
+    if n == 0:
+        return node_f[:1].copy(), node_i[:1].copy(), order
+    while starts.size:
+        before = np.cumsum(sizes) - sizes  # each node's offset into this level's elements
+        seg = np.repeat(np.arange(starts.size), sizes)
+        pos = np.arange(int(sizes.sum())) + np.repeat(starts - before, sizes)
+        el = order[pos]
+        c, rr = centres[el], radii[el]
+        lo = np.minimum.reduceat(c - rr[:, None], before, axis=0)
+        hi = np.maximum.reduceat(c + rr[:, None], before, axis=0)
+        mid = 0.5 * (lo + hi)
+        reach = np.maximum.reduceat(np.linalg.norm(c - mid[seg], axis=1) + rr, before)
+        reach = reach * (1.0 + _MARGIN) + _MARGIN * (1.0 + np.max(np.abs(mid), axis=1))
+        node_f[ids, :3] = mid
+        node_f[ids, 3] = reach * reach
+        node_i[ids, 0] = starts
+        leaf = sizes <= LEAF_SIZE
+        node_i[ids[leaf], 1] = sizes[leaf]
+        inner = ~leaf
+        if not inner.any():
+            break
+        spread = np.maximum.reduceat(c, before, axis=0) - np.minimum.reduceat(c, before, axis=0)
+        axis = np.argmax(spread, axis=1)
+        mine = inner[seg]
+        key = c[np.flatnonzero(mine), axis[seg[mine]]]
+        sort = np.lexsort((key, seg[mine]))  # by node, then along its axis; stable
+        order[pos[mine]] = el[mine][sort]
+        k = int(inner.sum())
+        left = made + 2 * np.arange(k, dtype=np.int64)
+        node_i[ids[inner], 2] = left
+        node_i[ids[inner], 3] = left + 1
+        made += 2 * k
+        half = sizes[inner] // 2
+        starts = np.column_stack([starts[inner], starts[inner] + half]).reshape(-1)
+        sizes = np.column_stack([half, sizes[inner] - half]).reshape(-1)
+        ids = np.column_stack([left, left + 1]).reshape(-1)
+    return (np.ascontiguousarray(node_f[:made]), np.ascontiguousarray(node_i[:made]),
+            np.ascontiguousarray(order))
 
 
 @njit(inline="always", **JIT_OPTS)

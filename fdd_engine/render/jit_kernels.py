@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 from fdd_engine.render.jit_bvh import STACK, cone_candidates
 from fdd_engine.render.jit_options import JIT_OPTS
 from fdd_engine.render.jit_scene import SF_KD, SF_KE, SF_KS, SF_N, SF_SCALE, ST_PICTURE, ST_TEXTURE
-from fdd_engine.render.jit_shapes import TUBE, closest_bvh, intersect, occluded, surface
+from fdd_engine.render.jit_shapes import closest_bvh, intersect, occluded, surface
 from fdd_engine.render.jit_textures import picture, procedural
-from fdd_engine.shapes.layout import PF_W, PI_KIND, PI_STATE_A, PI_STATE_B
+from fdd_engine.shapes.layout import PF_W, PI_CONVEX, PI_STATE_A, PI_STATE_B
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -116,7 +116,7 @@ def shade(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, node
     # a light behind the surface (N·L <= 0) gives max(N·L, 0) = 0 and rv = 0, so it adds nothing
     # either (no shadow ray needed) unless a state that uses its specular term has n <= 0 (0⁰ = 1)
     back_adds_nothing = not reference and (not spec_a or na > 0.0) and (not spec_b or nb > 0.0)
-    convex = pi[k, PI_KIND] != TUBE
+    convex = pi[k, PI_CONVEX] != 0
     dr = dg = db = 0.0
     ar = ag = ab = 0.0
     br = bgr = bb = 0.0

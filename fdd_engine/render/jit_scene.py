@@ -11,6 +11,7 @@ non-finite camera or object parameters), whether or not a ray would have seen th
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +22,7 @@ from fdd_engine.render.camera import View
 from fdd_engine.render.errors import RenderError, where
 from fdd_engine.render.lights import FALLOFFS, point_lights
 from fdd_engine.render.textures import TEXTURE_DIMS, TEXTURE_NAMES, PictureCache, TextureError
-from fdd_engine.shapes import Primitive, plane
+from fdd_engine.shapes import Primitive, plane, tube
 from fdd_engine.shapes.layout import (
     CULL_ABS,
     CULL_REL,
@@ -38,6 +39,7 @@ from fdd_engine.shapes.layout import (
     PF_W,
     PI_CHUNK0,
     PI_COLS,
+    PI_CONVEX,
     PI_KIND,
     PI_NCHUNK,
     PI_NEEDS_UV,
@@ -140,16 +142,28 @@ def _needs_uv(kind: int, ident: int) -> bool:
     return kind == ST_PICTURE or (kind == ST_TEXTURE and TEXTURE_DIMS[TEXTURE_NAMES[ident]] == 2)
 
 
-def _cull_sphere(p: Primitive) -> tuple[Array, float]:
-    """Centre and squared radius of a world sphere that certainly contains every hit on p."""
-    if p.tube is not None:
-        centre, radius = np.asarray(p.tube.centre, dtype=np.float64), float(p.tube.bound)
-    else:
-        local, r = p.shape.local_bound(p.state.obj.geometry)
-        world = np.asarray(p.world, dtype=np.float64)
-        centre = world[:3, :3] @ local + world[:3, 3]
-        radius = r * float(np.linalg.norm(world[:3, :3], 2))
-    radius = radius * (1.0 + CULL_REL) + CULL_ABS * (1.0 + float(np.max(np.abs(centre))))
+def _cull_spheres(shapes: list[ModuleType], params: Array, worlds: Array, prims: list[Primitive]
+                  ) -> tuple[Array, Array]:
+    """Centres (N, 3) and squared radii (N,) of world spheres that certainly contain every hit on
+    each primitive: per kind its module's `bounds` over all its objects at once, carried to the
+    world and enlarged by the world matrix's largest stretch (one batched SVD), then a margin."""
+    n = len(prims)
+    centre = np.zeros((n, 3))
+    radius = np.zeros(n)
+    kinds: dict[ModuleType, list[int]] = {}
+    for k, shape in enumerate(shapes):
+        kinds.setdefault(shape, []).append(k)
+    for shape, rows in kinds.items():
+        idx = np.asarray(rows, dtype=np.int64)
+        if shape is tube:
+            centre[idx] = [np.asarray(prims[k].tube.centre, dtype=np.float64) for k in rows]  # type: ignore[union-attr]
+            radius[idx] = [float(prims[k].tube.bound) for k in rows]  # type: ignore[union-attr]
+            continue
+        local, r = shape.bounds(params[idx])
+        lin = worlds[idx, :3, :3]
+        centre[idx] = np.matmul(lin, local[:, :, None])[:, :, 0] + worlds[idx, :3, 3]
+        radius[idx] = r * np.linalg.norm(lin, 2, axis=(1, 2))
+    radius = radius * (1.0 + CULL_REL) + CULL_ABS * (1.0 + np.max(np.abs(centre), axis=1, initial=0.0))
     return centre, radius * radius
 
 
@@ -161,7 +175,9 @@ def _camera_row(view: View) -> Array:
 
 def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: PictureCache, falloff: str,
             background: tuple[float, float, float]) -> JitScene:
-    """Pack a frame for the kernels; RenderError for what they cannot draw."""
+    """Pack a frame for the kernels; RenderError for what they cannot draw. Python visits each
+    object once (its surface states, its shape's two parameters); the rest is numpy over all of
+    them (10,000 spheres: docs/render.md, "Packing")."""
     if falloff not in FALLOFF_CODES:
         raise RenderError(f"unknown light falloff '{falloff}' (known: {', '.join(FALLOFFS)})")
     states: dict[int, int] = {}
@@ -169,33 +185,51 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
     st_f: list[list[float]] = []
     pics: dict[str, int] = {}
     images: list[Array] = []
-    prim_i = np.zeros((len(prims), PI_COLS), dtype=np.int64)
-    prim_f = np.zeros((len(prims), PF_COLS), dtype=np.float64)
+    n = len(prims)
+    prim_i = np.zeros((n, PI_COLS), dtype=np.int64)
+    prim_f = np.zeros((n, PF_COLS), dtype=np.float64)
+    params = np.zeros((n, 2), dtype=np.float64)
+    blend_a = np.zeros(n, dtype=np.int64)
+    blend_b = np.full(n, -1, dtype=np.int64)
+    blend_w = np.zeros(n, dtype=np.float64)
+    shapes = [p.shape for p in prims]
+    for k, p in enumerate(prims):
+        assert p.index == k, "primitives are numbered in order"
+        blend = p.state.surface
+        blend_a[k] = _state_index(blend.a, states, st_i, st_f, pictures, pics, images)
+        if blend.b is not None and blend.w > 0.0:
+            blend_b[k] = _state_index(blend.b, states, st_i, st_f, pictures, pics, images)
+            blend_w[k] = float(np.clip(blend.w, 0.0, 1.0))
+        if p.tube is not None:
+            params[k, 0] = p.tube.radius
+        else:
+            params[k] = p.shape.params(p.state.obj.geometry)
+    needs_state = np.array([_needs_uv(kind, ident) for kind, ident in st_i], dtype=bool)
+    needs = np.zeros(n, dtype=bool)
+    if n:
+        needs = needs_state[blend_a] | ((blend_b >= 0) & needs_state[np.maximum(blend_b, 0)])
+    prim_i[:, PI_KIND] = [shape.KERNEL_ID for shape in shapes]
+    prim_i[:, PI_STATE_A] = blend_a
+    prim_i[:, PI_STATE_B] = blend_b
+    prim_i[:, PI_NEEDS_UV] = needs
+    prim_i[:, PI_CONVEX] = [shape.CONVEX for shape in shapes]
+    worlds = np.array([p.world for p in prims], dtype=np.float64).reshape(n, 4, 4)
+    inv = np.array([p.inverse for p in prims], dtype=np.float64).reshape(n, 4, 4)
+    prim_f[:, :12] = inv[:, :3, :4].reshape(n, 12)
+    prim_f[:, PF_W] = blend_w
+    prim_f[:, PF_P0] = params[:, 0]
+    prim_f[:, PF_P1] = params[:, 1]
+    centre, r2 = _cull_spheres(shapes, params, worlds, prims)
+    prim_f[:, PF_CX:PF_CX + 3] = centre
+    prim_f[:, PF_CR2] = r2
+    eye = np.asarray(view.eye_world, dtype=np.float64)
+    prim_f[:, PF_EYE:PF_EYE + 3] = np.matmul(inv[:, :3, :3], eye) + inv[:, :3, 3]
     segs: list[Array] = []
     chunks: list[Array] = []
     n_seg = n_chunk = 0
-    eye = view.eye_world
     for k, p in enumerate(prims):
-        assert p.index == k, "primitives are numbered in order"
-        kind = p.shape.KERNEL_ID
-        blend = p.state.surface
-        a = _state_index(blend.a, states, st_i, st_f, pictures, pics, images)
-        b, w = -1, 0.0
-        if blend.b is not None and blend.w > 0.0:
-            b = _state_index(blend.b, states, st_i, st_f, pictures, pics, images)
-            w = float(np.clip(blend.w, 0.0, 1.0))
-        needs = _needs_uv(*st_i[a]) or (b >= 0 and _needs_uv(*st_i[b]))
-        prim_i[k, [PI_KIND, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV]] = kind, a, b, int(needs)
-        prim_f[k, :12] = np.asarray(p.inverse, dtype=np.float64)[:3, :4].reshape(-1)
-        prim_f[k, PF_W] = w
-        centre, r2 = _cull_sphere(p)
-        prim_f[k, PF_CX:PF_CX + 3] = centre
-        prim_f[k, PF_CR2] = r2
-        inv = np.asarray(p.inverse, dtype=np.float64)
-        prim_f[k, PF_EYE:PF_EYE + 3] = inv[:3, :3] @ eye + inv[:3, 3]
         if p.tube is not None:
             t = p.tube
-            prim_f[k, PF_P0] = t.radius
             prim_i[k, [PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK]] = n_seg, len(t.a), n_chunk, len(t.chunk_mid)
             prim_f[k, PF_BX:PF_BZ + 1] = t.centre
             prim_f[k, PF_BR] = t.bound
@@ -203,11 +237,9 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
             chunks.append(np.column_stack([t.chunk_mid, t.chunk_half]))
             n_seg += len(t.a)
             n_chunk += len(t.chunk_mid)
-        else:
-            prim_f[k, PF_P0], prim_f[k, PF_P1] = p.shape.params(p.state.obj.geometry)
-        if p.shape is plane:
-            n = inv[2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3]: the plane's normal by the inverse transpose
-            prim_f[k, PF_NRM:PF_NRM + 3] = n / max(float(np.linalg.norm(n)), 1e-300)
+        elif p.shape is plane:
+            nrm = inv[k, 2, :3].copy()  # (0, 0, 1) @ inverse[:3, :3]: the normal by the inverse transpose
+            prim_f[k, PF_NRM:PF_NRM + 3] = nrm / max(float(np.linalg.norm(nrm)), 1e-300)
     meta = np.zeros((len(images), 3), dtype=np.int64)
     offset = 0
     for q, img in enumerate(images):

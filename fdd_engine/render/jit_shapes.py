@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from fdd_engine.render.jit_bvh import sphere_meets_ray
 from fdd_engine.render.jit_options import JIT_OPTS
-from fdd_engine.shapes import cylinder, plane, sphere, tube
+from fdd_engine.shapes import cylinder, plane, sphere, torus, tube
 from fdd_engine.shapes.layout import PF_CR2, PF_CX, PF_EYE, PF_NRM, PF_P0, PF_P1, PI_KIND, PI_NEEDS_UV
 
 Array = NDArray[np.float64]
@@ -26,7 +26,8 @@ _OPTS = JIT_OPTS
 _INF = np.inf
 TMIN = 1e-9
 # kernel ids of the shapes (fdd_engine.shapes: each module's KERNEL_ID)
-SPHERE, CYLINDER, PLANE, TUBE = sphere.KERNEL_ID, cylinder.KERNEL_ID, plane.KERNEL_ID, tube.KERNEL_ID
+SPHERE, CYLINDER, PLANE, TORUS, TUBE = (sphere.KERNEL_ID, cylinder.KERNEL_ID, plane.KERNEL_ID,
+                                       torus.KERNEL_ID, tube.KERNEL_ID)
 
 
 @njit(inline="always", **_OPTS)
@@ -82,6 +83,8 @@ def hit_prim(pi: IntArray, pf: Array, seg: Array, chunk: Array, k: int, ox: floa
         return cylinder.intersect(p0, p1, lx, ly, lz, ex, ey, ez, tmin)
     if kind == PLANE:
         return plane.intersect(p0, p1, lx, ly, lz, ex, ey, ez, tmin)
+    if kind == TORUS:
+        return torus.intersect(p0, p1, lx, ly, lz, ex, ey, ez, tmin)
     raise ValueError("unknown primitive kernel id (fdd_engine.shapes)")
 
 
@@ -105,6 +108,50 @@ def intersect(pi: IntArray, pf: Array, seg: Array, chunk: Array, cand: IntArray,
 
 
 @njit(inline="always", **_OPTS)
+def _walk(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, node_i: IntArray, order: IntArray,
+          stack: IntArray, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float, tmax: float,
+          shadow: bool, skip: int, first: int) -> tuple[float, int, int]:
+    """The one walk of the hierarchy (jit_bvh): a subtree whose sphere the ray misses holds no hit.
+    shadow=False: the closest hit from the eye, t < tmax, ties to the lower primitive index as in a
+    loop over every primitive; shadow=True: the first blocker met, t < tmax, primitives `skip` and
+    `first` left out (the caller tried or ruled them out). (t, primitive or -1, aux)."""
+    best = tmax
+    prim = -1
+    aux = 0
+    top = 0
+    stack[0] = 0
+    while top >= 0:
+        m = stack[top]
+        top -= 1
+        if not sphere_meets_ray(node_f[m, 0], node_f[m, 1], node_f[m, 2], node_f[m, 3], ox, oy, oz, dx, dy,
+                                dz):
+            continue
+        count = node_i[m, 1]
+        if count > 0 or node_i[m, 2] < 0:
+            for j in range(node_i[m, 0], node_i[m, 0] + count):
+                k = order[j]
+                if shadow:
+                    if k == skip or k == first:
+                        continue
+                    t, a = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False,
+                                    False)
+                    if t < tmax:
+                        return t, k, a
+                else:
+                    t, a = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, False, True,
+                                    False)
+                    if t < best or (t == best and prim >= 0 and k < prim):
+                        best = t
+                        prim = k
+                        aux = a
+            continue
+        stack[top + 1] = node_i[m, 3]
+        stack[top + 2] = node_i[m, 2]
+        top += 2
+    return best, prim, aux
+
+
+@njit(inline="always", **_OPTS)
 def occluded(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, node_i: IntArray,
              order: IntArray, stack: IntArray, last: IntArray, li: int, skip: int, ox: float, oy: float,
              oz: float, dx: float, dy: float, dz: float, tmax: float, reference: bool) -> bool:
@@ -124,29 +171,11 @@ def occluded(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array, n
         t, _ = hit_prim(pi, pf, seg, chunk, first, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False, False)
         if t < tmax:
             return True
-    # the others through the hierarchy: a subtree whose sphere the ray misses holds no blocker
-    top = 0
-    stack[0] = 0
-    while top >= 0:
-        m = stack[top]
-        top -= 1
-        if not sphere_meets_ray(node_f[m, 0], node_f[m, 1], node_f[m, 2], node_f[m, 3], ox, oy, oz, dx, dy,
-                                dz):
-            continue
-        count = node_i[m, 1]
-        if count > 0 or node_i[m, 2] < 0:
-            for j in range(node_i[m, 0], node_i[m, 0] + count):
-                k = order[j]
-                if k == skip or k == first:
-                    continue
-                t, _ = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, True, False, False)
-                if t < tmax:
-                    last[li] = k
-                    return True
-            continue
-        stack[top + 1] = node_i[m, 3]
-        stack[top + 2] = node_i[m, 2]
-        top += 2
+    _, k, _ = _walk(pi, pf, seg, chunk, node_f, node_i, order, stack, ox, oy, oz, dx, dy, dz, tmax, True,
+                    skip, first)
+    if k >= 0:
+        last[li] = k
+        return True
     return False
 
 
@@ -156,31 +185,8 @@ def closest_bvh(pi: IntArray, pf: Array, seg: Array, chunk: Array, node_f: Array
                 dz: float) -> tuple[float, int, int]:
     """`intersect` over every primitive from the eye, through the hierarchy (the fast variant where a
     pixel has no candidate list): the same hit, ties to the lower primitive index as in the loop."""
-    best = _INF
-    prim = -1
-    aux = 0
-    top = 0
-    stack[0] = 0
-    while top >= 0:
-        m = stack[top]
-        top -= 1
-        if not sphere_meets_ray(node_f[m, 0], node_f[m, 1], node_f[m, 2], node_f[m, 3], ox, oy, oz, dx, dy,
-                                dz):
-            continue
-        count = node_i[m, 1]
-        if count > 0 or node_i[m, 2] < 0:
-            for j in range(node_i[m, 0], node_i[m, 0] + count):
-                k = order[j]
-                t, a = hit_prim(pi, pf, seg, chunk, k, ox, oy, oz, dx, dy, dz, TMIN, _INF, False, True, False)
-                if t < best or (t == best and prim >= 0 and k < prim):
-                    best = t
-                    prim = k
-                    aux = a
-            continue
-        stack[top + 1] = node_i[m, 3]
-        stack[top + 2] = node_i[m, 2]
-        top += 2
-    return best, prim, aux
+    return _walk(pi, pf, seg, chunk, node_f, node_i, order, stack, ox, oy, oz, dx, dy, dz, _INF, False, -1,
+                 -1)
 
 
 @njit(inline="always", **_OPTS)
@@ -202,6 +208,8 @@ def surface(pi: IntArray, pf: Array, seg: Array, k: int, aux: int, px: float, py
         _, _, _, u, v = plane.surface(p0, p1, aux, lx, ly, lz, need_uv)
         # a plane's world normal is constant: stored once (jit_scene.flatten)
         return pf[k, PF_NRM], pf[k, PF_NRM + 1], pf[k, PF_NRM + 2], lx, ly, lz, u, v
+    elif kind == TORUS:
+        mx, my, mz, u, v = torus.surface(p0, p1, aux, lx, ly, lz, need_uv)
     else:
         raise ValueError("unknown primitive kernel id (fdd_engine.shapes)")
     # inverse transpose: n_world = n_local @ inverse[:3, :3]

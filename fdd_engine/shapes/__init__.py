@@ -1,18 +1,18 @@
-"""The drawable kinds of the engine, one module each (sphere, cylinder, plane, tube), and the one
+"""The drawable kinds of the engine, one module each (sphere, cylinder, plane, torus, tube), and the one
 table that finds them by IR geometry kind.
 
 A shape module holds everything about its kind: its IR class(es) and kind strings (`IR`, `KINDS`),
-its id in the render kernels (`KERNEL_ID`), and either `params` / `local_bound` / `intersect` /
-`surface` (an analytic surface in its object CS) or `build` / `hit` / `surface` (a tube in the
-world), `outline` (wireframe) and `mitsuba_nodes` (the Mitsuba export). render/jit_shapes.py
-dispatches on `KERNEL_ID` (an unknown id raises there); wireframe, packing and export find the
-module through `shape_of`, which raises for a kind without one. Kinds that are not drawn as surfaces
-are listed in NOT_DRAWN with who handles them; tests/test_shapes_complete.py checks that every IR
-geometry class is in exactly one of the two.
+its id in the render kernels (`KERNEL_ID`), whether it is convex (`CONVEX`), and either `params` /
+`bounds` / `intersect` / `surface` (an analytic surface in its object CS) or `build` / `hit` /
+`surface` (a tube in the world), `outline` (wireframe) and `mitsuba_nodes` (the Mitsuba export).
+render/jit_shapes.py dispatches on `KERNEL_ID` (an unknown id raises there); wireframe, packing and
+export find the module through `shape_of`, which raises for a kind without one. Kinds that are not
+drawn as surfaces are listed in NOT_DRAWN with who handles them; tests/test_render_shapes_complete.py
+checks that every IR geometry class is in exactly one of the two.
 
 Adding a drawable kind: its IR class (fdd_lang), a module here, its line in `MODULES`, its branch in
-jit_shapes.hit_prim / surface, its name in jit_cache.JITMODULES; the completeness test names what
-is missing.
+jit_shapes.hit_prim / surface (jit_cache finds the module by itself); the completeness test names what
+is missing (the torus was added this way: torus.py, its line here, two branches in jit_shapes).
 """
 
 from __future__ import annotations
@@ -24,14 +24,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.frame import ObjectState
-from fdd_engine.shapes import cylinder, plane, sphere, tube
-from fdd_engine.space import at
+from fdd_engine.shapes import cylinder, plane, sphere, torus, tube
 
 Array = NDArray[np.float64]
 
 __all__ = ["MODULES", "NOT_DRAWN", "SHAPES", "Primitive", "UnknownKind", "primitives", "shape_of"]
 
-MODULES: tuple[ModuleType, ...] = (sphere, cylinder, plane, tube)
+MODULES: tuple[ModuleType, ...] = (sphere, cylinder, plane, torus, tube)
 #: IR geometry kind (`obj.geometry.kind`) -> its shape module.
 SHAPES: dict[str, ModuleType] = {kind: m for m in MODULES for kind in m.KINDS}
 #: Geometry kinds that are not drawn as surfaces, and the engine code that handles each.
@@ -75,20 +74,27 @@ def primitives(states: list[ObjectState] | tuple[ObjectState, ...],
                tube_radius: float = tube.TUBE_RADIUS) -> list[Primitive]:
     """The drawable objects of a frame that exist and have a visible surface, numbered in order
     (their index breaks ties between equal hits); UnknownKind for a geometry kind the engine does
-    not know at all."""
-    prims: list[Primitive] = []
+    not know at all. The world matrices are inverted together (one batched solve)."""
+    drawn: list[tuple[ObjectState, ModuleType]] = []
     for s in states:
         if not s.exists:
             continue
         kind = s.obj.geometry.kind
         if kind in NOT_DRAWN:
             continue
-        shape = shape_of(kind)
-        world = np.asarray(s.world, dtype=np.float64)
-        try:
-            inv = at.invert_general(world)
-        except ValueError:
-            continue  # a degenerate (flattened) object has no visible surface
+        drawn.append((s, shape_of(kind)))
+    if not drawn:
+        return []
+    worlds = np.array([s.world for s, _ in drawn], dtype=np.float64).reshape(-1, 4, 4)
+    # a degenerate (flattened) object has no visible surface (at.invert_general's test)
+    solid = ~(np.abs(np.linalg.det(worlds[:, :3, :3])) < 1e-300)
+    inverses = np.full_like(worlds, np.nan)
+    if solid.any():
+        inverses[solid] = np.linalg.inv(worlds[solid])
+    prims: list[Primitive] = []
+    for (s, shape), world, inv, ok in zip(drawn, worlds, inverses, solid, strict=True):
+        if not ok:
+            continue
         made = tube.build(s.obj.geometry, world, tube_radius) if shape is tube else None
         prims.append(Primitive(len(prims), s, shape, world, inv, made))
     return prims

@@ -28,12 +28,14 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "local_bound", "mitsuba_nodes", "outline",
-           "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mitsuba_nodes",
+           "outline", "params", "surface"]
 
 IR = ir.Cylinder
 KINDS = ("cylinder",)
 KERNEL_ID = 1
+CONVEX = True
+"""The solid is convex: a ray leaving it cannot meet it again (the shadow-ray shortcut)."""
 EXAMPLES = (ir.Cylinder(0.4, 1.1),)
 """One geometry per kind, for the completeness test and the JIT warm-up."""
 RING_SEGMENTS = 48
@@ -48,10 +50,11 @@ def params(g: ir.Cylinder) -> tuple[float, float]:
     return float(g.radius), float(g.height)
 
 
-def local_bound(g: ir.Cylinder) -> tuple[Array, float]:
-    """Centre and radius, in the object's CS, of a sphere holding every point of the surface."""
-    r, h = float(g.radius), float(g.height)
-    return np.array([0.0, 0.0, h / 2]), math.hypot(r, h / 2)
+def bounds(p: Array) -> tuple[Array, Array]:
+    """Centres (n, 3) and radii (n,), in each object's CS, of spheres holding every point of the
+    surfaces whose packed parameters are the rows of p (n, 2)."""
+    r, h = p[:, 0], p[:, 1]
+    return np.column_stack([np.zeros_like(h), np.zeros_like(h), h / 2]), np.hypot(r, h / 2)
 
 
 def outline(g: ir.Cylinder) -> Segments:

@@ -7,8 +7,8 @@ own parameters into PF_P0 / PF_P1 (and a tube its segment ranges), everything el
 from __future__ import annotations
 
 # prim_i columns
-PI_KIND, PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV = range(8)
-PI_COLS = 8
+PI_KIND, PI_SEG0, PI_NSEG, PI_CHUNK0, PI_NCHUNK, PI_STATE_A, PI_STATE_B, PI_NEEDS_UV, PI_CONVEX = range(9)
+PI_COLS = 9
 # prim_f columns: 0..11 inverse world matrix rows 0-2 (row-major 3 x 4), then shape parameters
 PF_P0, PF_P1, PF_W, PF_BX, PF_BY, PF_BZ, PF_BR = 12, 13, 14, 15, 16, 17, 18
 # a world-space sphere enclosing the primitive (with a safety margin): rays that miss it skip the test

@@ -26,12 +26,14 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "local_bound", "mitsuba_nodes", "outline",
-           "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mitsuba_nodes",
+           "outline", "params", "surface"]
 
 IR = ir.Plane
 KINDS = ("plane",)
 KERNEL_ID = 2
+CONVEX = True
+"""The solid is convex: a ray leaving it cannot meet it again (the shadow-ray shortcut)."""
 EXAMPLES = (ir.Plane(6.0, 5.0),)
 """One geometry per kind, for the completeness test and the JIT warm-up."""
 DIVISIONS = 4
@@ -43,9 +45,10 @@ def params(g: ir.Plane) -> tuple[float, float]:
     return float(g.width), float(g.depth)
 
 
-def local_bound(g: ir.Plane) -> tuple[Array, float]:
-    """Centre and radius, in the object's CS, of a sphere holding every point of the surface."""
-    return np.zeros(3), math.hypot(float(g.width) / 2, float(g.depth) / 2)
+def bounds(p: Array) -> tuple[Array, Array]:
+    """Centres (n, 3) and radii (n,), in each object's CS, of spheres holding every point of the
+    surfaces whose packed parameters are the rows of p (n, 2)."""
+    return np.zeros((len(p), 3)), np.hypot(p[:, 0] / 2, p[:, 1] / 2)
 
 
 def outline(g: ir.Plane) -> Segments:

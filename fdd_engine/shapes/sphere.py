@@ -27,12 +27,14 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "local_bound", "mitsuba_nodes", "outline",
-           "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mitsuba_nodes",
+           "outline", "params", "surface"]
 
 IR = ir.Sphere
 KINDS = ("sphere",)
 KERNEL_ID = 0
+CONVEX = True
+"""The solid is convex: a ray leaving it cannot meet it again (the shadow-ray shortcut)."""
 EXAMPLES = (ir.Sphere(0.7),)
 """One geometry per kind, for the completeness test and the JIT warm-up."""
 MERIDIANS = 12
@@ -47,9 +49,10 @@ def params(g: ir.Sphere) -> tuple[float, float]:
     return float(g.radius), 0.0
 
 
-def local_bound(g: ir.Sphere) -> tuple[Array, float]:
-    """Centre and radius, in the object's CS, of a sphere holding every point of the surface."""
-    return np.zeros(3), abs(float(g.radius))
+def bounds(p: Array) -> tuple[Array, Array]:
+    """Centres (n, 3) and radii (n,), in each object's CS, of spheres holding every point of the
+    surfaces whose packed parameters are the rows of p (n, 2)."""
+    return np.zeros((len(p), 3)), np.abs(p[:, 0])
 
 
 def outline(g: ir.Sphere) -> Segments:

@@ -33,12 +33,14 @@ if TYPE_CHECKING:
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["EXAMPLES", "IR", "KERNEL_ID", "KINDS", "TUBE_RADIUS", "TUBE_SAMPLES", "Tube", "build", "hit",
-           "mitsuba_nodes", "outline", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "TUBE_RADIUS", "TUBE_SAMPLES", "Tube", "build",
+           "hit", "mitsuba_nodes", "outline", "surface"]
 
 IR = (ir.HermiteCurve, ir.BSplineCurve, ir.ParabolaChain)
 KINDS = ("hermite", "bspline", "parabola")
 KERNEL_ID = 3
+CONVEX = False
+"""Not convex: a ray leaving it may meet it again (no shadow-ray shortcut)."""
 EXAMPLES = (ir.HermiteCurve(((0, -2, 0.2), (2, 0.5, 1.4)), ((2, 1, 1), (1, 2, -1))),
             ir.BSplineCurve(((0, -2, 0.2), (1, -1.5, 1.8), (2, -0.5, 0.4), (2, 0.5, 1.4))),
             ir.ParabolaChain(((0, -2, 0.2), (1, 0, 0.4)), (0.6,)))

@@ -44,6 +44,7 @@ CLASSES: dict[str, list[str]] = {
     "keyword.other.parameter.fdd": [
         "radius",
         "height",
+        "tube",
         "intensity",
         "distance",
         "magnification",

@@ -2,6 +2,7 @@
 
 Run: .venv/bin/python -m benchmarks.bench_render [--size 640x480] [--spp 64] [--numpy-spp 4]
      [--repeat 3] [--variants scalar_rgb,llvm_ad_rgb] [--no-mitsuba]
+     .venv/bin/python -m benchmarks.bench_render --pack 10000   (packing only: N spheres, CPU-s)
      .venv/bin/python -m benchmarks.bench_render --whole-process [-- bench_render_process options]
      (whole processes, `fddc render` against the `mitsuba` command: benchmarks/bench_render_process.py)
 
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
@@ -146,6 +148,35 @@ def agreement(w: int = 160, h: int = 120, spp: int = 4) -> tuple[float, float]:
     return float(d.max()), float(np.mean(d.max(axis=2) > 1e-4))
 
 
+def bench_pack(n: int, repeat: int) -> None:
+    """CPU seconds to pack a frame of n spheres (plus a plane, a cylinder, a path and a light) for the
+    kernels: `primitives` and `flatten`, the per-frame work before the kernel (best of `repeat`)."""
+    from fdd_engine.render.camera import View
+    from fdd_engine.render.jit_scene import flatten
+    from fdd_engine.render.textures import PictureCache
+    from fdd_engine.shapes import primitives
+
+    rng = np.random.default_rng(5)
+    surf = [ir.SurfaceState(0, 0, diffuse=tuple(rng.uniform(0, 1, 3))) for _ in range(7)]
+    objs = [hm.state(f"s{i}", ir.Sphere(0.05), position=rng.uniform(-5, 5, 3), surface=surf[i % 7])
+            for i in range(n)]
+    objs += [hm.state("c", ir.Cylinder(0.3, 1), position=(1, 1, 0)), hm.state("p", ir.Plane(9, 9)),
+             hm.state("arc", ir.BSplineCurve(((0, -2, 0.2), (1, -2, 2), (2, -1, 0.5), (2, 0, 1.5)))),
+             hm.state("l", ir.Light(), position=(0, 0, 9))]
+    frame = hm.frame(objs, hm.camera_state((-12, -9, 8), (0, 0, 0)))
+    view = View.from_state(frame.camera, 320, 240)
+    best = (math.inf, math.inf)
+    for _ in range(repeat):
+        t0 = time.process_time()
+        prims = primitives(frame.objects)
+        t1 = time.process_time()
+        flatten(frame, view, prims, PictureCache(), "none", (0.0, 0.0, 0.0))
+        t2 = time.process_time()
+        best = min(best, (t2 - t0, t1 - t0))
+    print(f"bench_render --pack: {n} spheres packed in {best[0]:.3f} CPU-s (primitives {best[1]:.3f}), "
+          f"{best[0] / n * 1e6:.1f} us an object; load average {os.getloadavg()[0]:.2f}", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--size", default="640x480")
@@ -154,6 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
     ap.add_argument("--no-mitsuba", action="store_true")
+    ap.add_argument("--pack", type=int, default=0, metavar="N", help="time packing N spheres, nothing else")
     ap.add_argument("--mitsuba-child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--whole-process", action="store_true",
                     help="time `fddc render` against the `mitsuba` command as a user runs them "
@@ -165,6 +197,9 @@ def main(argv: list[str] | None = None) -> int:
         return bench_render_process.main([a for a in rest if a != "--"])
     if rest:
         ap.error(f"unrecognized arguments: {' '.join(rest)}")
+    if args.pack:
+        bench_pack(args.pack, args.repeat)
+        return 0
     w, h = (int(v) for v in args.size.lower().split("x"))
     if args.mitsuba_child:
         _mitsuba_child(args.mitsuba_child, w, h, args.spp, args.repeat)

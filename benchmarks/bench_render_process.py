@@ -3,7 +3,7 @@
 
 Run: .venv/bin/python -m benchmarks.bench_render_process [--quick] [--repeat 5]
      [--sizes 640x480:64,1600x1200:16,3840x2160:4] [--counts 100,1000,10000] [--count-size 640x480:16]
-     [--variants llvm_ad_rgb,scalar_rgb] [--json]
+     [--variants llvm_ad_rgb,scalar_rgb] [--baseline DIR] [--json]
 (also `python -m benchmarks.bench_render --whole-process ...`)
 
 Scenes (written to a temporary folder): "four" is a plane, two spheres, a cylinder and two point
@@ -14,6 +14,8 @@ the commands interleaved run by run:
 
     ours      fddc render SCENE -o out.png --size WxH --spp N       (load, render, write PNG)
     VARIANT   mitsuba -m VARIANT -o out.exr scene.xml               (load, render, write EXR)
+    before    PYTHONPATH=DIR python -m fdd_engine.cli render ...    (with --baseline DIR: another tree
+              of this project, e.g. a checkout of main, to compare a change before and after)
 
 Each timing is the child's wall time (perf_counter around the process), its CPU time and its peak
 RSS (os.wait4 ru_maxrss, the child alone). Reported: medians, and speed-up = median(theirs) /
@@ -81,10 +83,11 @@ class Runs:
         return statistics.median(self.wall)
 
 
-def run_once(cmd: list[str], cwd: Path) -> tuple[float, float, int, str | None]:
+def run_once(cmd: list[str], cwd: Path, env: dict[str, str] | None = None
+             ) -> tuple[float, float, int, str | None]:
     """(wall s, CPU s, peak RSS bytes, error or None) of one child process."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
     assert proc.stderr is not None
     err = proc.stderr.read()
     proc.stderr.close()
@@ -107,7 +110,7 @@ def _tool(name: str) -> str:
 
 
 def bench_case(label: str, scene_text: str, size: tuple[int, int], spp: int, variants: list[str],
-               repeat: int, work: Path) -> dict[str, Runs]:
+               repeat: int, work: Path, baseline: Path | None = None) -> dict[str, Runs]:
     folder = work / label.replace(" ", "_")
     folder.mkdir()
     (folder / "scene.fdd").write_text(scene_text)
@@ -116,16 +119,20 @@ def bench_case(label: str, scene_text: str, size: tuple[int, int], spp: int, var
     subprocess.run([fddc, "mitsuba", "scene.fdd", "-o", "scene.xml", "--size", f"{w}x{h}", "--spp", str(spp)],
                    cwd=folder, check=True, capture_output=True)
     cmds = {"ours": [fddc, "render", "scene.fdd", "-o", "out.png", "--size", f"{w}x{h}", "--spp", str(spp)]}
+    envs: dict[str, dict[str, str] | None] = {"ours": None}
+    if baseline is not None:
+        cmds["before"] = [sys.executable, "-m", "fdd_engine.cli", *cmds["ours"][1:]]
+        envs["before"] = {**os.environ, "PYTHONPATH": str(baseline)}
     for v in variants:
         cmds[v] = [_tool("mitsuba"), "-m", v, "-o", f"out-{v}.exr", "scene.xml"]
     runs = {name: Runs() for name in cmds}
     for name, cmd in cmds.items():  # warm-up: caches, page cache
-        runs[name].error = run_once(cmd, folder)[3]
+        runs[name].error = run_once(cmd, folder, envs.get(name))[3]
     for _ in range(repeat):
         for name, cmd in cmds.items():
             if runs[name].error:
                 continue
-            wall, cpu, rss, err = run_once(cmd, folder)
+            wall, cpu, rss, err = run_once(cmd, folder, envs.get(name))
             if err:
                 runs[name].error = err
                 continue
@@ -151,7 +158,7 @@ def report(label: str, runs: dict[str, Runs], targets: dict[str, float]) -> dict
             parts.append(f"{name}: {r.error}")
             continue
         speed = r.median() / ours.median()
-        need = targets.get(name)
+        need = None if name == "before" else targets.get(name)
         verdict = "" if need is None else (" met" if speed >= need else f" NOT met (>= {need:g}x)")
         rss_ok = "<=" if max(ours.rss) <= max(r.rss) else ">"
         parts.append(f"{name} {r.median():6.2f} s, {max(r.rss) / 2**20:5.0f} MiB: {speed:5.2f}x{verdict}, "
@@ -179,6 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variants", default="llvm_ad_rgb,scalar_rgb")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--quick", action="store_true", help="640x480:16 and 100 spheres, 3 runs, llvm only")
+    ap.add_argument("--baseline", type=Path, default=None,
+                    help="another tree of this project to time as 'before', interleaved")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     if args.quick:
@@ -191,12 +200,13 @@ def main(argv: list[str] | None = None) -> int:
         work = Path(tmp)
         for size, spp in _pairs(args.sizes):
             label = f"four {size[0]}x{size[1]} spp {spp}"
-            runs = bench_case(label, FOUR, size, spp, variants, args.repeat, work)
+            runs = bench_case(label, FOUR, size, spp, variants, args.repeat, work, args.baseline)
             rows.append(report(label, runs, TARGETS))
         (csize, cspp), = _pairs(args.count_size)
         for n in [int(c) for c in args.counts.split(",") if c]:
             label = f"spheres {n} {csize[0]}x{csize[1]} spp {cspp}"
-            runs = bench_case(label, spheres_scene(n), csize, cspp, variants, args.repeat, work)
+            runs = bench_case(label, spheres_scene(n), csize, cspp, variants, args.repeat, work,
+                              args.baseline)
             rows.append(report(label, runs, COUNT_TARGETS))
     print(f"  load average after: {os.getloadavg()[0]:.2f}", flush=True)
     if args.json:

@@ -221,6 +221,33 @@ class SurfaceState:
 DEFAULT_SURFACE = SurfaceState(0.0, 0.0)
 
 
+@fast_init
+@dataclass(frozen=True, slots=True)
+class ParamState:
+    """A state [ta, tb] of a parameter track: the parameter holds `value` inside it; between two
+    states it is interpolated (C0 linear, C1 Hermite) with the AT states' time warp va/vb."""
+
+    ta: float
+    tb: float
+    value: float | Vec3
+    interpolation: Interpolation = "C1"
+    va: float = 1.0
+    vb: float = 1.0
+    span: Span = _span()
+
+
+@fast_init
+@dataclass(frozen=True, slots=True)
+class ParamTrack:
+    """A time-variate parameter (thesis §2.1, figure 2.2): `param` names a parameter of the
+    object's kind (fdd_lang.kinds), an object parameter (`up`) or a scene setting (`ambient`)."""
+
+    param: str
+    states: tuple[ParamState, ...]
+    span: Span = _span()
+    name_span: Span = _span()
+
+
 # --------------------------------------------------------------------------- objects and scene
 
 
@@ -236,6 +263,7 @@ class Object:
     auto_named: bool = False
     span: Span = _span()
     name_span: Span = _span()
+    param_tracks: tuple[ParamTrack, ...] = ()
 
     @property
     def kind(self) -> str:
@@ -267,6 +295,7 @@ class Settings:
     spp: int = 1
     ambient: Vec3 | None = None
     span: Span = _span()
+    param_tracks: tuple[ParamTrack, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -314,8 +343,8 @@ class Scene:
 # --------------------------------------------------------------------------- (de)serialisation
 
 _CLASSES: dict[str, type] = {c.__name__: c for c in (
-    Ref, PointPosition, RefPosition, LookAt, Displacement, ATState, SurfaceState, Object, Cut, Settings,
-    Scene)}
+    Ref, PointPosition, RefPosition, LookAt, Displacement, ATState, SurfaceState, ParamState, ParamTrack,
+    Object, Cut, Settings, Scene)}
 
 
 def register_geometry(cls: type, *, path: bool) -> None:

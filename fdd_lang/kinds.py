@@ -38,6 +38,8 @@ from typing import Any, Literal
 from fdd_lang import ir
 
 ParamType = Literal["number", "integer", "vector", "color", "points", "vectors", "numbers"]
+#: The parameter types a parameter track may drive (`Param.varies`).
+VARYING_TYPES = frozenset({"number", "vector", "color"})
 #: one value -> (diagnostic code, what is wrong, e.g. "must be positive, got 0") or None
 Validator = Callable[[Any], "tuple[str, str] | None"]
 
@@ -91,6 +93,15 @@ def colour(v: tuple[float, ...]) -> tuple[str, str] | None:
     return ("E404", f"must have 3 components, got {len(v)}")
 
 
+def nonzero_vector(v: tuple[float, ...]) -> tuple[str, str] | None:
+    """Three finite components, not all zero (a direction)."""
+    if len(v) == 3 and all(map(math.isfinite, v)) and any(v):
+        return None
+    if not all(map(math.isfinite, v)):
+        return ("E405", f"is not finite {tuple(v)}")
+    return ("E404", "must have a positive length, got (0, 0, 0)")
+
+
 def at_least_one(v: int) -> tuple[str, str] | None:
     """A whole number >= 1."""
     return None if v >= 1 else ("E404", f"must be at least 1, got {v}")
@@ -117,6 +128,12 @@ class Param:
     @property
     def what(self) -> str:
         return self.label or self.name
+
+    @property
+    def varies(self) -> bool:
+        """Whether a track may drive it over time (docs/language.md, parameter tracks): numbers and
+        vectors do; whole numbers and point lists shape a kind's structure and do not."""
+        return self.type in VARYING_TYPES
 
     def default_text(self) -> str:
         d = self.default
@@ -381,6 +398,31 @@ TEXTURES: dict[str, Texture] = {t.name: t for t in (
     Texture("waves", "solid concentric waves in the object's CS"),
     Texture("yinyang", "the yin-yang symbol over (u, v)"),
 )}
+
+#: Parameters every positioned object has besides its kind's, which only a parameter track sets
+#: (`up { at 0: (1, 0, 0) }`): the up-vector of look-at and derivative states (thesis §2.2.5).
+OBJECT_PARAMS: dict[str, Param] = {p.name: p for p in (
+    Param("up", "vector", None, "", "up-vector of look-at and derivative states, in the parent's CS "
+          "(unset: the parent's +z)", nonzero_vector, "up"),
+)}
+#: Scene settings a parameter track may drive (`scene { ambient { at 0: (0.1, 0.1, 0.1) } }`).
+SCENE_PARAMS: dict[str, Param] = {p.name: p for p in (
+    Param("ambient", "color", (0.1, 0.1, 0.1), "RGB", "ambient light", colour, "ambient"),
+)}
+
+
+def track_param(kind: Kind, word: str) -> Param | None:
+    """The parameter a track block named `word` drives on an object of `kind`: a parameter word
+    that sets one parameter (`radius`, `color`), a parameter's own name (`width`, `depth` of the
+    plane's `size`), or an object parameter (`up`); None when there is none."""
+    ps = kind.words().get(word)
+    if ps is not None and len(ps) == 1:
+        return ps[0]
+    for p in kind.params:
+        if p.name == word:
+            return p
+    return OBJECT_PARAMS.get(word)
+
 
 # --------------------------------------------------------------------------- lookups
 

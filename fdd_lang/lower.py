@@ -115,6 +115,15 @@ class Lowering:
         except Poisoned:
             raise _Skip() from None
 
+    def value(self, e: S.Expr) -> Value:
+        """A number or a vector, whichever the expression is."""
+        try:
+            return self.ev.value(e)
+        except EvalError as x:
+            raise self.fail(x.code, x.message, x.span) from None
+        except Poisoned:
+            raise _Skip() from None
+
     def integer(self, e: S.Expr, what: str, minimum: int = 1, code: str = "E205") -> int:
         v = self.number(e)
         if v != v or v in (float("inf"), float("-inf")) or v != int(v) or v < minimum:
@@ -292,9 +301,20 @@ class Lowering:
             self.settings_span = self.span(node.span)
         for s in node.settings:
             try:
-                self.setting(s)
+                if type(s) is S.Block:
+                    self.scene_track(s)
+                else:
+                    self.setting(s)
             except _Skip:
                 pass
+
+    def scene_track(self, b: S.Block) -> None:
+        """`ambient { at 0: (0.1, 0.1, 0.1) ... }`: a scene setting's parameter track."""
+        old, span = self.settings.get("param_tracks", ((), self.span(b.span)))
+        if any(t.param == b.param for t in old):
+            raise self.fail("E204", f"a second '{b.param}' track (put all its states in one block)",
+                            b.param_span)
+        self.settings["param_tracks"] = ((*old, self.param_track(b)), span)
 
     def setting(self, s: S.Setting) -> None:
         key = s.key
@@ -443,12 +463,12 @@ class Lowering:
             except _Skip:
                 pass
         geometry = kind.build(values)
-        track, surface = self.blocks(node.blocks)
+        track, surface, params = self.blocks(node.blocks)
         if shorthand:
             st = self.shorthand_state(shorthand)
             if st is not None:
                 track = _merge_shorthand(st, track)
-        self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span)
+        self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span, params)
 
     def typed(self, param: kinds.Param, e: S.Expr) -> Any:
         """An expression's value as the parameter's type takes it."""
@@ -470,11 +490,13 @@ class Lowering:
         track: tuple,
         surface: tuple,
         span: RSpan,
+        params: tuple[ir.ParamTrack, ...] = (),
     ) -> None:
         pref = ir.Ref(parent[0], self.span(parent[1])) if parent else None
         self.objects.append(
             ir.Object(
-                name, geometry, pref, track, surface, None, False, self.span(span), self.span(name_span)
+                name, geometry, pref, track, surface, None, False, self.span(span), self.span(name_span),
+                params,
             )
         )
 
@@ -548,18 +570,72 @@ class Lowering:
                 )
             values["times"] = tuple(self.number(t) for t in node.times)
         geometry = kind.build(values)
-        track, surface = self.blocks(node.blocks)
-        self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span)
+        track, surface, params = self.blocks(node.blocks)
+        self.add_named(node.name, node.name_span, geometry, node.parent, track, surface, node.span, params)
 
-    def blocks(self, blocks: tuple[S.Block, ...]) -> tuple[tuple, tuple]:
+    def blocks(self, blocks: tuple[S.Block, ...]) -> tuple[tuple, tuple, tuple[ir.ParamTrack, ...]]:
+        """The AT states, surface states and parameter tracks of an object's blocks."""
         track: list[ir.ATState] = []
         surface: list[ir.SurfaceState] = []
+        params: list[ir.ParamTrack] = []
         for b in blocks:
             if b.kind == "track":
                 track.extend(self.states(b.states, at=True))
-            else:
+            elif b.kind == "surface":
                 surface.extend(self.states(b.states, at=False))
-        return tuple(track), tuple(surface)
+            elif any(p.param == b.param for p in params):
+                self.err("E204", f"a second '{b.param}' track (put all its states in one block)",
+                         b.param_span)
+            else:  # which parameters exist and may vary is checked on the IR (fdd_lang.param_checks)
+                params.append(self.param_track(b))
+        return tuple(track), tuple(surface), tuple(params)
+
+    def param_track(self, b: S.Block) -> ir.ParamTrack:
+        states = []
+        for st in b.states:
+            try:
+                states.append(self.param_state(st))
+            except _Skip:
+                pass
+        return ir.ParamTrack(b.param, tuple(states), self.span(b.span), self.span(b.param_span))
+
+    def param_state(self, st: S.State) -> ir.ParamState:
+        """`at TA [.. TB]: VALUE [C0|C1] [va X] [vb Y]`; the value's type is checked against the
+        parameter's on the IR, so lowering takes a number or a vector as written."""
+        ta = self.number(st.ta)
+        tb = self.number(st.tb) if st.tb is not None else ta
+        value: Any = None
+        interp = "C1"
+        va = vb = 1.0
+        seen: set[str] = set()
+        for item in st.items:
+            t = type(item)
+            try:
+                if t is S.ValueItem:
+                    value = self.value(item.value)
+                elif t is S.InterpItem:
+                    if item.text:  # "" was inserted by error recovery
+                        interp = self.interpolation(item, seen)
+                elif t is S.VelocityItem:
+                    self._once(item.which, seen, item.span)
+                    if item.which == "va":
+                        va = self.number(item.value)
+                    else:
+                        vb = self.number(item.value)
+            except _Skip:
+                pass
+        if value is None:
+            raise _Skip()  # the value failed to lower (its diagnostic is out) or recovery dropped it
+        return ir.ParamState(ta, tb, value, interp, va, vb, self.span(st.span))  # type: ignore[arg-type]
+
+    def interpolation(self, item: S.InterpItem, seen: set[str]) -> str:
+        """`C0`/`C1` of an AT or parameter state (E304 for any other, E204 for a second one)."""
+        if item.text not in ("C0", "C1"):
+            raise self.fail("E304", f"unknown interpolation '{item.text}' (only C0 and C1)", item.span)
+        if "interpolation" in seen:
+            self._once("interpolation", seen, item.span)
+        seen.add("interpolation")
+        return item.text
 
     # ----------------------------------------------------------------- states
 
@@ -586,14 +662,7 @@ class Lowering:
                 if t is S.InterpItem:
                     if not item.text:
                         continue  # inserted by error recovery
-                    if item.text not in ("C0", "C1"):
-                        raise self.fail(
-                            "E304", f"unknown interpolation '{item.text}' (only C0 and C1)", item.span
-                        )
-                    if "interpolation" in seen:
-                        self._once("interpolation", seen, item.span)
-                    seen.add("interpolation")
-                    interp = item.text
+                    interp = self.interpolation(item, seen)
                 elif t is S.PosItem:
                     if "position" in seen:
                         self._once("position", seen, item.span)

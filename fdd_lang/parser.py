@@ -404,6 +404,14 @@ class _Build(Transformer):
     def surface_block(self, c):
         return S.Block("surface", tuple(c[2:-1]), _j(c[0], c[-1]))
 
+    def param_block(self, c):
+        return S.Block("param", tuple(c[2:-1]), _j(c[0], c[-1]), str(c[0]), _sp(c[0]))
+
+    setting_track = param_block
+
+    def param_value(self, c):
+        return S.ValueItem(c[0], _sp(c[0]))
+
     def at_state(self, c):
         ta = c[1]
         tb = None
@@ -415,7 +423,7 @@ class _Build(Transformer):
         items = tuple(c[k + 1 :])
         return S.State(ta, tb, items, _j(c[0], items[-1] if items else colon))
 
-    surf_state = at_state
+    surf_state = param_state = at_state
 
     def pos_expr(self, c):
         p, v = c[0], c[1]
@@ -500,6 +508,7 @@ _LARK: Lark | None = None
 _LARK_GENERATION = -1
 _OBJECT_KIND_RULE = re.compile(r"^object_kind:.*$", re.M)
 _OPARAM_RULE = re.compile(r"^(oparam: \()[A-Z_ |]+(\) expr\s+-> oparam_expr)$", re.M)
+_PARAM_BLOCK_RULE = re.compile(r"^(\s+\| \()[A-Z_ |]+( \| NAME\) LBRACE param_state\* RBRACE\s+-> param_block)$", re.M)
 _DECLARE = re.compile(r"^%declare (.*)$", re.M)
 
 
@@ -523,9 +532,15 @@ def fill_grammar(text: str) -> str:
         names = [*(w.upper() for w in words), "AT"]
         return m.group(0) if set(old) == set(names) else m.group(1) + " | ".join(names) + m.group(2)
 
+    def tracked(m: re.Match) -> str:  # the words a parameter track may be named by, and NAME
+        old = m.group(0)[len(m.group(1)) : -len(m.group(2))].split(" | ")
+        names = [w.upper() for w in words]
+        return m.group(0) if set(old) == set(names) else m.group(1) + " | ".join(names) + m.group(2)
+
     upper = [w.upper() for w in objects]
     text = _OBJECT_KIND_RULE.sub(lambda m: alternatives(m.group(0), upper), text, count=1)
     text = _OPARAM_RULE.sub(params, text, count=1)
+    text = _PARAM_BLOCK_RULE.sub(tracked, text, count=1)
     declared = {t for line in _DECLARE.findall(text) for t in line.split()}
     missing = [w.upper() for w in (*objects, *words) if w.upper() not in declared]
     if missing:

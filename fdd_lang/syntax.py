@@ -117,6 +117,13 @@ class SurfItem(NamedTuple):
 Item = Union[PosItem, RefPosItem, LookItem, DisItem, InterpItem, VelocityItem]  # noqa: UP007
 
 
+class ValueItem(NamedTuple):
+    """The value of a parameter-track state (`at 2: 0.5`): the first item of its `State`."""
+
+    value: Expr
+    span: RSpan
+
+
 class State(NamedTuple):
     """An AT or surface state; classic states carry their interpolation as an item."""
 
@@ -127,9 +134,11 @@ class State(NamedTuple):
 
 
 class Block(NamedTuple):
-    kind: str  # "track" | "surface"
+    kind: str  # "track" | "surface" | "param"
     states: tuple[State, ...]
     span: RSpan
+    param: str = ""  # a "param" block: the parameter it drives (`radius { ... }`)
+    param_span: RSpan = (0, 0, 0, 0)
 
 
 # --------------------------------------------------------------------------- statements
@@ -177,7 +186,7 @@ class Setting(NamedTuple):
 
 
 class SceneBlock(NamedTuple):
-    settings: tuple[Setting, ...]
+    settings: tuple[Setting | Block, ...]  # a Block: a parameter track (`ambient { ... }`)
     span: RSpan
 
 

@@ -41,6 +41,7 @@ from fdd_engine.time import displacements
 from fdd_engine.time import rotations as so3
 from fdd_engine.time.displacements import state_fraction
 from fdd_engine.time.interpolate import PairEnds, interpolate
+from fdd_engine.time.params import UP, param_values, track_of
 from fdd_engine.time.restored import Restored
 from fdd_engine.time.track import F, Pair, TrackPlan
 from fdd_lang import ir
@@ -106,7 +107,8 @@ def signature(ctx: EvalContext, name: str) -> Hashable:
     states = tuple((st.ta, st.tb, _position_kind(ctx, st.position), _look_kind(ctx, st.look_at),
                     tuple(d.kind for d in st.displacements), st.interpolation, st.vb, st.va)
                    for st in ctx.plan(name).states)
-    return obj.parent is not None, states
+    # an up-vector track (§2.2.5) is read per member at its own times: only its presence is structure
+    return obj.parent is not None, track_of(obj.param_tracks, UP) is not None, states
 
 
 # --------------------------------------------------------------------------- phase 1
@@ -365,7 +367,11 @@ class _GroupEval:
         norm = np.linalg.norm(d, axis=-1)
         ok = norm > _DEGENERATE
         b0 = d / np.where(ok, norm, 1.0)[..., None]
-        basis = target_basis(b0.reshape(-1, 3)).reshape(*b0.shape, 3)
+        ups = [track_of(o.param_tracks, UP) for o in self.objs]
+        up = None
+        if ups[0] is not None:  # the signature says every member has one: (G, k, 3) in the parent's CS
+            up = np.stack([param_values(tr, t) for tr in ups]).reshape(-1, 3)  # type: ignore[arg-type]
+        basis = target_basis(b0.reshape(-1, 3), up).reshape(*b0.shape, 3)
         before = np.eye(3) if rot is None else rot
         return np.where(ok[..., None, None], basis, before), ye
 
@@ -473,13 +479,23 @@ def evaluate(ctx: EvalContext, names: list[str], req: Requests) -> tuple[Array, 
     return _GroupEval(ctx, names, req).run()
 
 
-def target_basis(b0: Array) -> Array:
-    """Orthonormal bases (N, 3, 3) with B[0] = b0 (unit) and B[2] as close to +z as possible
-    (2.17)-(2.18). A vertical b0 leaves (2.17) undefined; then B[2] is taken from the parent's -x
-    axis when looking up and +x when looking down (so that tilting a camera along +x up to the
-    vertical is continuous)."""
-    up = np.array([0.0, 0.0, 1.0])
-    b2 = up - b0[:, 2:3] * b0
+def target_basis(b0: Array, up: Array | None = None) -> Array:
+    """Orthonormal bases (N, 3, 3) with B[0] = b0 (unit) and B[2] as close as possible to the
+    up-vector (2.17)-(2.18): `up` (N, 3), the up-vector TVV of §2.2.5, or the parent's +z when None.
+    A b0 along the up-vector leaves (2.17) undefined; then the basis is the one +z gives, and where
+    b0 is vertical too, B[2] is taken from the parent's -x axis when looking up and +x when looking
+    down (so that tilting a camera along +x up to the vertical is continuous)."""
+    if up is not None:
+        up = np.asarray(up, dtype=np.float64)
+        b2 = up - np.sum(up * b0, axis=-1, keepdims=True) * b0
+        n2 = np.linalg.norm(b2, axis=-1)
+        along = n2 < _VERTICAL * np.linalg.norm(up, axis=-1)
+        b2 = b2 / np.where(along, 1.0, n2)[:, None]
+        if np.any(along):
+            b2 = np.where(along[:, None], target_basis(b0)[..., 2], b2)
+        return np.stack([b0, np.cross(b2, b0), b2], axis=-1)
+    z = np.array([0.0, 0.0, 1.0])
+    b2 = z - b0[:, 2:3] * b0
     n2 = np.linalg.norm(b2, axis=-1)
     vertical = n2 < _VERTICAL
     if np.any(vertical):

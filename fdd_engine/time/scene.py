@@ -14,6 +14,7 @@ from fdd_engine.frame import FrameState, ObjectState, SurfaceBlend
 from fdd_engine.space import at
 from fdd_engine.space.curves import path_for
 from fdd_engine.time.context import EvalContext, EvalError
+from fdd_engine.time.params import ambient_values, effective_objects
 from fdd_engine.time.positioning import target_basis
 from fdd_engine.time.surfaces import surface_at
 from fdd_lang import ir
@@ -65,13 +66,15 @@ class FrameArrays:
 
 
 def scene_duration(scene: ir.Scene) -> float:
-    """settings.duration, else the latest end of any AT or surface state or cut, else 10 s for a
+    """settings.duration, else the latest end of any AT, surface or parameter state or cut, else 10 s for a
     scene where nothing happens after time 0."""
     if scene.settings.duration is not None:
         return float(scene.settings.duration)
     ends = [s.tb for o in scene.objects for s in o.track]
     ends += [s.tb for o in scene.objects for s in o.surface]
     ends += [c.time for c in scene.cuts]
+    ends += [s.tb for o in scene.objects for tr in o.param_tracks for s in tr.states]
+    ends += [s.tb for tr in scene.settings.param_tracks for s in tr.states]
     last = max(ends, default=0.0)
     return float(last) if last > 0 else STATIC_DURATION
 
@@ -90,9 +93,9 @@ def frame_times(start: float, end: float, n: int, cyclic: bool) -> Array:
     return start + i * ((end - start) / (n - 1))
 
 
-def ambient(scene: ir.Scene) -> tuple[float, float, float]:
-    a = scene.settings.ambient
-    return (float(a[0]), float(a[1]), float(a[2])) if a is not None else DEFAULT_AMBIENT
+def ambient(scene: ir.Scene, t: float = 0.0) -> tuple[float, float, float]:
+    """The ambient light at t: the scene's `ambient` track, else its setting, else DEFAULT_AMBIENT."""
+    return ambient_values(scene, np.array([float(t)]), DEFAULT_AMBIENT)[0]
 
 
 def active_camera(scene: ir.Scene, t: float) -> str | None:
@@ -170,8 +173,10 @@ def evaluate_frame_states(scene: ir.Scene, times: Array) -> list[FrameState]:
         arrays = _take(both, slice(0, t.shape[0]))
         default = _default_camera_from(scene, _take(both, slice(t.shape[0], None)))
     out = []
+    at_t = [effective_objects(o, arrays.times) for o in objs]  # each parameter track at each time
+    ambients = ambient_values(scene, arrays.times, DEFAULT_AMBIENT)
     for k, tk in enumerate(arrays.times.tolist()):
-        states = tuple(ObjectState(o, arrays.world[k, j].copy(), bool(arrays.exists[k, j]),
+        states = tuple(ObjectState(at_t[j][k], arrays.world[k, j].copy(), bool(arrays.exists[k, j]),
                                    surface_at(o.surface, tk)) for j, o in enumerate(objs))
         cam_name = active_camera(scene, tk)
         if cam_name is None:
@@ -182,7 +187,7 @@ def evaluate_frame_states(scene: ir.Scene, times: Array) -> list[FrameState]:
                 camera = states[arrays.index(cam_name)]
             except ValueError:
                 raise EvalError(f"the cut list names {cam_name!r}, which is not defined") from None
-        out.append(FrameState(tk, states, camera, ambient(scene), scene.settings))
+        out.append(FrameState(tk, states, camera, ambients[k], scene.settings))
     return out
 
 
@@ -226,7 +231,15 @@ def _visible_points(scene: ir.Scene, arrays: FrameArrays) -> Array:
         if w.shape[0] == 0:
             continue
         origins.append(w[:, :3, 3])
-        found = _local_points(first[name])
+        obj = first[name]
+        if obj.param_tracks:  # the shape changes over time: its bounds at each sample that exists
+            now = effective_objects(obj, arrays.times[arrays.exists[:, j]])
+            for o, wk in zip(now, w, strict=True):
+                found = _local_points(o)
+                if found is not None:
+                    shapes.setdefault(found[0], (found[1], []))[1].append(wk[None])
+            continue
+        found = _local_points(obj)
         if found is not None:
             shapes.setdefault(found[0], (found[1], []))[1].append(w)
     pts = []

@@ -508,7 +508,8 @@ _LARK: Lark | None = None
 _LARK_GENERATION = -1
 _OBJECT_KIND_RULE = re.compile(r"^object_kind:.*$", re.M)
 _OPARAM_RULE = re.compile(r"^(oparam: \()[A-Z_ |]+(\) expr\s+-> oparam_expr)$", re.M)
-_PARAM_BLOCK_RULE = re.compile(r"^(\s+\| \()[A-Z_ |]+( \| NAME\) LBRACE param_state\* RBRACE\s+-> param_block)$", re.M)
+_PARAM_BLOCK_RULE = re.compile(
+    r"^(\s+\| \()[A-Z_ |]+( \| NAME\) LBRACE param_state\* RBRACE\s+-> param_block)$", re.M)
 _DECLARE = re.compile(r"^%declare (.*)$", re.M)
 
 

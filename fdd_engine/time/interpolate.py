@@ -17,19 +17,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.time import rotations as so3
+from fdd_lang.tracks import hermite  # (2.22), written once for the engine and the checks
 
 Array = NDArray[np.float64]
 Mask = NDArray[np.bool_]
 
 __all__ = ["PairEnds", "hermite", "interpolate", "time_warp"]
-
-
-def hermite(s: Array) -> tuple[Array, Array, Array, Array]:
-    """The four Hermite polynomials of (2.22) at s: weights of f(0), f'(0), f(1), f'(1)."""
-    s2 = s * s
-    h01 = s2 * (3.0 - 2.0 * s)
-    h11 = s2 * s - s2
-    return 1.0 - h01, h11 - s2 + s, h01, h11
 
 
 def time_warp(s: Array, vb: float, va: float) -> Array:

@@ -7,11 +7,10 @@ same time warp va/vb (`interpolate.time_warp`) and the same Hermite basis (`inte
 as transforms. Unlike an object's existence, a parameter has a value for all time: before the
 first state the first value holds, after the last state the last.
 
-The C1 end slopes are (2.12)-(2.16) for a value that is constant inside each state: the finite
-differences inside a state of non-zero length are exactly 0; a zero-length state takes F times the
-directed distance to its neighbour (2.14)/(2.15), and an arrival without either leaves as it came
-(2.16). `effective_objects` turns an object and its tracks into the `ir.Object` of each frame, so
-every consumer of `ObjectState.obj` (renderers, Mitsuba, `fddc eval --json`) sees the values at t.
+The C1 end slopes are (2.12)-(2.16) for a value that is constant inside each state
+(`fdd_lang.tracks.param_slopes`, which the checks read too). `effective_objects` turns an object
+and its tracks into the `ir.Object` of each frame, so every consumer of `ObjectState.obj`
+(renderers, Mitsuba, `fddc eval --json`) sees the values at t.
 """
 
 from __future__ import annotations
@@ -22,8 +21,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.time.interpolate import hermite, time_warp
-from fdd_engine.time.track import F, EvalError
+from fdd_engine.time.track import EvalError
 from fdd_lang import ir, kinds
+from fdd_lang.tracks import param_slopes, sorted_states
 
 Array = NDArray[np.float64]
 
@@ -34,8 +34,9 @@ UP = "up"
 
 
 def track_of(tracks: tuple[ir.ParamTrack, ...], param: str) -> ir.ParamTrack | None:
+    """The track of `param`; None when there is none or it has no states (the plain value holds)."""
     for tr in tracks:
-        if tr.param == param:
+        if tr.param == param and tr.states:
             return tr
     return None
 
@@ -43,7 +44,7 @@ def track_of(tracks: tuple[ir.ParamTrack, ...], param: str) -> ir.ParamTrack | N
 def param_values(track: ir.ParamTrack, t: Array) -> Array:
     """The track's value at each time of t (k,): shape (k,) for a number, (k, 3) for a vector."""
     t = np.asarray(t, dtype=np.float64).reshape(-1)
-    states = sorted(track.states, key=lambda s: (s.ta, s.tb))
+    states = sorted_states(track)
     if not states:
         raise EvalError(f"the '{track.param}' track has no states")
     try:
@@ -74,15 +75,7 @@ def _between(states: list[ir.ParamState], vals: Array, i: int, t: Array) -> Arra
         return v0 + s[:, None] * (v1 - v0)
     if sa.interpolation != "C1":
         raise EvalError(f"unknown interpolation manner {sa.interpolation!r}")
-    # slopes per gap (Hermite tangents): 0 out of a state with a length (2.12), else (2.14)
-    d0 = np.zeros_like(v0) if sa.tb != sa.ta else F * (v1 - v0)
-    if sb.tb != sb.ta:
-        d1 = np.zeros_like(v1)  # (2.13)
-    elif i + 2 < len(states):  # (2.15): towards the state after b, scaled to this gap
-        gap2 = states[i + 2].ta - sb.tb
-        d1 = F * (vals[i + 2] - v1) * (gap / gap2) if gap2 > 0 else np.zeros_like(v1)
-    else:
-        d1 = d0  # (2.16)
+    d0, d1 = param_slopes(states, vals, i)
     h00, h10, h01, h11 = hermite(s)
     return h00[:, None] * v0 + h10[:, None] * d0 + h01[:, None] * v1 + h11[:, None] * d1
 
@@ -99,7 +92,7 @@ def effective_objects(obj: ir.Object, t: Array) -> list[ir.Object]:
     t = np.asarray(t, dtype=np.float64).reshape(-1)
     kind = kinds.by_name(obj.geometry.kind)
     tracked = [(_field(obj, kind, tr.param), param_values(tr, t)) for tr in obj.param_tracks
-               if tr.param != UP]
+               if tr.param != UP and tr.states]
     if not tracked:
         return [obj] * t.shape[0]
     out = []

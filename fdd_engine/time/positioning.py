@@ -489,7 +489,7 @@ def target_basis(b0: Array, up: Array | None = None) -> Array:
         up = np.asarray(up, dtype=np.float64)
         b2 = up - np.sum(up * b0, axis=-1, keepdims=True) * b0
         n2 = np.linalg.norm(b2, axis=-1)
-        along = n2 < _VERTICAL * np.linalg.norm(up, axis=-1)
+        along = n2 <= _VERTICAL * np.linalg.norm(up, axis=-1)  # a zero up-vector too
         b2 = b2 / np.where(along, 1.0, n2)[:, None]
         if np.any(along):
             b2 = np.where(along[:, None], target_basis(b0)[..., 2], b2)

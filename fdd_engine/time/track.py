@@ -14,11 +14,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_lang import ir
+from fdd_lang.tracks import F  # the f of (2.14)-(2.15), shared with parameter tracks and the checks
 
 #: Relative step of the finite-difference derivatives (2.12)-(2.13), a fraction of the state's length.
 EPSILON = 1.0 / 1000.0
-#: Scale of the directed-distance derivative of zero-length states (2.14)-(2.15).
-F = 1.0 / 5.0
 
 __all__ = ["EPSILON", "F", "EvalError", "Pair", "TrackPlan", "locate"]
 

@@ -14,7 +14,7 @@ import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from fdd_lang import graph, ir, kinds
+from fdd_lang import graph, ir, kinds, param_checks
 from fdd_lang.diagnostics import Diagnostic, Related, error, warning
 from fdd_lang.span import NO_SPAN, Span
 
@@ -124,6 +124,7 @@ class _Checker:
                 self.check_at_track(obj, deps)
             if obj.surface:
                 self.check_surface_track(obj)
+        param_checks.check_param_tracks(self, self.scene, VELOCITY_RANGE)
         self.check_cuts()
         self.check_causality()
         self.check_settings()

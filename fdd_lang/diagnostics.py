@@ -65,6 +65,9 @@ CODES: dict[str, str] = {
     "E204": "wrong number of parameters",
     "E205": "wrong kind of parameter",
     "E206": "undefined constant",
+    "E207": "no such parameter for a parameter track",
+    "E208": "parameter cannot vary over time",
+    "E209": "parameter track value of the wrong type",
     "E210": "undefined object name",
     "E211": "duplicate name",
     "E212": "reference to an object of the wrong kind",
@@ -77,6 +80,7 @@ CODES: dict[str, str] = {
     "E304": "unknown interpolation (only C0 and C1)",
     "E305": "state velocity out of range",
     "E306": "bad scene setting",
+    "E307": "time-variate value invalid between states",
     # files and values
     "E401": "include file not found",
     "E402": "include cycle",

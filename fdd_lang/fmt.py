@@ -224,8 +224,8 @@ class _Formatter:
             starts_line = False
             if block == "scene" and kind is WORD and t in _SETTING_WORDS:
                 starts_line = True
-            elif block == "body" and kind is WORD and t in ("track", "surface"):
-                starts_line = True
+            elif block == "body" and kind is WORD and (t in ("track", "surface") or _opens(events, i)):
+                starts_line = True  # a block: AT, surface or parameter track (`radius {`)
             elif block == "states" and kind is WORD and t == "at":
                 starts_line = True
             elif block == "points" and paren == 0:
@@ -283,6 +283,8 @@ class _Formatter:
                     opener = _OPENERS[t]
                 elif t in OBJECT_WORDS:
                     opener = "body"
+                elif block in ("body", "scene", "points") and _opens(events, i):
+                    opener = "states"  # a parameter track: `radius {`, `ambient {`
             if kind is PUNCT and t == "(":
                 paren += 1
             elif kind is PUNCT and t == ")":
@@ -297,6 +299,14 @@ class _Formatter:
             prev, prev_line = tok, li
         self.newline()
         self.last_source_line = prev_line
+
+
+def _opens(events: list, i: int) -> bool:
+    """Whether the next token that is not a comment, from events[i] on, is `{`."""
+    for _, _, tok in events[i:]:
+        if tok.kind is not COMMENT:
+            return tok.kind is PUNCT and tok.text == "{"
+    return False
 
 
 def _is_unary(prev: LineTok | None) -> bool:

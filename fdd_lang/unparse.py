@@ -71,6 +71,8 @@ def scene_to_text(scene: ir.Scene) -> str:
         settings.append(f"spp {num(s.spp)}")
     if s.ambient is not None:
         settings.append(f"ambient {vec(s.ambient)}")
+    for tr in s.param_tracks:
+        settings.extend(_param_track(tr))
     if settings:
         out.append("scene {")
         out.extend("  " + x for x in settings)
@@ -120,6 +122,8 @@ def _object(o: ir.Object) -> list[str]:
         body.append("  surface {")
         body.extend("    " + _surf_state(st) for st in o.surface)
         body.append("  }")
+    for tr in o.param_tracks:
+        body.extend("  " + x for x in _param_track(tr))
     if not body and not points and not o.is_path:
         return [head]
     return [head + " {", *body, "}" + tail]
@@ -153,6 +157,22 @@ def _at_state(st: ir.ATState) -> str:
     return " ".join([_when(st.ta, st.tb), *items])
 
 
+def _param_track(tr: ir.ParamTrack) -> list[str]:
+    """`radius {` / `  at 0: 1 C0 va 2` / `}`: a parameter track, named by its parameter."""
+    out = [f"{tr.param} {{"]
+    for st in tr.states:
+        v = vec(st.value) if isinstance(st.value, tuple) else num(st.value)
+        items = [_when(st.ta, st.tb), v]
+        if st.interpolation != "C1":
+            items.append(st.interpolation)
+        if st.va != 1.0:
+            items.append(f"va {num(st.va)}")
+        if st.vb != 1.0:
+            items.append(f"vb {num(st.vb)}")
+        out.append("  " + " ".join(items))
+    return [*out, "}"]
+
+
 def _surf_state(st: ir.SurfaceState) -> str:
     d = ir.SurfaceState(0.0, 0.0)
     items: list[str] = []
@@ -179,7 +199,7 @@ def _classic(o: ir.Object) -> str | None:
     """A classic NEW line for an auto-named object, or None when the classic syntax cannot say it."""
     g = o.geometry
     gen = o.generator
-    if gen is None or o.parent is not None or o.surface:
+    if gen is None or o.parent is not None or o.surface or o.param_tracks:
         return None
     kind = kinds.by_name(g.kind)
     if kind.generator != gen:

@@ -21,7 +21,8 @@ from fdd_engine.atomic import atomic_target
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import add_allow_root, allowed_roots
 from fdd_engine.cli.common import check_output_file, finite_number, load_scene, parse_frames
-from fdd_engine.time import EvalError, active_camera, evaluate_frames, frame_times
+from fdd_engine.time import EvalError, active_camera, ambient, evaluate_frames, frame_times
+from fdd_engine.time.params import parameters_at
 from fdd_lang import ir
 
 __all__ = ["register"]
@@ -106,13 +107,15 @@ def _evaluate_at(args: argparse.Namespace, scene: ir.Scene, t: float) -> int:
         return 1
     info = _kind_parent(scene)
     camera = active_camera(scene, t)
+    first = {o.name: o for o in reversed(scene.objects)}
     rows = []
     for j, name in enumerate(arrays.names):
         kind, parent = info[name]
         rows.append({"name": name, "kind": kind, "parent": parent, "exists": bool(arrays.exists[0, j]),
-                     "matrix": arrays.world[0, j].tolist()})
+                     "matrix": arrays.world[0, j].tolist(), "params": parameters_at(first[name], t)})
     if args.json:
-        print(json.dumps({"time": t, "camera": camera, "objects": rows}, allow_nan=False))
+        print(json.dumps({"time": t, "camera": camera, "ambient": ambient(scene, t), "objects": rows},
+                         allow_nan=False))
     else:
         _print_table(t, camera, rows)
     return 0

@@ -27,7 +27,7 @@ from fdd_lang.tracks import param_slopes, sorted_states
 
 Array = NDArray[np.float64]
 
-__all__ = ["UP", "ambient_values", "effective_objects", "param_values", "track_of"]
+__all__ = ["UP", "ambient_values", "effective_objects", "param_values", "parameters_at", "track_of"]
 
 #: The object parameter that sets the up-vector of look-at and derivative states (§2.2.5).
 UP = "up"
@@ -122,3 +122,16 @@ def ambient_values(scene: ir.Scene, t: Array, default: ir.Vec3) -> list[ir.Vec3]
     if v.ndim != 2:
         raise EvalError("the ambient track needs colours (r, g, b)")
     return [_py(row) for row in v]
+
+
+def parameters_at(obj: ir.Object, t: float) -> dict[str, float | ir.Vec3]:
+    """Every time-variate parameter of the object at t (its kind's and a tracked `up`), by name:
+    what `fddc eval --json` reports."""
+    tt = np.array([float(t)])
+    g = effective_objects(obj, tt)[0].geometry
+    kind = kinds.by_name(g.kind)
+    out: dict[str, float | ir.Vec3] = {p.name: getattr(g, p.name) for p in kind.params if p.varies}
+    up = track_of(obj.param_tracks, UP)
+    if up is not None:
+        out[UP] = _py(param_values(up, tt)[0])
+    return out

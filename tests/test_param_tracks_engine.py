@@ -1,4 +1,4 @@
-"""Parameter tracks in the engine: values at t, frames, renders, Mitsuba, `fddc eval --json`, the up-vector."""
+"""Parameter tracks in the engine: values at t, frames, renders, Mitsuba, `fddc eval --json`, up-vector."""
 
 from __future__ import annotations
 

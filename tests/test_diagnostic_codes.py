@@ -14,8 +14,8 @@ from fdd_lang.diagnostics import CODES
 ROOT = Path(__file__).resolve().parent.parent
 DOC = ROOT / "docs" / "diagnostics.md"
 #: Codes found by semantic checks (fdd_lang/checks.py); the rest come from the parser and lowering.
-CHECK_CODES = {"E210", "E211", "E212", "E213", "E214", "E301", "E302", "E303", "E305", "E403", "E404",
-               "E405", "W501", "W502", "W503", "W504"}
+CHECK_CODES = {"E207", "E208", "E209", "E210", "E211", "E212", "E213", "E214", "E301", "E302", "E303",
+               "E305", "E307", "E403", "E404", "E405", "W501", "W502", "W503", "W504"}
 #: A code as a string literal: what an assertion on a diagnostic's code looks like.
 _CODE = re.compile(r"""["']([EW]\d{3})["']""")
 

@@ -438,6 +438,8 @@ class _Checker:
         return found
 
     def check_vertical(self, obj: ir.Object, st: ir.ATState, la: ir.LookAt, target: ir.Object) -> None:
+        if any(tr.param == "up" and tr.states for tr in obj.param_tracks):
+            return  # an up-vector track settles the vertical case (param_checks checks the track)
         where = (la.span, la.target.span, st.span, obj.span)
         frame = obj.parent.name if obj.parent is not None else None
         if la.manner == "derivative":

@@ -149,3 +149,13 @@ def test_range_of_a_diagnostic_is_the_state():
     text = "sphere b { radius { at 0: 1 at 5: -1 } }"
     (d,) = [d for d in compile_text(text).diagnostics if d.is_error]
     assert text[d.span.start.character:d.span.end.character] == "at 5: -1"
+
+
+def test_the_language_server_indexes_constants_in_parameter_tracks():
+    from fdd_lsp.analysis import DocumentStore
+
+    text = ("let r = 2\nlet a = (0.2, 0.2, 0.2)\nscene { ambient { at 0: a } }\n"
+            "sphere b { radius { at 0: r } }\n")
+    idx = DocumentStore().update("file:///tmp/param_tracks.fdd", text, 1).index
+    assert [o.span.start.line for o in idx.of(("constant", "r", 1))] == [0, 3]
+    assert [o.span.start.line for o in idx.of(("constant", "a", 2))] == [1, 2]

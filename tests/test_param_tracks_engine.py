@@ -63,7 +63,7 @@ def test_vector_tracks_have_three_columns():
 
 
 SCENE = """scene { ambient { at 0: (0, 0, 0) at 4: (0.4, 0.4, 0.4) C0 } }
-light lamp { track { at 0: p (0, -4, 4) } intensity { at 0: 0.5 C0 at 4: 2 } }
+light lamp { track { at 0: p (-8, -2, 3) } intensity { at 0: 0.5 C0 at 4: 2 } }
 sphere ball { radius { at 0: 0.5 C0 at 4: 1.5 } surface { at 0: color diffuse (0.8, 0.8, 0.8) } }
 camera cam distance 1 magnification 1 { track { at 0: p (-6, 0, 0) } }
 """

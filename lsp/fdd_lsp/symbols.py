@@ -200,6 +200,9 @@ class _Walker:
                 self.expr(x)
         elif t is S.SceneBlock:
             for s in node.settings:
+                if type(s) is S.Block:  # a parameter track (`ambient { at 0: ... }`)
+                    self.blocks((s,), base_dir)
+                    continue
                 for v in s.values:
                     if not isinstance(v, str):
                         self.expr(v)
@@ -220,7 +223,7 @@ class _Walker:
             self.expr(st.tb)
         for item in st.items:
             t = type(item)
-            if t is S.PosItem or t is S.VelocityItem:
+            if t is S.PosItem or t is S.VelocityItem or t is S.ValueItem:
                 self.expr(item.value)
             elif t is S.DisItem:
                 self.dis(item)

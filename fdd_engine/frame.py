@@ -30,6 +30,8 @@ class SurfaceBlend:
 @dataclass(frozen=True)
 class ObjectState:
     obj: ir.Object
+    """The object at this frame's time: its geometry holds each parameter track's value at t
+    (fdd_engine.time.params), so a consumer reads sizes, colours and intensities here, never tracks."""
     world: np.ndarray
     exists: bool
     surface: SurfaceBlend
@@ -42,6 +44,7 @@ class FrameState:
     camera: ObjectState
     """The active camera (cut list); a synthesized default camera when the scene has none."""
     ambient: tuple[float, float, float]
+    """The ambient light at this frame's time (the scene's `ambient` track, else its setting)."""
     settings: ir.Settings
 
     def lights(self) -> list[ObjectState]:

@@ -189,3 +189,13 @@ def test_grouping_signature_tells_objects_with_an_up_vector_apart():
     f = evaluate_frame(scene, 0.0)
     by = {s.obj.name: s.world[:3, 2] for s in f.objects}
     assert by["b"] == pytest.approx((0, 1, 0)) and by["c"] == pytest.approx((1, 0, 0))
+
+
+@pytest.mark.slow
+def test_a_film_shows_the_radius_of_each_frame(tmp_path: Path):
+    src = tmp_path / "grow.fdd"
+    src.write_text(SCENE, encoding="utf-8")
+    assert main(["render", str(src), "-o", str(tmp_path / "%04d.png"), "--frames", "0:4:2", "--size", "64x48",
+                 "--workers", "1", "--no-progress"]) == 0
+    first, last = (int((read_image(tmp_path / f"{i:04d}.png").max(axis=2) > 0.02).sum()) for i in (0, 1))
+    assert last > 5 * first > 0

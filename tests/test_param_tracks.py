@@ -159,3 +159,17 @@ def test_the_language_server_indexes_constants_in_parameter_tracks():
     idx = DocumentStore().update("file:///tmp/param_tracks.fdd", text, 1).index
     assert [o.span.start.line for o in idx.of(("constant", "r", 1))] == [0, 3]
     assert [o.span.start.line for o in idx.of(("constant", "a", 2))] == [1, 2]
+
+
+def test_the_examples_of_language_md_4_7_compile():
+    import re
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "language.md").read_text(encoding="utf-8")
+    section = doc[doc.index("### 4.7 Parameter tracks"):doc.index("## 5.")]
+    blocks = re.findall(r"```\n(.*?)```", section, re.S)
+    assert len(blocks) == 2
+    for block in blocks:
+        r = compile_text(block)
+        assert [d.code for d in r.diagnostics if d.code != "W501"] == []
+        assert any(o.param_tracks for o in r.scene.objects)

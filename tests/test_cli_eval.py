@@ -39,7 +39,8 @@ def test_json_output_of_the_thesis_demo(capsys: pytest.CaptureFixture[str]):
     names = [o["name"] for o in out["objects"]]
     assert len(names) == 5 and names[0].startswith("sphere")
     sphere = out["objects"][0]
-    assert set(sphere) == {"name", "kind", "parent", "exists", "matrix"}
+    assert set(sphere) == {"name", "kind", "parent", "exists", "matrix", "params"}
+    assert sphere["params"] == {"radius": 1.0}  # the time-variate parameters at T
     assert sphere["kind"] == "sphere" and sphere["parent"] is None and sphere["exists"] is True
     np.testing.assert_allclose(sphere["matrix"], [[1, 0, 0, 3], [0, 1, 0, 0], [0, 0, 1, 1], [0, 0, 0, 1]])
     at_ten = _json(capsys, str(DEMO), "--time", "10")

@@ -528,20 +528,20 @@ def fill_grammar(text: str) -> str:
         old = rule.split(":", 1)[1].strip().split(" | ")
         return rule if set(old) == set(names) else rule.split(":", 1)[0] + ": " + " | ".join(names)
 
-    def params(m: re.Match) -> str:
-        old = m.group(0)[len(m.group(1)) : -len(m.group(2))].split(" | ")
-        names = [*(w.upper() for w in words), "AT"]
-        return m.group(0) if set(old) == set(names) else m.group(1) + " | ".join(names) + m.group(2)
+    def word_list(names: list[str]) -> Any:  # the words between the rule's two fixed parts
+        def sub(m: re.Match) -> str:
+            old = m.group(0)[len(m.group(1)) : -len(m.group(2))].split(" | ")
+            return m.group(0) if set(old) == set(names) else m.group(1) + " | ".join(names) + m.group(2)
 
-    def tracked(m: re.Match) -> str:  # the words a parameter track may be named by, and NAME
-        old = m.group(0)[len(m.group(1)) : -len(m.group(2))].split(" | ")
-        names = [w.upper() for w in words]
-        return m.group(0) if set(old) == set(names) else m.group(1) + " | ".join(names) + m.group(2)
+        return sub
 
     upper = [w.upper() for w in objects]
     text = _OBJECT_KIND_RULE.sub(lambda m: alternatives(m.group(0), upper), text, count=1)
-    text = _OPARAM_RULE.sub(params, text, count=1)
-    text = _PARAM_BLOCK_RULE.sub(tracked, text, count=1)
+    text = _OPARAM_RULE.sub(word_list([*(w.upper() for w in words), "AT"]), text, count=1)
+    # the parameter words a track block may be named by (`radius { ... }`); other names are NAME
+    text, found = _PARAM_BLOCK_RULE.subn(word_list([w.upper() for w in words]), text, count=1)
+    if not found:
+        raise ValueError("fdd.lark: the param_block alternative of `block` is not in the form expected")
     declared = {t for line in _DECLARE.findall(text) for t in line.split()}
     missing = [w.upper() for w in (*objects, *words) if w.upper() not in declared]
     if missing:

@@ -95,11 +95,25 @@ def effective_objects(obj: ir.Object, t: Array) -> list[ir.Object]:
                if tr.param != UP and tr.states]
     if not tracked:
         return [obj] * t.shape[0]
+    names = [name for name, _ in tracked]
+    # one Python value per time and parameter (a float, or a tuple for a vector), converted at once
+    columns = [[tuple(row) for row in v.tolist()] if v.ndim == 2 else v.tolist() for _, v in tracked]
+    made: dict[tuple, ir.Object] = {}  # times that share the values share the object (held states)
+    # the constructors with every other field as it is (dataclasses.replace costs 5x more per frame)
+    g_cls, g_fields = type(obj.geometry), _init_fields(obj.geometry)
+    o_fields = _init_fields(obj)
     out = []
-    for k in range(t.shape[0]):
-        g = dataclasses.replace(obj.geometry, **{name: _py(v[k]) for name, v in tracked})
-        out.append(dataclasses.replace(obj, geometry=g))
+    for values in zip(*columns, strict=True):
+        o = made.get(values)
+        if o is None:
+            g = g_cls(**{**g_fields, **dict(zip(names, values, strict=True))})
+            o = made[values] = ir.Object(**{**o_fields, "geometry": g})
+        out.append(o)
     return out
+
+
+def _init_fields(v: object) -> dict[str, object]:
+    return {f.name: getattr(v, f.name) for f in dataclasses.fields(v) if f.init}  # type: ignore[arg-type]
 
 
 def _field(obj: ir.Object, kind: kinds.Kind, word: str) -> str:

@@ -225,6 +225,7 @@ def _visible_points(scene: ir.Scene, arrays: FrameArrays) -> Array:
     are transformed together (a scene may hold a thousand equal spheres)."""
     first = {o.name: o for o in reversed(scene.objects)}
     shapes: dict[Hashable, tuple[Array, list[Array]]] = {}
+    varying: dict[tuple[int, ...], tuple[list[Array], list[Array]]] = {}  # local points, world per sample
     origins: list[Array] = []
     for j, name in enumerate(arrays.names):
         w = arrays.world[arrays.exists[:, j], j]
@@ -237,7 +238,9 @@ def _visible_points(scene: ir.Scene, arrays: FrameArrays) -> Array:
             for o, wk in zip(now, w, strict=True):
                 found = _local_points(o)
                 if found is not None:
-                    shapes.setdefault(found[0], (found[1], []))[1].append(wk[None])
+                    locs, worlds = varying.setdefault(found[1].shape, ([], []))
+                    locs.append(found[1])
+                    worlds.append(wk)
             continue
         found = _local_points(obj)
         if found is not None:
@@ -246,6 +249,8 @@ def _visible_points(scene: ir.Scene, arrays: FrameArrays) -> Array:
     for local, ws in shapes.values():
         w = np.concatenate(ws)
         pts.append(at.apply_points(w, np.broadcast_to(local, (w.shape[0], *local.shape))).reshape(-1, 3))
+    for locs, worlds in varying.values():  # one transform per point count (8 for boxes, 4 for planes)
+        pts.append(at.apply_points(np.stack(worlds), np.stack(locs)).reshape(-1, 3))
     if pts:
         return np.concatenate(pts)
     if origins:

@@ -14,7 +14,7 @@ import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from fdd_lang import graph, ir, kinds
+from fdd_lang import graph, ir, kinds, param_checks
 from fdd_lang.diagnostics import Diagnostic, Related, error, warning
 from fdd_lang.span import NO_SPAN, Span, shift_span
 
@@ -211,6 +211,7 @@ class _Checker:
                 if first:
                     self.deps[obj.name] = refs.deps
         cache.local, cache.refs, cache.moved = new_local, new_refs, {}
+        param_checks.check_scene_param_tracks(self, self.scene.settings, VELOCITY_RANGE)
         self.check_cuts()
         self.check_causality()
         self.check_settings()
@@ -292,6 +293,8 @@ class _Checker:
             self.check_at_values(obj)
         if obj.surface:
             self.check_surface_track(obj)
+        if obj.param_tracks:
+            param_checks.check_object_param_tracks(self, obj, VELOCITY_RANGE)
 
     def reference_checks(self, obj: ir.Object, deps: list[str]) -> None:
         """Every check that reads the objects `obj` names (`_names`, resolved through `first`):
@@ -629,6 +632,8 @@ class _Checker:
         return found
 
     def check_vertical(self, obj: ir.Object, st: ir.ATState, la: ir.LookAt, target: ir.Object) -> None:
+        if any(tr.param == "up" and tr.states for tr in obj.param_tracks):
+            return  # an up-vector track settles the vertical case (param_checks checks the track)
         where = (la.span, la.target.span, st.span, obj.span)
         frame = obj.parent.name if obj.parent is not None else None
         if la.manner == "derivative":

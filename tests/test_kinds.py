@@ -189,7 +189,7 @@ def test_docs_language_md_holds_the_generated_table():
 def test_the_grammar_file_is_what_the_table_gives():
     text = (ROOT / "fdd_lang" / "grammars" / "fdd.lark").read_text(encoding="utf-8")
     assert parser.fill_grammar(text) == text, (
-        "fdd_lang/grammars/fdd.lark disagrees with the kind table: run `python -m fdd_lang.kinds_table --write`"
+        "fdd.lark disagrees with the kind table: run `python -m fdd_lang.kinds_table --write`"
     )
 
 

@@ -15,14 +15,16 @@ import re
 import sys
 from pathlib import Path
 
-from fdd_lang import keywords, registry
+from fdd_lang import keywords, kinds, registry
 from fdd_lang.expr import BUILTIN_CONSTANTS, FUNCTIONS
 
 OUT = Path(__file__).resolve().parent.parent / "syntaxes" / "fdd.tmLanguage.json"
 
 #: Scope class -> the reserved words it colours. Kinds come from the registry (OBJECT_PARAMS,
-#: CURVE_SHAPES); the rest are the language's keyword groups (docs/language.md §3-4).
+#: CURVE_SHAPES), parameter words from the kind table; the rest are the language's keyword groups
+#: (docs/language.md §3-4).
 KINDS = sorted(set(registry.OBJECT_PARAMS) | set(registry.CURVE_SHAPES))
+SETTINGS = ["duration", "fps", "frames", "spp", "ambient", "cyclic", "shading", "size", "title"]
 CLASSES: dict[str, list[str]] = {
     "keyword.control.new.fdd": ["NEW"],
     "keyword.declaration.fdd": ["let", "include", "scene", "displacement", "cut"],
@@ -30,27 +32,9 @@ CLASSES: dict[str, list[str]] = {
     "keyword.other.block.fdd": ["track", "surface"],
     "keyword.other.item.fdd": ["p", "l", "d", "va", "vb", "at", "in", "times", "tangent", "degree"],
     "keyword.other.manner.fdd": ["target", "derivative"],
-    "keyword.other.setting.fdd": [
-        "duration",
-        "fps",
-        "frames",
-        "spp",
-        "ambient",
-        "cyclic",
-        "shading",
-        "size",
-        "title",
-    ],
-    "keyword.other.parameter.fdd": [
-        "radius",
-        "height",
-        "tube",
-        "intensity",
-        "distance",
-        "magnification",
-        "color",
-        "rotate",
-    ],
+    "keyword.other.setting.fdd": SETTINGS,
+    # the kind table's parameter words (a word that is also a setting, `size`, stays a setting)
+    "keyword.other.parameter.fdd": [w for w in kinds.param_words() if w not in SETTINGS] + ["rotate"],
     "keyword.other.material.fdd": [
         "diffuse",
         "specular",

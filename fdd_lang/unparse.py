@@ -148,13 +148,18 @@ def _at_state(st: ir.ATState) -> str:
         a = d.params
         args = f"{vec(a[:3])}" + (f", {num(a[3])}" if len(a) == 4 else "")  # type: ignore[arg-type]
         items.append(f"d {d.kind}({args})")
-    if st.interpolation != "C1":
-        items.append(st.interpolation)
+    return " ".join([_when(st.ta, st.tb), *items, *_motion(st)])
+
+
+def _motion(st: ir.ATState | ir.ParamState) -> list[str]:
+    """The items an AT or parameter state has beside its value: interpolation and velocities
+    where they are not the defaults."""
+    items = [st.interpolation] if st.interpolation != "C1" else []
     if st.va != 1.0:
         items.append(f"va {num(st.va)}")
     if st.vb != 1.0:
         items.append(f"vb {num(st.vb)}")
-    return " ".join([_when(st.ta, st.tb), *items])
+    return items
 
 
 def _param_track(tr: ir.ParamTrack) -> list[str]:
@@ -162,13 +167,7 @@ def _param_track(tr: ir.ParamTrack) -> list[str]:
     out = [f"{tr.param} {{"]
     for st in tr.states:
         v = vec(st.value) if isinstance(st.value, tuple) else num(st.value)
-        items = [_when(st.ta, st.tb), v]
-        if st.interpolation != "C1":
-            items.append(st.interpolation)
-        if st.va != 1.0:
-            items.append(f"va {num(st.va)}")
-        if st.vb != 1.0:
-            items.append(f"vb {num(st.vb)}")
+        items = [_when(st.ta, st.tb), v, *_motion(st)]
         out.append("  " + " ".join(items))
     return [*out, "}"]
 

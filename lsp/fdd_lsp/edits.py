@@ -472,13 +472,18 @@ def _op_remove_state(d: _Doc, op: dict) -> None:
     _remove(d, st.span, d.classic(o))
 
 
+def _world_vector(op: dict, key: str, shape: str) -> np.ndarray:
+    """The operation's 3-vector `key` (a drag's delta, a rotation's axis), or an EditError."""
+    v = op.get(key)
+    if not (isinstance(v, list | tuple) and len(v) == 3):
+        raise EditError(f"{key} must be a world vector {shape}, got {v!r}")
+    return np.array([_number(x, key) for x in v])
+
+
 def _op_drag(d: _Doc, op: dict) -> None:
     o = d.obj(op.get("object"))
     t = _number(op.get("time"), "time")
-    delta = op.get("delta")
-    if not (isinstance(delta, list | tuple) and len(delta) == 3):
-        raise EditError(f"delta must be a world vector [dx, dy, dz], got {delta!r}")
-    dv = np.array([_number(x, "delta") for x in delta])
+    dv = _world_vector(op, "delta", "[dx, dy, dz]")
     hit = _state_at(d, o, t)
     if hit is None:
         w = _world_at(d, o, t)
@@ -518,10 +523,7 @@ def _op_rotate(d: _Doc, op: dict) -> None:
     """Turn the object at t by `degrees` about the world direction `axis` through its origin."""
     o = d.obj(op.get("object"))
     t = _number(op.get("time"), "time")
-    axis = op.get("axis")
-    if not (isinstance(axis, list | tuple) and len(axis) == 3):
-        raise EditError(f"axis must be a world vector [x, y, z], got {axis!r}")
-    a = np.array([_number(x, "axis") for x in axis])
+    a = _world_vector(op, "axis", "[x, y, z]")
     if np.linalg.norm(a) < 1e-12:
         raise EditError("the rotation axis must not be the zero vector")
     a = a / np.linalg.norm(a)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_run import fddc
+from cli_run import assert_clean_failure, fddc
 
 from fdd_engine.cli import main
 from fdd_engine.export import mitsuba as mx
@@ -199,3 +199,22 @@ def test_a_film_shows_the_radius_of_each_frame(tmp_path: Path):
                  "--workers", "1", "--no-progress"]) == 0
     first, last = (int((read_image(tmp_path / f"{i:04d}.png").max(axis=2) > 0.02).sum()) for i in (0, 1))
     assert last > 5 * first > 0
+
+
+def test_a_torus_whose_tube_track_outgrows_its_radius_is_refused_where_it_does(tmp_path: Path) -> None:
+    """The checker validates each track's values alone; the kind's check across parameters (a ring
+    torus: tube < radius) is applied to the object at every time the engine evaluates."""
+    src = tmp_path / "ring.fdd"
+    src.write_text("torus ring radius 1 tube 0.25 { tube { at 0: 0.25 at 2: 1.5 } }\n"
+                   "light sun at (0, 0, 5)\n", encoding="utf-8")
+    assert fddc("check", src).returncode == 0
+    ok = fddc("eval", src, "--time", "0.5", "--json")
+    assert ok.returncode == 0, ok.stderr
+    ring = next(o for o in json.loads(ok.stdout)["objects"] if o["name"] == "ring")
+    assert 0.25 < ring["params"]["tube"] < 1.0
+    out = tmp_path / "ring.png"
+    r = fddc("render", src, "--time", "2", "--size", "32x24", "--spp", "1", "-o", out)
+    assert_clean_failure(r, 1)
+    # the default camera frames the scene over its whole duration, so it meets the first bad time
+    assert "line 1, column 33: E404 torus tube of 'ring' must be less than its radius 1, got " in r.stderr
+    assert not out.exists()

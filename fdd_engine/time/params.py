@@ -103,13 +103,29 @@ def effective_objects(obj: ir.Object, t: Array) -> list[ir.Object]:
     g_cls, g_fields = type(obj.geometry), _init_fields(obj.geometry)
     o_fields = _init_fields(obj)
     out = []
-    for values in zip(*columns, strict=True):
+    for tk, values in zip(t.tolist(), zip(*columns, strict=True), strict=True):
         o = made.get(values)
         if o is None:
             g = g_cls(**{**g_fields, **dict(zip(names, values, strict=True))})
+            if kind.check is not None:
+                _refuse_invalid(obj, kind, g, tk)
             o = made[values] = ir.Object(**{**o_fields, "geometry": g})
         out.append(o)
     return out
+
+
+def _refuse_invalid(obj: ir.Object, kind: kinds.Kind, g: ir.Geometry, t: float) -> None:
+    """The kind's check across parameters (a torus's tube below its radius) at a time the tracks
+    reach: the checker validates each track's values alone, so two tracks (or one against a plain
+    value) can still meet an invalid pair in between. Refused with the track's place and the time."""
+    assert kind.check is not None
+    problems = kind.check(g, obj.name)
+    if problems:
+        code, message = problems[0]
+        tr = next(tr for tr in obj.param_tracks if tr.param != UP and tr.states)
+        at = tr.span.start
+        raise EvalError(f"line {at.line + 1}, column {at.character + 1}: {code} {message} at t = {t:g} "
+                        f"(the parameter tracks of '{obj.name}' reach it)")
 
 
 def _init_fields(v: object) -> dict[str, object]:

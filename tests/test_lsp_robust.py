@@ -35,7 +35,9 @@ async def test_cancelled_request_and_the_analysis_goes_on(client: FddClient, tmp
     uri = (tmp_path / "big.fdd").as_uri()
     client.open(uri, _scene(3000))
     await client.diagnostics_for(uri, 1, timeout=120)
-    v = client.edit(uri, (0, 0), (0, 0), "# a change\n")  # the next request waits for this version
+    # every statement changes, so nothing is reused and the next request waits for this version's
+    # whole analysis (an inserted comment line is now re-analysed from caches too fast to cancel)
+    v = client.replace_all(uri, _scene(3000).replace(" 0.5 ", " 0.75 "))
     fut = client.protocol.send_request(
         types.TEXT_DOCUMENT_DOCUMENT_SYMBOL,
         types.DocumentSymbolParams(types.TextDocumentIdentifier(uri)),

@@ -262,7 +262,9 @@ export async function viewChecks(h) {
         /at 2 \.\. 3: p \(2, 0, [\d.]+\) d rotate\(\(0, 0, -?1\), [\d.]+\)/.test(await editorText()), 30000);
       await snap("editor-rotate");
       await focusText();
+      // one undo step at a time: a second Ctrl+Z sent before the first edit is applied can be lost
       await page.keyboard.press("Control+Z");
+      await waitFor("the rotation undone", async () => /at 2 \.\. 3: p \(2, 0, [\d.]+\)$/m.test(await editorText()));
       await page.keyboard.press("Control+Z");
       await waitFor("both gestures undone", async () => /at 2 \.\. 3: p \(2, 0, 0\.5\)$/m.test(await editorText()));
     });

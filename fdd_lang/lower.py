@@ -646,16 +646,18 @@ class Lowering:
                     if item.text:  # "" was inserted by error recovery
                         interp = self.interpolation(item, seen)
                 elif t is S.VelocityItem:
-                    self._once(item.which, seen, item.span)
-                    if item.which == "va":
-                        va = self.number(item.value)
-                    else:
-                        vb = self.number(item.value)
+                    va, vb = self.velocity(item, seen, va, vb)
             except _Skip:
                 pass
         if value is None:
             raise _Skip()  # the value failed to lower (its diagnostic is out) or recovery dropped it
         return ir.ParamState(ta, tb, value, interp, va, vb, self.span(st.span))  # type: ignore[arg-type]
+
+    def velocity(self, item: S.VelocityItem, seen: set[str], va: float, vb: float) -> tuple[float, float]:
+        """(va, vb) after a `va X` / `vb X` item of an AT or parameter state (E204 for a second one)."""
+        self._once(item.which, seen, item.span)
+        x = self.number(item.value)
+        return (x, vb) if item.which == "va" else (va, x)
 
     def interpolation(self, item: S.InterpItem, seen: set[str]) -> str:
         """`C0`/`C1` of an AT or parameter state (E304 for any other, E204 for a second one)."""
@@ -716,11 +718,7 @@ class Lowering:
                 elif t is S.DisItem:
                     dis.extend(self.displacement(item, self.span(item.span)))
                 elif t is S.VelocityItem:
-                    self._once(item.which, seen, item.span)
-                    if item.which == "va":
-                        va = self.number(item.value)
-                    else:
-                        vb = self.number(item.value)
+                    va, vb = self.velocity(item, seen, va, vb)
             except _Skip:
                 pass
         return ir.ATState(ta, tb, interp, position, look, tuple(dis), va, vb, self.span(st.span))

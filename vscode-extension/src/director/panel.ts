@@ -14,11 +14,19 @@ interface FramesReply { frames: { time: number; camera: string | null; lines: { 
 
 export class DirectorManager implements vscode.WebviewPanelSerializer, vscode.Disposable {
   private readonly panels = new Map<string, vscode.WebviewPanel>();
+  /** Each open panel's refresh: the server (re)started after the panel asked for its scene (a window
+   * reload restores the panel before the server runs), so it asks again (serverReady). */
+  private readonly refreshers = new Map<string, () => Promise<void>>();
 
   constructor(private readonly host: ViewHost) {}
 
   dispose(): void {
     for (const p of this.panels.values()) p.dispose();
+  }
+
+  /** Asks the server again for every open panel's scene. */
+  refreshAll(): void {
+    for (const r of this.refreshers.values()) void r();
   }
 
   open(uri: string): void {
@@ -104,7 +112,8 @@ export class DirectorManager implements vscode.WebviewPanelSerializer, vscode.Di
         case "reset": await this.resetCuts(uri); return;
       }
     });
-    panel.onDidDispose(() => { this.panels.delete(uri); for (const s of subs) s.dispose(); });
+    this.refreshers.set(uri, refresh);
+    panel.onDidDispose(() => { this.panels.delete(uri); this.refreshers.delete(uri); for (const s of subs) s.dispose(); });
   }
 
   /** Removes every cut in one fdd/edit clearCuts: one WorkspaceEdit, so one Ctrl+Z brings them all back. */

@@ -90,7 +90,7 @@ export function registerViews(context: vscode.ExtensionContext, client: () => La
       },
     },
     attachPreviews: (p) => { previews = p; },
-    serverReady: () => { void tree.refresh(); },
+    serverReady: () => { tracks.refreshAll(); director.refreshAll(); void tree.refresh(); },
     disposables,
   };
 }

@@ -61,8 +61,20 @@ writeFileSync(path.join(ws, "broken.fdd"), "# a sphere whose radius is missing\n
 prepareViews(ws, ROOT, VENV, CHECKS); // tracks.fdd and the player's film (views.mjs)
 writeFileSync(path.join(ws, "complete.fdd"), "sphere ball radius 1 {\n  track {\n    at 0: \n  }\n}\n");
 const fddSettings = {};
+// viewreload restarts the window with this file present: the real server then starts 8 s late, so the
+// restored panels ask for their scenes before it runs, as on a slow machine (they must ask again).
+const slowServerMark = path.join(base, "slow-server");
 if (SERVER === "real") {
   symlinkSync(VENV, path.join(ws, ".venv")); // discovery step 2 finds .venv/bin/fdd-lsp
+  if (CHECKS.includes("viewreload")) {
+    const bin = path.join(base, "slow-bin");
+    mkdirSync(bin);
+    const script = path.join(bin, "fdd-lsp");
+    writeFileSync(script, `#!/bin/sh\nif [ -f "${slowServerMark}" ]; then sleep 8; fi\nexec "${VENV}/bin/fdd-lsp" "$@"\n`);
+    chmodSync(script, 0o755);
+    symlinkSync(path.join(VENV, "bin", "fddc"), path.join(bin, "fddc"));
+    fddSettings["fdd.server.path"] = script;
+  }
 } else if (SERVER === "missing") {
   fddSettings["fdd.server.path"] = path.join(base, "no-such-dir", "fdd-lsp");
 } else {
@@ -144,7 +156,8 @@ async function check(name, fn) {
     await snap(`FAILED-${name.replace(/\W+/g, "_")}`).catch(() => {});
   }
 }
-const waitFor = async (what, fn, ms = 20000) => {
+// Waits are generous: CI machines have run these sessions at half this machine's speed; a pass never waits them out.
+const waitFor = async (what, fn, ms = 45000) => {
   const end = Date.now() + ms;
   let last;
   while (Date.now() < end) {
@@ -163,9 +176,18 @@ async function openFile(name) {
 }
 
 async function runCommand(title) {
-  await page.keyboard.press("F1");
   const input = page.locator(".quick-input-widget input");
-  await input.waitFor({ state: "visible" });
+  for (let i = 0; ; i++) {
+    await page.keyboard.press("F1");
+    try {
+      await input.waitFor({ state: "visible", timeout: 10000 });
+      break;
+    } catch (e) {
+      if (i >= 3) throw e;
+      // A webview's frame held the focus and kept the key: give the focus back to the workbench.
+      await page.evaluate(() => { if (document.activeElement instanceof HTMLElement) document.activeElement.blur(); });
+    }
+  }
   await input.fill(`>${title}`);
   await page.locator(`.quick-input-list .monaco-list-row:has-text("${title}")`).first().waitFor();
   await page.keyboard.press("Enter");
@@ -215,7 +237,7 @@ async function waitChange(what, before) {
 }
 
 // ------------------------------------------------------------------ the checks
-await page.goto(`http://127.0.0.1:${port}/?folder=${encodeURIComponent(ws)}`);
+await page.goto(`http://127.0.0.1:${port}/?folder=${encodeURIComponent(ws)}`, { timeout: 120000 });
 await page.locator(".monaco-workbench").waitFor({ timeout: 60000 });
 await page.locator(".explorer-folders-view .monaco-list-row").first().waitFor({ timeout: 60000 });
 say("workbench up");
@@ -251,7 +273,7 @@ if (CHECKS.includes("diagnostics")) {
       /Errors?: [1-9]/.test((await page.locator("#status\\.problems a, #status\\.problems").first().getAttribute("aria-label")) ?? ""));
     await page.keyboard.press("Control+Shift+M");
     const row = page.locator(".markers-panel .monaco-list-row:has-text('E101')");
-    await row.first().waitFor({ timeout: 15000 });
+    await row.first().waitFor({ timeout: 30000 });
     await snap("problems");
     await page.keyboard.press("Control+Shift+M");
   });
@@ -267,7 +289,7 @@ if (CHECKS.includes("hover")) {
     await page.mouse.move(box.x + 2, box.y + box.height / 2);
     await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
     const hover = page.locator(".monaco-hover:visible");
-    await hover.first().waitFor({ timeout: 15000 });
+    await hover.first().waitFor({ timeout: 30000 });
     await waitFor("an image in the hover", async () => (await hover.first().locator("img").count()) > 0);
     if (!/ball/.test(await hover.first().innerText())) throw new Error("the hover does not name the object");
     await snap("hover");
@@ -325,7 +347,7 @@ if (CHECKS.includes("preview")) {
     const first = await canvasStats();
     const requests = await w.locator("#view").getAttribute("data-requests");
     await w.locator("#play").click();
-    await waitFor("the time moving", async () => (await w.locator("#time-label").innerText()) !== before, 10000);
+    await waitFor("the time moving", async () => (await w.locator("#time-label").innerText()) !== before, 30000);
     await waitChange("the ball moving", first);
     await w.locator("#play").click(); // pause
     const during = await w.locator("#view").getAttribute("data-requests");
@@ -426,11 +448,11 @@ if (CHECKS.includes("missing")) {
     await page.locator(".statusbar-item:has(.codicon-error):has-text('FDD')").first().waitFor();
     // Activation finished without waiting for the notification's answer: the preview command works.
     await runCommand("FDD: Open Preview to the Side");
-    await (await webview()).locator("#status.error").waitFor({ timeout: 20000 });
+    await (await webview()).locator("#status.error").waitFor({ timeout: 45000 });
     if (!/not running/.test(await (await webview()).locator("#status").innerText())) throw new Error("the preview does not say the server is not running");
     await snap("server-missing");
     await toast.locator(".monaco-button:has-text('How to install')").first().click();
-    await page.locator('.tab:has-text("Preview README.md")').first().waitFor({ timeout: 20000 });
+    await page.locator('.tab:has-text("Preview README.md")').first().waitFor({ timeout: 45000 });
     await snap("how-to-install");
   });
 }
@@ -514,7 +536,8 @@ if (CHECKS.includes("reload")) {
   });
 }
 
-await viewChecks({ page, check, snap, waitFor, openFile, runCommand, frameWith, editorText, serverReady, canvasStats, gotoLine, CHECKS });
+await viewChecks({ page, check, snap, waitFor, openFile, runCommand, frameWith, editorText, serverReady, canvasStats, gotoLine, CHECKS,
+  slowServerMark });
 
 await browser.close();
 stopCodeServer();

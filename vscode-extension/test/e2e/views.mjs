@@ -7,11 +7,12 @@
 //              -> `d rotate((0, 0, ±1), …)`; FDD: Focus moves the grid to the ball's CS
 //   director:  click a camera's tile -> `cut t NAME`; scrubbing moves the recording mark with the cut list;
 //              Reset cuts removes them all and one Ctrl+Z brings them all back
-//   viewreload: the track view, director and player panels come back after Developer: Reload Window
+//   viewreload: the track view, director and player panels come back after Developer: Reload Window,
+//              with the server started 8 s after the reload (the panels ask before it runs)
 //   player:    a .fddfilm (unpacked by fddc film unpack) plays at its fps
 //   cstree:    the explorer's CS tree lists the ambient light and the objects; a click shows the text
 import { execFileSync } from "node:child_process";
-import { mkdirSync, writeFileSync } from "node:fs";
+import { mkdirSync, rmSync, writeFileSync } from "node:fs";
 import * as path from "node:path";
 
 export const VIEW_CHECKS = ["trackview", "editor", "director", "player", "cstree", "viewreload"];
@@ -156,7 +157,7 @@ export async function viewChecks(h) {
       if (!(await bar.evaluate((e) => e.classList.contains("overlap")))) throw new Error("the overlap is not shown while dragging");
       await page.mouse.up();
       // The live check said "overlaps state 0"; the server's refusal replaces it with the checker's message.
-      await waitFor("the server's refusal (E3xx) shown", async () => /E3\d\d/.test(await f.locator("#message.error").innerText()), 20000);
+      await waitFor("the server's refusal (E3xx) shown", async () => /E3\d\d/.test(await f.locator("#message.error").innerText()), 45000);
       await page.waitForTimeout(500);
       if ((await editorText()) !== text) throw new Error("a refused gesture changed the text");
       await snap("trackview-refused");
@@ -355,6 +356,7 @@ export async function viewChecks(h) {
       }
       await runCommand("FDD: Open Player");
       for (const t of ["Tracks tracks.fdd", "Director tracks.fdd", "FDD Player"]) await page.locator(`.tab:has-text("${t}")`).first().waitFor();
+      writeFileSync(h.slowServerMark, ""); // the server starts 8 s after the reload (run.mjs)
       await runCommand("Developer: Reload Window");
       await page.waitForTimeout(1000);
       await page.locator(".monaco-workbench").waitFor({ timeout: 60000 });
@@ -366,6 +368,7 @@ export async function viewChecks(h) {
         await (await frameWith(sel, 120000)).locator(sel).first().waitFor({ timeout: 60000 });
       }
       await snap("views-reloaded");
+      rmSync(h.slowServerMark, { force: true });
     });
   }
 }

@@ -1,0 +1,586 @@
+/* The Phong ray tracer's kernel: the one implementation (docs/render.md, "Kernels"). One translation
+ * unit: the shared definitions, each drawable kind's math (fdd_engine/shapes/<kind>.c, beside its
+ * Python module), the textures, then here the dispatch on the kind code, the culling-sphere
+ * hierarchy's queries, closest hits and shadow rays, Phong shading, sampling, the row function and
+ * the threads that run it, and the Python bindings (kernel_module.c).
+ *
+ * Every query takes a `reference` flag: the fast variant (production) skips work that cannot change
+ * a pixel ("Shortcuts"), the reference variant (tests) does all of it, so the shortcuts are checked
+ * against the same code rather than against a second copy of it. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <pthread.h>
+#include <stdlib.h>
+
+#include "kernel.h"
+
+#include "../shapes/sphere.c"
+#include "../shapes/cylinder.c"
+#include "../shapes/plane.c"
+#include "../shapes/tube.c"
+#include "../shapes/torus.c"
+#include "textures.c"
+
+/* --------------------------------------------------------------------------- transforms, culling */
+
+static inline void to_local_point(const double *pf, double x, double y, double z, double l[3]) {
+    l[0] = x * pf[0] + y * pf[1] + z * pf[2] + pf[3];
+    l[1] = x * pf[4] + y * pf[5] + z * pf[6] + pf[7];
+    l[2] = x * pf[8] + y * pf[9] + z * pf[10] + pf[11];
+}
+
+static inline void to_local_dir(const double *pf, double x, double y, double z, double l[3]) {
+    l[0] = x * pf[0] + y * pf[1] + z * pf[2];
+    l[1] = x * pf[4] + y * pf[5] + z * pf[6];
+    l[2] = x * pf[8] + y * pf[9] + z * pf[10];
+}
+
+/* The ray o + t·d, t > 0, may meet the sphere (c, r²): 0 only where it certainly misses. */
+static inline int sphere_meets_ray(double cx, double cy, double cz, double r2, double ox, double oy,
+                                   double oz, double dx, double dy, double dz) {
+    cx -= ox;
+    cy -= oy;
+    cz -= oz;
+    double oc2 = cx * cx + cy * cy + cz * cz;
+    if (oc2 <= r2) return 1; /* starts inside */
+    double along = cx * dx + cy * dy + cz * dz;
+    if (along <= 0.0) return 0; /* starts outside, heading away */
+    double dd = dx * dx + dy * dy + dz * dz;
+    return oc2 * dd - along * along <= r2 * dd;
+}
+
+/* The sphere (c, r²) meets the cone of half-angle α (cos_a, sin_a; α < π/2) around unit direction a
+ * from e: seen under half-angle β at angle θ from a, it does when cos θ >= cos(α + β) (a slack of
+ * 1e-12 covers round-off). */
+static inline int sphere_meets_cone(double cx, double cy, double cz, double r2, double ex, double ey,
+                                    double ez, double ax, double ay, double az, double cos_a, double sin_a) {
+    cx -= ex;
+    cy -= ey;
+    cz -= ez;
+    double oc2 = cx * cx + cy * cy + cz * cz;
+    if (oc2 <= r2) return 1;
+    double s2 = r2 / oc2;
+    double cos_ab = cos_a * sqrt(1.0 - s2) - sin_a * sqrt(s2);
+    return cx * ax + cy * ay + cz * az >= sqrt(oc2) * (cos_ab - 1e-12);
+}
+
+/* --------------------------------------------------------------------------- the kind dispatch */
+
+/* Primitive k's hit along a world ray: t (inf where missed) and *aux. from_eye: the ray starts at the
+ * eye, whose local position is stored (PF_EYE). reference: no culling, no stored eye. An unknown kind
+ * code is reported (Scene.error) and misses. */
+static inline double hit_prim(Scene *sc, int64_t k, double ox, double oy, double oz, double dx, double dy,
+                              double dz, double tmin, double tmax, int any_hit, int from_eye, int reference,
+                              int64_t *aux) {
+    const double *pf = sc->pf + k * PF_COLS;
+    *aux = 0;
+    if (!reference && !sphere_meets_ray(pf[PF_CX], pf[PF_CX + 1], pf[PF_CX + 2], pf[PF_CR2], ox, oy, oz, dx,
+                                        dy, dz))
+        return INFINITY;
+    int64_t kind = sc->pi[k * PI_COLS + PI_KIND];
+    if (kind == KIND_TUBE) return tube_hit(sc, k, ox, oy, oz, dx, dy, dz, tmin, tmax, any_hit, reference, aux);
+    double l[3], e[3];
+    if (from_eye && !reference) {
+        l[0] = pf[PF_EYE];
+        l[1] = pf[PF_EYE + 1];
+        l[2] = pf[PF_EYE + 2];
+    } else {
+        to_local_point(pf, ox, oy, oz, l);
+    }
+    to_local_dir(pf, dx, dy, dz, e);
+    double p0 = pf[PF_P0], p1 = pf[PF_P1];
+    switch (kind) {
+    case KIND_SPHERE: return sphere_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    case KIND_CYLINDER: return cylinder_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    case KIND_PLANE: return plane_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    case KIND_TORUS: return torus_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    }
+    report(sc, ERR_KIND);
+    return INFINITY;
+}
+
+/* At a world hit p on primitive k: unit world normal n, object-space point l, (u, v). */
+static inline void surface(Scene *sc, int64_t k, int64_t aux, double px, double py, double pz, double n[3],
+                           double l[3], double *u, double *v) {
+    const double *pf = sc->pf + k * PF_COLS;
+    const int64_t *pi = sc->pi + k * PI_COLS;
+    int64_t kind = pi[PI_KIND];
+    int need_uv = pi[PI_NEEDS_UV] != 0;
+    to_local_point(pf, px, py, pz, l);
+    double p0 = pf[PF_P0], p1 = pf[PF_P1], m[3];
+    switch (kind) {
+    case KIND_TUBE: tube_surface(sc, k, aux, px, py, pz, n, u, v); return;
+    case KIND_SPHERE: sphere_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); break;
+    case KIND_CYLINDER: cylinder_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); break;
+    case KIND_PLANE:
+        plane_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v);
+        /* a plane's world normal is constant: stored once (packed.flatten) */
+        n[0] = pf[PF_NRM];
+        n[1] = pf[PF_NRM + 1];
+        n[2] = pf[PF_NRM + 2];
+        return;
+    case KIND_TORUS: torus_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); break;
+    default:
+        report(sc, ERR_KIND);
+        n[0] = n[1] = n[2] = 0.0;
+        *u = *v = 0.0;
+        return;
+    }
+    /* inverse transpose: n_world = m @ inverse[:3, :3] */
+    double nx = m[0] * pf[0] + m[1] * pf[4] + m[2] * pf[8];
+    double ny = m[0] * pf[1] + m[1] * pf[5] + m[2] * pf[9];
+    double nz = m[0] * pf[2] + m[1] * pf[6] + m[2] * pf[10];
+    double norm = pmax(sqrt(nx * nx + ny * ny + nz * nz), 1e-300);
+    n[0] = nx / norm;
+    n[1] = ny / norm;
+    n[2] = nz / norm;
+}
+
+/* --------------------------------------------------------------------------- hierarchy queries */
+
+/* Closest hit of one ray from the eye over the candidates cand[:ncand] (ascending, so the first
+ * primitive wins a tie; cand NULL: every primitive): t, *prim (-1: none), *aux. */
+static inline double closest_listed(Scene *sc, const int64_t *cand, int64_t ncand, double ox, double oy,
+                                    double oz, double dx, double dy, double dz, int reference, int64_t *prim,
+                                    int64_t *aux) {
+    double best = INFINITY;
+    *prim = -1;
+    *aux = 0;
+    for (int64_t j = 0; j < ncand; j++) {
+        int64_t k = cand ? cand[j] : j, a;
+        double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, INFINITY, 0, 1, reference, &a);
+        if (t < best) {
+            best = t;
+            *prim = k;
+            *aux = a;
+        }
+    }
+    return best;
+}
+
+/* The one walk of the hierarchy: a subtree whose sphere the ray misses holds no hit. shadow = 0: the
+ * closest hit from the eye, t < tmax, ties to the lower primitive index as in a loop over every
+ * primitive; shadow = 1: the first blocker met, t < tmax, primitives `skip` and `first` left out (the
+ * caller tried or ruled them out). t, *prim (-1: none), *aux. */
+static inline double walk(Scene *sc, int64_t *stack, double ox, double oy, double oz, double dx, double dy,
+                          double dz, double tmax, int shadow, int64_t skip, int64_t first, int64_t *prim,
+                          int64_t *aux) {
+    double best = tmax;
+    *prim = -1;
+    *aux = 0;
+    int top = 0;
+    stack[0] = 0;
+    while (top >= 0) {
+        int64_t m = stack[top--];
+        const double *nf = sc->node_f + m * 4;
+        const int64_t *ni = sc->node_i + m * 4;
+        if (!sphere_meets_ray(nf[0], nf[1], nf[2], nf[3], ox, oy, oz, dx, dy, dz)) continue;
+        int64_t count = ni[1];
+        if (count > 0 || ni[2] < 0) {
+            for (int64_t j = ni[0]; j < ni[0] + count; j++) {
+                int64_t k = sc->order[j], a;
+                if (shadow) {
+                    if (k == skip || k == first) continue;
+                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, 1, 0, 0, &a);
+                    if (t < tmax) {
+                        *prim = k;
+                        *aux = a;
+                        return t;
+                    }
+                } else {
+                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, 0, 1, 0, &a);
+                    if (t < best || (t == best && *prim >= 0 && k < *prim)) {
+                        best = t;
+                        *prim = k;
+                        *aux = a;
+                    }
+                }
+            }
+            continue;
+        }
+        if (top + 2 >= STACK) {
+            report(sc, ERR_STACK);
+            break;
+        }
+        stack[top + 1] = ni[3];
+        stack[top + 2] = ni[2];
+        top += 2;
+    }
+    return best;
+}
+
+/* A shadow ray to light li: something strictly between TMIN and tmax. The answer does not depend on
+ * the order of the tests, so the fast variant tries the primitive that blocked light li last time
+ * (last[li]) first, then the others through the hierarchy, and `skip` (a convex primitive the ray
+ * leaves, which it cannot meet again) not at all; the reference variant takes every primitive's
+ * closest hit in order. */
+static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, int64_t li, int64_t skip, double ox,
+                           double oy, double oz, double dx, double dy, double dz, double tmax, int reference) {
+    int64_t a, k;
+    if (reference) {
+        for (k = 0; k < sc->n_prim; k++)
+            if (hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, 0, 0, 1, &a) < tmax) return 1;
+        return 0;
+    }
+    int64_t first = last[li];
+    if (first >= 0 && first != skip &&
+        hit_prim(sc, first, ox, oy, oz, dx, dy, dz, TMIN, tmax, 1, 0, 0, &a) < tmax)
+        return 1;
+    walk(sc, stack, ox, oy, oz, dx, dy, dz, tmax, 1, skip, first, &k, &a);
+    if (k >= 0) {
+        last[li] = k;
+        return 1;
+    }
+    return 0;
+}
+
+/* The primitives whose culling sphere meets the cone, ascending, into cand (the list a loop over
+ * every primitive gives: the only ones a sample ray of the pixel can hit); how many. */
+static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, double ex, double ey,
+                                      double ez, double ax, double ay, double az, double cos_a, double sin_a) {
+    int64_t n = 0;
+    int top = 0;
+    stack[0] = 0;
+    while (top >= 0) {
+        int64_t m = stack[top--];
+        const double *nf = sc->node_f + m * 4;
+        const int64_t *ni = sc->node_i + m * 4;
+        if (!sphere_meets_cone(nf[0], nf[1], nf[2], nf[3], ex, ey, ez, ax, ay, az, cos_a, sin_a)) continue;
+        int64_t count = ni[1];
+        if (count > 0 || ni[2] < 0) {
+            for (int64_t j = ni[0]; j < ni[0] + count; j++) {
+                int64_t k = sc->order[j];
+                const double *pf = sc->pf + k * PF_COLS;
+                if (sphere_meets_cone(pf[PF_CX], pf[PF_CX + 1], pf[PF_CX + 2], pf[PF_CR2], ex, ey, ez, ax, ay,
+                                      az, cos_a, sin_a)) {
+                    int64_t i = n; /* insertion into the ascending list */
+                    while (i > 0 && cand[i - 1] > k) {
+                        cand[i] = cand[i - 1];
+                        i--;
+                    }
+                    cand[i] = k;
+                    n++;
+                }
+            }
+            continue;
+        }
+        if (top + 2 >= STACK) {
+            report(sc, ERR_STACK);
+            break;
+        }
+        stack[top + 1] = ni[3];
+        stack[top + 2] = ni[2];
+        top += 2;
+    }
+    return n;
+}
+
+/* --------------------------------------------------------------------------- sampling */
+/* spp = 1 samples the pixel centre; otherwise a pixel's samples are stratified on an nx × ny grid and
+ * jittered inside their cell by a hash of (column, row, sample index, seed): a pixel gets the same
+ * samples whatever the thread or row order. */
+
+static inline uint64_t hash_u32(uint64_t x) { /* lowbias32 */
+    const uint64_t mask = 0xFFFFFFFFu;
+    x &= mask;
+    x ^= x >> 16;
+    x = (x * 0x7FEB352Du) & mask;
+    x ^= x >> 15;
+    x = (x * 0x846CA68Bu) & mask;
+    x ^= x >> 16;
+    return x;
+}
+
+/* The jitter in (0, 1) of sample k of pixel (ix, iy) on one axis; salt is phong.salt(axis, seed). */
+static inline double uniform(int64_t ix, int64_t iy, int64_t k, uint64_t salt) {
+    uint64_t key = ((uint64_t)iy * 0x9E3779B1u) ^ ((uint64_t)ix * 0x85EBCA77u) ^ ((uint64_t)k * 0xC2B2AE3Du) ^ salt;
+    return ((double)hash_u32(hash_u32(key)) + 0.5) / 4294967296.0;
+}
+
+/* --------------------------------------------------------------------------- shading (phong.py) */
+
+static inline void diffuse_of(Scene *sc, int64_t st, double u, double v, const double l[3], double kd[3]) {
+    const int64_t *si = sc->si + st * 2;
+    const double *sf = sc->sf + st * SF_COLS;
+    if (si[0] == ST_TEXTURE) {
+        if (!procedural(si[1], u, v, l[0], l[1], l[2], sf[SF_SCALE], kd)) report(sc, ERR_TEXTURE);
+    } else if (si[0] == ST_PICTURE) {
+        picture(sc->pixels, sc->meta, si[1], u, v, sf[SF_SCALE], kd);
+    } else {
+        kd[0] = sf[SF_KD];
+        kd[1] = sf[SF_KD + 1];
+        kd[2] = sf[SF_KD + 2];
+    }
+}
+
+static inline void colour(const double *sf, const double kd[3], const double *amb, const double diff[3],
+                          const double spec[3], double out[3]) {
+    for (int c = 0; c < 3; c++) out[c] = sf[SF_KE + c] + kd[c] * (amb[c] + diff[c]) + sf[SF_KS + c] * spec[c];
+}
+
+/* 0 where ks = 0 and n >= 0: then ks·Σ rad·rvⁿ is exactly 0 and pow can be skipped. */
+static inline int needs_spec(const double *sf) {
+    return sf[SF_KS] != 0.0 || sf[SF_KS + 1] != 0.0 || sf[SF_KS + 2] != 0.0 || sf[SF_N] < 0.0;
+}
+
+/* The Phong colour of one unit ray whose closest hit (t, primitive k >= 0, aux) is known. The
+ * reference variant evaluates every term of every light; the fast one skips terms that are exactly
+ * zero (and the shadow rays they would need). */
+static void shade(Scene *sc, int64_t *stack, int64_t *last, double t, int64_t k, int64_t aux, double ox,
+                  double oy, double oz, double dx, double dy, double dz, int reference, double out[3]) {
+    double px = ox + t * dx, py = oy + t * dy, pz = oz + t * dz;
+    double n[3], l[3], u, v;
+    surface(sc, k, aux, px, py, pz, n, l, &u, &v);
+    double nx = n[0], ny = n[1], nz = n[2];
+    double vx = -dx, vy = -dy, vz = -dz;
+    if (nx * vx + ny * vy + nz * vz < 0.0) { /* two-sided: the normal faces the viewer */
+        nx = -nx;
+        ny = -ny;
+        nz = -nz;
+    }
+    const int64_t *pi = sc->pi + k * PI_COLS;
+    int64_t sa = pi[PI_STATE_A], sb = pi[PI_STATE_B];
+    const double *sfa = sc->sf + sa * SF_COLS;
+    const double *sfb = sb >= 0 ? sc->sf + sb * SF_COLS : NULL;
+    int spec_a = reference || needs_spec(sfa);
+    int spec_b = sb >= 0 && (reference || needs_spec(sfb));
+    double na = sfa[SF_N];
+    double nb = sb >= 0 ? sfb[SF_N] : 0.0;
+    /* a shadowed light adds 0·rvⁿ = 0 to the sums, except where rvⁿ is inf (n < 0, rv = 0) */
+    int dark_adds_nothing = !reference && na >= 0.0 && nb >= 0.0;
+    /* a light behind the surface (N·L <= 0) gives max(N·L, 0) = 0 and rv = 0, so it adds nothing either
+     * (no shadow ray needed) unless a state that uses its specular term has n <= 0 (0⁰ = 1) */
+    int back_adds_nothing = !reference && (!spec_a || na > 0.0) && (!spec_b || nb > 0.0);
+    int convex = pi[PI_CONVEX] != 0;
+    double diff[3] = {0.0, 0.0, 0.0}, spa[3] = {0.0, 0.0, 0.0}, spb[3] = {0.0, 0.0, 0.0};
+    double off = SHADOW_EPS * (1.0 + pmax(pmax(fabs(px), fabs(py)), fabs(pz)));
+    for (int64_t li = 0; li < sc->n_light; li++) {
+        const double *lt = sc->lights + li * 6;
+        double qx = lt[0], qy = lt[1], qz = lt[2];
+        double tx = qx - px, ty = qy - py, tz = qz - pz;
+        double dist2 = tx * tx + ty * ty + tz * tz;
+        double dist = sqrt(pmax(dist2, 1e-300));
+        double ldx = tx / dist, ldy = ty / dist, ldz = tz / dist;
+        double ndl = nx * ldx + ny * ldy + nz * ldz;
+        if (ndl <= 0.0 && back_adds_nothing) continue;
+        double f = sc->falloff == FALLOFF_NONE ? 1.0 : 1.0 / pmax(dist2, 1e-12);
+        double rr = lt[3] * f, rg = lt[4] * f, rb = lt[5] * f;
+        if (sc->shadows) {
+            double side = ndl > 0.0 ? 1.0 : (ndl < 0.0 ? -1.0 : 0.0);
+            double so = side * off;
+            double sx = px + so * nx, sy = py + so * ny, sz = pz + so * nz;
+            /* a ray leaving a convex primitive toward the light's side cannot meet it again */
+            int64_t skip = (convex && ndl > 0.0 && !reference) ? k : -1;
+            if (occluded(sc, stack, last, li, skip, sx, sy, sz, qx - sx, qy - sy, qz - sz, SHADOW_TMAX,
+                         reference)) {
+                if (dark_adds_nothing) continue;
+                rr = rg = rb = 0.0;
+            }
+        }
+        double m = pmax(ndl, 0.0);
+        diff[0] += rr * m;
+        diff[1] += rg * m;
+        diff[2] += rb * m;
+        double rv = 0.0;
+        if (ndl > 0.0)
+            rv = pmax((2.0 * ndl * nx - ldx) * vx + (2.0 * ndl * ny - ldy) * vy + (2.0 * ndl * nz - ldz) * vz,
+                      0.0);
+        if (spec_a) {
+            double e = pow(rv, na);
+            spa[0] += rr * e;
+            spa[1] += rg * e;
+            spa[2] += rb * e;
+        }
+        if (spec_b) {
+            double e = pow(rv, nb);
+            spb[0] += rr * e;
+            spb[1] += rg * e;
+            spb[2] += rb * e;
+        }
+    }
+    double kd[3], ca[3];
+    diffuse_of(sc, sa, u, v, l, kd);
+    colour(sfa, kd, sc->amb, diff, spa, ca);
+    if (sb < 0) {
+        out[0] = ca[0];
+        out[1] = ca[1];
+        out[2] = ca[2];
+        return;
+    }
+    double cb[3];
+    diffuse_of(sc, sb, u, v, l, kd);
+    colour(sfb, kd, sc->amb, diff, spb, cb);
+    double w = sc->pf[k * PF_COLS + PF_W];
+    for (int c = 0; c < 3; c++) out[c] = (1.0 - w) * ca[c] + w * cb[c];
+}
+
+/* --------------------------------------------------------------------------- rows and threads */
+
+typedef struct {
+    Scene *sc;
+    float *image;
+    int64_t width, height;
+    int64_t spp, nx, ny;
+    uint64_t salt_x, salt_y;
+    int64_t next_row; /* the next row a thread takes (atomic) */
+} Job;
+
+/* One thread's scratch: a pixel's candidate list, the last blocker per light, the walk's stack, and a
+ * pixel's sample rays and hits. */
+typedef struct {
+    int64_t *cand, *last, *stack, *hit_k, *hit_aux;
+    double *ray, *hit_t;
+} Scratch;
+
+static int scratch_init(Scratch *s, const Job *job) {
+    int64_t n = job->sc->n_prim > 0 ? job->sc->n_prim : 1, spp = job->spp;
+    s->cand = malloc(sizeof(int64_t) * n);
+    s->last = malloc(sizeof(int64_t) * (job->sc->n_light + 1));
+    s->stack = malloc(sizeof(int64_t) * STACK);
+    s->hit_k = malloc(sizeof(int64_t) * spp);
+    s->hit_aux = malloc(sizeof(int64_t) * spp);
+    s->ray = malloc(sizeof(double) * 3 * spp);
+    s->hit_t = malloc(sizeof(double) * spp);
+    return s->cand && s->last && s->stack && s->hit_k && s->hit_aux && s->ray && s->hit_t;
+}
+
+static void scratch_free(Scratch *s) {
+    free(s->cand);
+    free(s->last);
+    free(s->stack);
+    free(s->hit_k);
+    free(s->hit_aux);
+    free(s->ray);
+    free(s->hit_t);
+}
+
+/* Fill image row `row` with the box-filter mean of spp samples per pixel. reference: no per-pixel
+ * candidate lists, no hierarchy, no culling, every shading term. */
+static void render_row(const Job *job, Scratch *s, int64_t row) {
+    Scene *sc = job->sc;
+    const double *cam = sc->cam, *bg = sc->bg;
+    int reference = sc->reference;
+    int64_t width = job->width, spp = job->spp, nx = job->nx, ny = job->ny;
+    double ex = cam[0], ey = cam[1], ez = cam[2];
+    double dist = cam[12], scale = cam[13], hw = cam[14], hh = cam[15];
+    /* half-angle of a pixel's cone of sample rays, doubled for safety: sin θ <= δ / distance for a
+     * view-plane offset δ (at most half the pixel diagonal), and the plane is >= distance away */
+    double alpha = 2.0 * (0.5 * sqrt(2.0) / scale) / dist + 1e-6;
+    double cos_a = cos(alpha), sin_a = sin(alpha);
+    for (int64_t i = 0; i < sc->n_light; i++) s->last[i] = -1;
+    float *out = job->image + row * width * 3;
+    for (int64_t col = 0; col < width; col++) {
+        int listed = spp >= 4 && alpha < 1.0 && !reference; /* several samples share the pixel's list */
+        int64_t ncand = sc->n_prim;
+        if (listed) {
+            double y = (hw - ((double)col + 0.5)) / scale;
+            double z = (hh - ((double)row + 0.5)) / scale;
+            double norm = sqrt(dist * dist + y * y + z * z);
+            double cx = dist / norm, cy = y / norm, cz = z / norm;
+            ncand = cone_candidates(sc, s->cand, s->stack, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
+                                    cx * cam[6] + cy * cam[7] + cz * cam[8],
+                                    cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a);
+            if (ncand == 0) { /* no sample ray can hit anything: every sample is the background */
+                double sr = 0.0, sg = 0.0, sb = 0.0;
+                for (int64_t k = 0; k < spp; k++) { /* the same sum as below, without the rays */
+                    sr += bg[0];
+                    sg += bg[1];
+                    sb += bg[2];
+                }
+                out[col * 3] = (float)(sr / (double)spp);
+                out[col * 3 + 1] = (float)(sg / (double)spp);
+                out[col * 3 + 2] = (float)(sb / (double)spp);
+                continue;
+            }
+        }
+        /* a pixel's samples go through three short loops (directions, hits, shading): independent
+         * iterations of a short loop overlap in the CPU. The stratum (k mod nx, k div nx) is counted. */
+        int64_t sx = 0, sy = 0;
+        for (int64_t k = 0; k < spp; k++) {
+            double fx, fy;
+            if (spp == 1) {
+                fx = fy = 0.5;
+            } else {
+                fx = ((double)sx + uniform(col, row, k, job->salt_x)) / (double)nx;
+                fy = ((double)sy + uniform(col, row, k, job->salt_y)) / (double)ny;
+                if (++sx == nx) {
+                    sx = 0;
+                    sy++;
+                }
+            }
+            double y = (hw - ((double)col + fx)) / scale;
+            double z = (hh - ((double)row + fy)) / scale;
+            double norm = sqrt(dist * dist + y * y + z * z);
+            double cx = dist / norm, cy = y / norm, cz = z / norm;
+            s->ray[k * 3] = cx * cam[3] + cy * cam[4] + cz * cam[5];
+            s->ray[k * 3 + 1] = cx * cam[6] + cy * cam[7] + cz * cam[8];
+            s->ray[k * 3 + 2] = cx * cam[9] + cy * cam[10] + cz * cam[11];
+        }
+        for (int64_t k = 0; k < spp; k++) {
+            const double *d = s->ray + k * 3;
+            if (listed || reference)
+                s->hit_t[k] = closest_listed(sc, listed ? s->cand : NULL, ncand, ex, ey, ez, d[0], d[1], d[2],
+                                             reference, &s->hit_k[k], &s->hit_aux[k]);
+            else
+                s->hit_t[k] = walk(sc, s->stack, ex, ey, ez, d[0], d[1], d[2], INFINITY, 0, -1, -1, &s->hit_k[k],
+                                   &s->hit_aux[k]);
+        }
+        double sr = 0.0, sg = 0.0, sb = 0.0;
+        for (int64_t k = 0; k < spp; k++) {
+            double c[3];
+            const double *d = s->ray + k * 3;
+            if (s->hit_k[k] >= 0) {
+                shade(sc, s->stack, s->last, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez, d[0], d[1], d[2],
+                      reference, c);
+            } else {
+                c[0] = bg[0];
+                c[1] = bg[1];
+                c[2] = bg[2];
+            }
+            sr += c[0];
+            sg += c[1];
+            sb += c[2];
+        }
+        out[col * 3] = (float)(sr / (double)spp);
+        out[col * 3 + 1] = (float)(sg / (double)spp);
+        out[col * 3 + 2] = (float)(sb / (double)spp);
+    }
+}
+
+/* A thread's work: take the next undrawn row until none is left (rows cost very different amounts,
+ * sky against floor, so they are handed out one at a time rather than in fixed blocks). */
+static void *render_rows(void *arg) {
+    Job *job = arg;
+    Scratch s;
+    if (!scratch_init(&s, job)) {
+        report(job->sc, ERR_MEMORY);
+        scratch_free(&s);
+        return NULL;
+    }
+    for (;;) {
+        int64_t row = __atomic_fetch_add(&job->next_row, 1, __ATOMIC_RELAXED);
+        if (row >= job->height || __atomic_load_n(&job->sc->error, __ATOMIC_RELAXED)) break;
+        render_row(job, &s, row);
+    }
+    scratch_free(&s);
+    return NULL;
+}
+
+/* Draw the whole image on `threads` threads: the calling one and threads - 1 started here and joined
+ * before returning, so no thread outlives a render (a forked film worker inherits none). */
+static void render_image(Job *job, int threads) {
+    enum { MAX_THREADS = 256 };
+    pthread_t ids[MAX_THREADS];
+    int started = 0;
+    if (threads > MAX_THREADS) threads = MAX_THREADS;
+    if (threads > job->height) threads = (int)job->height;
+    for (int i = 1; i < threads; i++) {
+        if (pthread_create(&ids[started], NULL, render_rows, job) != 0) break; /* fewer threads, same image */
+        started++;
+    }
+    render_rows(job);
+    for (int i = 0; i < started; i++) pthread_join(ids[i], NULL);
+}
+
+#include "kernel_module.c"

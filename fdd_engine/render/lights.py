@@ -2,7 +2,7 @@
 
 A light is the origin of a `Light` object's CS; its radiant colour is colour × intensity. How that
 arrives at a surface point is a function of the squared distance d², chosen by name (the kernel's
-code in jit_scene.FALLOFF_CODES): `none` (factor 1, the default: the thesis's model has no distance
+code in packed.FALLOFF_CODES): `none` (factor 1, the default: the thesis's model has no distance
 term, so a scene looks the same whatever its scale) or `inverse-square` (1 / max(d², 1e-12), a
 physical point light as Mitsuba's `point` emitter; kept for the cross-check).
 """

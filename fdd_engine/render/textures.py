@@ -1,10 +1,11 @@
-"""Textures as arrays: the procedural textures and bilinear picture lookup of jit_textures (the only
-implementation) over many points at once, and the pictures a render reads.
+"""Textures as arrays: the procedural textures and bilinear picture lookup of the C kernel
+(render/textures.c, the only implementation) over many points at once, and the pictures a render reads.
 
-The render kernel calls jit_textures one hit at a time; the Mitsuba export bakes textures into
+The render kernel evaluates textures one hit at a time; the Mitsuba export bakes textures into
 bitmaps through `evaluate_texture` and `sample_bilinear`, which run the same compiled functions over
-arrays, so both see the same colours. Coordinates (N, 2) (u, v) or (N, 3) object points -> linear RGB
-(N, 3). A texture's colour is the surface's diffuse colour there; specular, emission and exponent
+arrays, so both see the same colours. The seven patterns are defined in docs/render.md; a texture's
+id in the kernel is its index in TEXTURE_NAMES. Coordinates (N, 2) (u, v) or (N, 3) object points ->
+linear RGB (N, 3). A texture's colour is the surface's diffuse colour there; specular, emission and exponent
 come from the surface state.
 """
 
@@ -18,16 +19,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.render.image import ImageError, read_image
-from fdd_engine.render.jit_textures import DARK_V, LIGHT_V, TEXTURE_DIMS, TEXTURE_NAMES
+from fdd_engine.render.kernel import ext
 
 Array = NDArray[np.float64]
 
 __all__ = ["DARK", "LIGHT", "TEXTURE_DIMS", "TEXTURE_NAMES", "PictureCache", "TextureError",
            "evaluate_texture", "sample_bilinear"]
 
+#: The procedural textures by kernel id, and the coordinates each reads (2: (u, v); 3: object point).
+TEXTURE_NAMES: tuple[str, ...] = tuple(ext.TEXTURE_NAMES)
+TEXTURE_DIMS: dict[str, int] = dict(zip(ext.TEXTURE_NAMES, ext.TEXTURE_DIMS, strict=True))
 #: The two colours of the two-colour textures (chessboards, yin-yang).
-LIGHT = np.array([LIGHT_V] * 3)
-DARK = np.array([DARK_V] * 3)
+LIGHT = np.array([ext.LIGHT_V] * 3)
+DARK = np.array([ext.DARK_V] * 3)
 
 
 class TextureError(ValueError):
@@ -41,8 +45,6 @@ def _points(a: Array, cols: int) -> Array:
 def evaluate_texture(name: str, uv: Array, local: Array, scale: float = 1.0) -> Array:
     """Colour (N, 3) of the named texture at hits with coordinates uv (N, 2) and object points local
     (N, 3)."""
-    from fdd_engine.render.jit_textures import procedural_many
-
     key = name.lower()
     if key not in TEXTURE_DIMS:
         raise TextureError(f"unknown texture '{name}' (known: {', '.join(TEXTURE_NAMES)})")
@@ -50,7 +52,7 @@ def evaluate_texture(name: str, uv: Array, local: Array, scale: float = 1.0) -> 
     if uv.shape[0] != local.shape[0]:
         raise ValueError(f"uv has {uv.shape[0]} points, local {local.shape[0]}")
     out = np.empty((uv.shape[0], 3))
-    procedural_many(TEXTURE_NAMES.index(key), uv, local, float(scale), out)
+    ext.procedural_many(TEXTURE_NAMES.index(key), uv, local, float(scale), out)
     return out
 
 
@@ -58,8 +60,6 @@ def sample_bilinear(img: Array, uv: Array, scale: float = 1.0) -> Array:
     """Bilinear lookup in an (H, W, 3) image, repeating; u to the right, v up (v = 0 is the bottom row).
 
     Texel centres sit at ((i + 1/2)/W, (j + 1/2)/H)."""
-    from fdd_engine.render.jit_textures import picture_many
-
     if img.ndim != 3 or img.shape[2] != 3:
         raise ValueError(f"sample_bilinear needs an (H, W, 3) image, got shape {img.shape}")
     h, w = img.shape[:2]
@@ -67,7 +67,7 @@ def sample_bilinear(img: Array, uv: Array, scale: float = 1.0) -> Array:
     meta = np.array([[0, h, w]], dtype=np.int64)
     uv = _points(uv, 2)
     out = np.empty((uv.shape[0], 3))
-    picture_many(pixels, meta, uv, float(scale), out)
+    ext.picture_many(pixels, meta, uv, float(scale), out)
     return out
 
 

@@ -8,15 +8,13 @@ side, 1 on the bottom cap, 2 on the top cap.
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_options import JIT_OPTS
-from fdd_engine.render.jit_textures import pymod
+from fdd_engine.shapes.layout import KIND_CODES
 from fdd_engine.shapes.segments import Segments, closed, concat
 from fdd_lang import ir
 
@@ -28,19 +26,21 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mitsuba_nodes",
-           "outline", "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KERNEL_SOURCE", "KINDS", "bounds", "mitsuba_nodes",
+           "outline", "params"]
 
 IR = ir.Cylinder
 KINDS = ("cylinder",)
-KERNEL_ID = 1
+KERNEL_ID = KIND_CODES["cylinder"]
+"""Its kind code in the C kernel (render/kernel.c's dispatch switch, render/kernel.h)."""
+KERNEL_SOURCE = Path(__file__).with_suffix(".c")
+"""Its C math (cylinder.c: the ray test and surface frame), included by render/kernel.c."""
 CONVEX = True
 """The solid is convex: a ray leaving it cannot meet it again (the shadow-ray shortcut)."""
 EXAMPLES = (ir.Cylinder(0.4, 1.1),)
-"""One geometry per kind, for the completeness test and the JIT warm-up."""
+"""One geometry per kind, for the completeness test."""
 RING_SEGMENTS = 48
 LINES = 12
-_INF = np.inf
 _TWO_PI = 2.0 * np.pi
 _FLIP = np.diag([1.0, -1.0, -1.0, 1.0])
 
@@ -67,56 +67,6 @@ def outline(g: ir.Cylinder) -> Segments:
     base = np.stack([r * np.cos(phl), r * np.sin(phl), np.zeros_like(phl)], -1)
     parts.append((base, base + (0.0, 0.0, h)))
     return concat(parts)
-
-
-@njit(**JIT_OPTS)
-def intersect(r: float, h: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-              tmin: float) -> tuple[float, int]:
-    """Closest hit t > tmin of the ray o + t·d (object CS, d not unit): (t, 0 side | 1 bottom cap |
-    2 top cap), t = inf where none."""
-    best = _INF
-    aux = 0
-    a = dx * dx + dy * dy
-    b = ox * dx + oy * dy
-    c = ox * ox + oy * oy - r * r
-    disc = b * b - a * c
-    if disc >= 0.0 and a > 0.0:
-        sq = math.sqrt(disc)
-        for sgn in (-1.0, 1.0):
-            t = (-b + sgn * sq) / a
-            z = oz + t * dz
-            if t > tmin and z >= 0.0 and z <= h and t < best:
-                best = t
-                aux = 0
-    rr = r * r
-    for cap in (1, 2):
-        zc = 0.0 if cap == 1 else h
-        t = (zc - oz) / dz
-        x = ox + t * dx
-        y = oy + t * dy
-        if math.isfinite(t) and t > tmin and x * x + y * y <= rr and t < best:
-            best = t
-            aux = cap
-    return best, aux
-
-
-@njit(**JIT_OPTS)
-def surface(r: float, h: float, aux: int, lx: float, ly: float, lz: float,
-            need_uv: bool) -> tuple[float, float, float, float, float]:
-    """Object-space normal (not unit) and (u, v) at the object-space hit (lx, ly, lz)."""
-    if aux == 0:
-        mx, my, mz = lx / r, ly / r, 0.0
-    else:
-        mx, my, mz = 0.0, 0.0, (-1.0 if aux == 1 else 1.0)
-    u = 0.0
-    v = 0.0
-    if need_uv:
-        u = pymod(math.atan2(ly, lx), _TWO_PI) / _TWO_PI
-        if aux == 0:
-            v = lz / h if h > 0 else 0.0
-        else:
-            v = math.sqrt(lx * lx + ly * ly) / r
-    return mx, my, mz, u, v
 
 
 # --------------------------------------------------------------------------- Mitsuba

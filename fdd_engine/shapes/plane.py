@@ -7,14 +7,13 @@ u = x/width + 1/2, v = y/depth + 1/2.
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_options import JIT_OPTS
+from fdd_engine.shapes.layout import KIND_CODES
 from fdd_engine.shapes.segments import Segments
 from fdd_lang import ir
 
@@ -26,18 +25,20 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mitsuba_nodes",
-           "outline", "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KERNEL_SOURCE", "KINDS", "bounds", "mitsuba_nodes",
+           "outline", "params"]
 
 IR = ir.Plane
 KINDS = ("plane",)
-KERNEL_ID = 2
+KERNEL_ID = KIND_CODES["plane"]
+"""Its kind code in the C kernel (render/kernel.c's dispatch switch, render/kernel.h)."""
+KERNEL_SOURCE = Path(__file__).with_suffix(".c")
+"""Its C math (plane.c: the ray test and surface frame), included by render/kernel.c."""
 CONVEX = True
 """The solid is convex: a ray leaving it cannot meet it again (the shadow-ray shortcut)."""
 EXAMPLES = (ir.Plane(6.0, 5.0),)
-"""One geometry per kind, for the completeness test and the JIT warm-up."""
+"""One geometry per kind, for the completeness test."""
 DIVISIONS = 4
-_INF = np.inf
 
 
 def params(g: ir.Plane) -> tuple[float, float]:
@@ -61,30 +62,6 @@ def outline(g: ir.Plane) -> Segments:
     b = [np.stack([xs, np.full_like(xs, d / 2), np.zeros_like(xs)], -1),
          np.stack([np.full_like(ys, w / 2), ys, np.zeros_like(ys)], -1)]
     return np.concatenate(a), np.concatenate(b)
-
-
-@njit(**JIT_OPTS)
-def intersect(w: float, d: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-              tmin: float) -> tuple[float, int]:
-    """The hit t > tmin of the ray o + t·d (object CS, d not unit), inf where none; aux 0."""
-    t = -oz / dz
-    x = ox + t * dx
-    y = oy + t * dy
-    if math.isfinite(t) and t > tmin and abs(x) <= w / 2 and abs(y) <= d / 2:
-        return t, 0
-    return _INF, 0
-
-
-@njit(**JIT_OPTS)
-def surface(w: float, d: float, aux: int, lx: float, ly: float, lz: float,
-            need_uv: bool) -> tuple[float, float, float, float, float]:
-    """Object-space normal (+z) and (u, v) at the object-space hit (lx, ly, lz)."""
-    u = 0.0
-    v = 0.0
-    if need_uv:
-        u = lx / w + 0.5
-        v = ly / d + 0.5
-    return 0.0, 0.0, 1.0, u, v
 
 
 # --------------------------------------------------------------------------- Mitsuba

@@ -8,14 +8,13 @@ test and surface frame the render kernels compile, the Mitsuba export. Texture c
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_options import JIT_OPTS
-from fdd_engine.render.jit_textures import pymod
+from fdd_engine.shapes.layout import KIND_CODES
 from fdd_engine.shapes.segments import Segments, closed, concat, polyline
 from fdd_lang import ir
 
@@ -27,20 +26,22 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mitsuba_nodes",
-           "outline", "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KERNEL_SOURCE", "KINDS", "bounds", "mitsuba_nodes",
+           "outline", "params"]
 
 IR = ir.Sphere
 KINDS = ("sphere",)
-KERNEL_ID = 0
+KERNEL_ID = KIND_CODES["sphere"]
+"""Its kind code in the C kernel (render/kernel.c's dispatch switch, render/kernel.h)."""
+KERNEL_SOURCE = Path(__file__).with_suffix(".c")
+"""Its C math (sphere.c: the ray test and surface frame), included by render/kernel.c."""
 CONVEX = True
 """The solid is convex: a ray leaving it cannot meet it again (the shadow-ray shortcut)."""
 EXAMPLES = (ir.Sphere(0.7),)
-"""One geometry per kind, for the completeness test and the JIT warm-up."""
+"""One geometry per kind, for the completeness test."""
 MERIDIANS = 12
 PARALLELS = 7
 RING_SEGMENTS = 48
-_INF = np.inf
 _TWO_PI = 2.0 * np.pi
 
 
@@ -70,39 +71,6 @@ def outline(g: ir.Sphere) -> Segments:
         ring = [np.cos(phi) * np.cos(th), np.sin(phi) * np.cos(th), np.full_like(phi, np.sin(th))]
         parts.append(closed(r * np.stack(ring, -1)))
     return concat(parts)
-
-
-@njit(**JIT_OPTS)
-def intersect(r: float, unused: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-              tmin: float) -> tuple[float, int]:
-    """Closest hit t > tmin of the ray o + t·d (object CS, d not unit), inf where none; aux 0."""
-    a = dx * dx + dy * dy + dz * dz
-    b = ox * dx + oy * dy + oz * dz
-    c = ox * ox + oy * oy + oz * oz - r * r
-    disc = b * b - a * c
-    if not (disc >= 0.0 and a > 0.0):
-        return _INF, 0
-    sq = math.sqrt(disc)
-    t1 = (-b - sq) / a
-    if t1 > tmin:
-        return t1, 0
-    t2 = (-b + sq) / a
-    if t2 > tmin:
-        return t2, 0
-    return _INF, 0
-
-
-@njit(**JIT_OPTS)
-def surface(r: float, unused: float, aux: int, lx: float, ly: float, lz: float,
-            need_uv: bool) -> tuple[float, float, float, float, float]:
-    """Object-space normal (not unit) and (u, v) at the object-space hit (lx, ly, lz)."""
-    u = 0.0
-    v = 0.0
-    if need_uv:
-        theta = math.asin(min(max(lz / r, -1.0), 1.0))
-        u = pymod(math.atan2(ly, lx), _TWO_PI) / _TWO_PI
-        v = (theta + np.pi / 2) / np.pi
-    return lx / r, ly / r, lz / r, u, v
 
 
 # --------------------------------------------------------------------------- Mitsuba

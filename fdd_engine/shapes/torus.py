@@ -18,15 +18,13 @@ for grazing rays.
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
-from fdd_engine.render.jit_options import JIT_OPTS
-from fdd_engine.render.jit_textures import pymod
+from fdd_engine.shapes.layout import KIND_CODES
 from fdd_engine.shapes.segments import Segments, closed, concat
 from fdd_lang import ir
 
@@ -38,16 +36,19 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KINDS", "intersect", "bounds", "mesh",
-           "mitsuba_nodes", "outline", "params", "surface"]
+__all__ = ["CONVEX", "EXAMPLES", "IR", "KERNEL_ID", "KERNEL_SOURCE", "KINDS", "bounds", "mesh",
+           "mitsuba_nodes", "outline", "params"]
 
 IR = ir.Torus
 KINDS = ("torus",)
-KERNEL_ID = 4
+KERNEL_ID = KIND_CODES["torus"]
+"""Its kind code in the C kernel (render/kernel.c's dispatch switch, render/kernel.h)."""
+KERNEL_SOURCE = Path(__file__).with_suffix(".c")
+"""Its C math (torus.c: the ray test and surface frame), included by render/kernel.c."""
 CONVEX = False
 """Not convex: a ray leaving it may meet it again (no shadow-ray shortcut)."""
 EXAMPLES = (ir.Torus(0.9, 0.3),)
-"""One geometry per kind, for the completeness test and the JIT warm-up."""
+"""One geometry per kind, for the completeness test."""
 MERIDIANS = 16
 """Tube circles (constant φ) of the wireframe."""
 PARALLELS = 4
@@ -56,9 +57,7 @@ CIRCLE_SEGMENTS = 24
 RING_SEGMENTS = 64
 MESH_AROUND, MESH_TUBE = 192, 96
 """Mitsuba mesh: quads around the axis and around the tube."""
-_INF = np.inf
 _TWO_PI = 2.0 * np.pi
-_NEWTON_STEPS = 100
 
 
 def params(g: ir.Torus) -> tuple[float, float]:
@@ -90,155 +89,6 @@ def outline(g: ir.Torus) -> Segments:
     for j in range(PARALLELS):
         parts.append(closed(point(big, small, u, np.full_like(u, j / PARALLELS))))
     return concat(parts)
-
-
-# --------------------------------------------------------------------------- the ray test
-
-
-@njit(inline="always", **JIT_OPTS)
-def _poly(deg: int, c3: float, c2: float, c1: float, c0: float, s: float) -> tuple[float, float]:
-    """Value and slope at s of the monic quartic s⁴ + c3·s³ + c2·s² + c1·s + c0 (deg 4) or of its
-    derivative 4s³ + 3c3·s² + 2c2·s + c1 (deg 3)."""
-    if deg == 4:
-        return (((s + c3) * s + c2) * s + c1) * s + c0, ((4.0 * s + 3.0 * c3) * s + 2.0 * c2) * s + c1
-    return ((4.0 * s + 3.0 * c3) * s + 2.0 * c2) * s + c1, (12.0 * s + 6.0 * c3) * s + 2.0 * c2
-
-
-@njit(inline="always", **JIT_OPTS)
-def _root(deg: int, c3: float, c2: float, c1: float, c0: float, lo: float, hi: float, flo: float) -> float:
-    """The root in [lo, hi] of `_poly` where f(lo) = flo and f(hi) have opposite signs: Newton steps
-    kept inside the bracket, bisection where a step would leave it or not halve the error."""
-    x = 0.5 * (lo + hi)
-    step_before = hi - lo
-    for _ in range(_NEWTON_STEPS):
-        fx, dfx = _poly(deg, c3, c2, c1, c0, x)
-        if fx == 0.0:
-            return x
-        if (fx < 0.0) == (flo < 0.0):
-            lo, flo = x, fx
-        else:
-            hi = x
-        nx = x - fx / dfx if dfx != 0.0 else lo - 1.0
-        if nx <= lo or nx >= hi or abs(nx - x) > 0.5 * step_before:
-            nx = 0.5 * (lo + hi)
-        step_before = abs(nx - x)
-        if step_before <= 1e-15 * (1.0 + abs(x)) or hi - lo <= 1e-15 * (1.0 + abs(x)):
-            return nx
-        x = nx
-    return x
-
-
-@njit(inline="always", **JIT_OPTS)
-def _monotone_cuts(deg: int, c3: float, c2: float, c1: float, c0: float, lo: float, hi: float,
-                   cuts: tuple[float, float, float]) -> tuple[float, float, float]:
-    """The roots inside (lo, hi) of `_poly(deg)`'s derivative, ascending, inf-padded; for deg 3 (the
-    quartic's derivative) from a quadratic, for deg 4 from the cubic via deg 3 (cuts: its own)."""
-    if deg == 3:
-        # 12s² + 6c3·s + 2c2 = 0, the stable way (no cancellation between -b and the root)
-        a, b, c = 12.0, 6.0 * c3, 2.0 * c2
-        disc = b * b - 4.0 * a * c
-        if disc <= 0.0:
-            return _INF, _INF, _INF
-        q = -0.5 * (b + math.copysign(math.sqrt(disc), b))
-        r1 = q / a
-        r2 = c / q if q != 0.0 else r1
-        if r1 > r2:
-            r1, r2 = r2, r1
-        out1 = r1 if lo < r1 < hi else _INF
-        out2 = r2 if lo < r2 < hi else _INF
-        if out1 == _INF:
-            out1, out2 = out2, _INF
-        return out1, out2, _INF
-    # deg 4: the cubic derivative's roots, one per monotone piece of the cubic with a sign change
-    f1 = f2 = f3 = _INF
-    n = 0
-    a = lo
-    fa, _ = _poly(3, c3, c2, c1, c0, a)
-    for i in range(3):
-        b = cuts[i] if cuts[i] < hi else hi
-        fb, _ = _poly(3, c3, c2, c1, c0, b)
-        x = _INF
-        if fa == 0.0 and a > lo:
-            x = a
-        elif (fa < 0.0) != (fb < 0.0) and fb != 0.0 and fa != 0.0:
-            x = _root(3, c3, c2, c1, c0, a, b, fa)
-        if x != _INF:
-            if n == 0:
-                f1 = x
-            elif n == 1:
-                f2 = x
-            else:
-                f3 = x
-            n += 1
-        a, fa = b, fb
-        if b >= hi:
-            break
-    return f1, f2, f3
-
-
-@njit(**JIT_OPTS)
-def intersect(big: float, small: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
-              tmin: float) -> tuple[float, int]:
-    """Closest hit t > tmin of the ray o + t·d (object CS, d not unit), inf where none; aux 0."""
-    length = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if not length > 0.0:
-        return _INF, 0
-    ux, uy, uz = dx / length, dy / length, dz / length
-    # the bounding sphere |p| <= R + r: the interval of the (unit) ray inside it
-    bound = big + small
-    b = ox * ux + oy * uy + oz * uz
-    c = ox * ox + oy * oy + oz * oz - bound * bound
-    disc = b * b - c
-    if not disc > 0.0:
-        return _INF, 0
-    sq = math.sqrt(disc)
-    start = max(-b - sq, tmin * length)
-    stop = -b + sq
-    if not start < stop:
-        return _INF, 0
-    # the quartic in s = λ - start (λ the unit ray's parameter), from a start point on or in the sphere
-    px, py, pz = ox + start * ux, oy + start * uy, oz + start * uz
-    pd = px * ux + py * uy + pz * uz
-    k = px * px + py * py + pz * pz + big * big - small * small
-    r2 = 4.0 * big * big
-    dxy = ux * ux + uy * uy
-    c3 = 4.0 * pd
-    c2 = 4.0 * pd * pd + 2.0 * k - r2 * dxy
-    c1 = 4.0 * pd * k - 2.0 * r2 * (px * ux + py * uy)
-    c0 = k * k - r2 * (px * px + py * py)
-    hi = stop - start
-    c_a, c_b, c_c = _monotone_cuts(3, c3, c2, c1, c0, 0.0, hi, (_INF, _INF, _INF))
-    cuts = _monotone_cuts(4, c3, c2, c1, c0, 0.0, hi, (c_a, c_b, c_c))
-    lo = 0.0
-    flo, _ = _poly(4, c3, c2, c1, c0, lo)
-    for i in range(4):
-        top = cuts[i] if i < 3 and cuts[i] < hi else hi
-        ftop, _ = _poly(4, c3, c2, c1, c0, top)
-        if ftop == 0.0 and top > 0.0:
-            return (start + top) / length, 0
-        if (flo < 0.0) != (ftop < 0.0) and flo != 0.0:
-            s = _root(4, c3, c2, c1, c0, lo, top, flo)
-            return (start + s) / length, 0
-        lo, flo = top, ftop
-        if top >= hi:
-            break
-    return _INF, 0
-
-
-@njit(**JIT_OPTS)
-def surface(big: float, small: float, aux: int, lx: float, ly: float, lz: float,
-            need_uv: bool) -> tuple[float, float, float, float, float]:
-    """Object-space normal (not unit: from the tube's centre circle to the point) and (u, v) at the
-    object-space hit (lx, ly, lz)."""
-    rho = math.sqrt(lx * lx + ly * ly)
-    f = 1.0 - big / rho if rho > 0.0 else 0.0
-    mx, my, mz = lx * f, ly * f, lz
-    u = 0.0
-    v = 0.0
-    if need_uv:
-        u = pymod(math.atan2(ly, lx), _TWO_PI) / _TWO_PI
-        v = pymod(math.atan2(lz, rho - big), _TWO_PI) / _TWO_PI
-    return mx, my, mz, u, v
 
 
 # --------------------------------------------------------------------------- Mitsuba

@@ -1,7 +1,7 @@
-"""A frame flattened into plain numpy arrays for the JIT kernels (jit_kernels.py).
+"""A frame flattened into plain numpy arrays for the C render kernel (kernel.c).
 
-Numba kernels cannot walk dataclasses, so every primitive, surface state, picture and light is
-packed into a few C-contiguous arrays of fixed layout (the column constants below).
+The kernel cannot walk dataclasses, so every primitive, surface state, picture and light is
+packed into a few C-contiguous arrays of fixed layout (shapes/layout.py, read from the kernel).
 
 A frame the kernels cannot draw is bad input: `flatten` raises RenderError with the reason and, for
 a surface, its source position (an unknown texture, an unreadable picture, an unknown falloff,
@@ -17,9 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fdd_engine.frame import FrameState
-from fdd_engine.render import jit_bvh
+from fdd_engine.render import bvh
 from fdd_engine.render.camera import View
 from fdd_engine.render.errors import RenderError, where
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.lights import FALLOFFS, point_lights
 from fdd_engine.render.textures import TEXTURE_DIMS, TEXTURE_NAMES, PictureCache, TextureError
 from fdd_engine.shapes import Primitive, plane, tube
@@ -47,29 +48,30 @@ from fdd_engine.shapes.layout import (
     PI_SEG0,
     PI_STATE_A,
     PI_STATE_B,
+    SF_COLS,
+    ST_COLOUR,
+    ST_PICTURE,
+    ST_TEXTURE,
 )
 from fdd_lang import ir
 
 Array = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-__all__ = ["JitScene", "flatten", "texture_ids"]
+__all__ = ["PackedScene", "flatten", "texture_ids"]
 
-# surface state kinds and float columns
-ST_COLOUR, ST_TEXTURE, ST_PICTURE = 0, 1, 2
-SF_KD, SF_KS, SF_KE, SF_N, SF_SCALE = 0, 3, 6, 9, 10
-SF_COLS = 11
-#: Falloff codes the kernels know, by lights.FALLOFFS name.
-FALLOFF_CODES = {name: i for i, name in enumerate(FALLOFFS)}
+#: Falloff codes the kernel knows, by lights.FALLOFFS name (the kernel's own table: a name it lacks
+#: is refused at import rather than drawn with another falloff).
+FALLOFF_CODES: dict[str, int] = {name: ext.FALLOFF_CODES[name] for name in FALLOFFS}
 
 
 def texture_ids() -> dict[str, int]:
-    """Kernel id of each procedural texture (jit_textures.procedural dispatches on these)."""
+    """Kernel id of each procedural texture (kernel.c's `procedural` dispatches on these)."""
     return {name: i for i, name in enumerate(TEXTURE_NAMES)}
 
 
 @dataclass
-class JitScene:
+class PackedScene:
     """Everything one frame's render kernel reads, as arrays (layouts in the module constants)."""
 
     prim_i: IntArray
@@ -79,7 +81,7 @@ class JitScene:
     chunk: Array
     """(C, 4): bounding spheres of groups of tube segments: centre (3), radius."""
     node_f: Array
-    """The culling spheres' hierarchy (jit_bvh): node spheres (M, 4)."""
+    """The culling spheres' hierarchy (bvh.py): node spheres (M, 4)."""
     node_i: IntArray
     """(M, 4): first, count, left, right."""
     order: IntArray
@@ -174,7 +176,7 @@ def _camera_row(view: View) -> Array:
 
 
 def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: PictureCache, falloff: str,
-            background: tuple[float, float, float]) -> JitScene:
+            background: tuple[float, float, float]) -> PackedScene:
     """Pack a frame for the kernels; RenderError for what they cannot draw. Python visits each
     object once (its surface states, its shape's two parameters); the rest is numpy over all of
     them (10,000 spheres: docs/render.md, "Packing")."""
@@ -258,8 +260,8 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
         raise RenderError(f"object '{name}': its transform or size is not finite")
     if not np.all(np.isfinite(light_rows)):
         raise RenderError("a light's position, colour or intensity is not finite")
-    node_f, node_i, order = jit_bvh.build(prim_f[:, PF_CX:PF_CX + 3], prim_f[:, PF_CR2])
-    return JitScene(
+    node_f, node_i, order = bvh.build(prim_f[:, PF_CX:PF_CX + 3], prim_f[:, PF_CR2])
+    return PackedScene(
         prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f), node_f=node_f,
         node_i=node_i, order=order,
         seg=np.ascontiguousarray(np.concatenate(segs) if segs else np.zeros((0, 10))),

@@ -5,26 +5,23 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 EXT     := vscode-extension
 
-.PHONY: setup demo test fuzz lint bench ext ext-test e2e llvm bytecode jit-warm clean
+.PHONY: setup demo test fuzz lint bench ext ext-test e2e llvm bytecode clean
 
-$(STAMP): pyproject.toml
+# The editable install also compiles the C render kernel (setup.py), so a changed C source reinstalls.
+KERNEL_C := $(wildcard fdd_engine/render/*.c fdd_engine/render/*.h fdd_engine/shapes/*.c)
+$(STAMP): pyproject.toml setup.py $(KERNEL_C)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'
 	@touch $(STAMP)
 
-setup: $(STAMP) ext llvm bytecode jit-warm
+setup: $(STAMP) ext llvm bytecode
 
 # An editable install leaves our modules without bytecode, and where PYTHONDONTWRITEBYTECODE is set
 # (as on our CI machines) every process, film workers included, compiles them again (~0.13 s each).
 # A stale file is harmless: Python sees the newer source and compiles it in memory.
 bytecode: $(STAMP)
 	@$(BIN)/python -m compileall -q fdd_lang fdd_engine lsp benchmarks >/dev/null
-
-# Compile every render kernel once into Numba's on-disk cache, so that the first `fddc render` of a
-# fresh clone loads them in milliseconds instead of compiling for a minute or more (docs/render.md).
-jit-warm: $(STAMP) bytecode
-	@$(BIN)/python -m fdd_engine.render.warm
 
 # Mitsuba's llvm_ad_rgb variant needs LLVM >= 17 (Debian's 15/16 abort in the x86 backend): install
 # libllvm19 where we can (root with apt); everything falls back to scalar_rgb where we cannot.

@@ -12,7 +12,9 @@ import sys
 
 from fdd_engine.cli import _COMMANDS, build_parser
 
-HEAVY = ("numba", "mitsuba", "dask", "OpenImageIO")
+HEAVY = ("mitsuba", "dask", "OpenImageIO")
+#: The compiled render kernel and the module that checks its build: only renders load them.
+KERNEL = ("fdd_engine.render._kernel", "fdd_engine.render.kernel")
 
 _PROBE = """
 import json, sys
@@ -25,12 +27,13 @@ print(json.dumps({"rc": rc, "modules": sorted(sys.modules)}))
 """
 
 
-def _modules(*args: str) -> tuple[int, set[str]]:
-    """Run `fddc ARGS` in a fresh interpreter; its exit status and the top-level modules it imported."""
+def _modules(*args: str, full: bool = False) -> tuple[int, set[str]]:
+    """Run `fddc ARGS` in a fresh interpreter; its exit status and the top-level modules it imported
+    (full: every module's full name)."""
     p = subprocess.run([sys.executable, "-c", _PROBE, *args], capture_output=True, text=True, timeout=120)
     last = p.stdout.strip().splitlines()[-1]
     data = json.loads(last)
-    return data["rc"], {m.split(".")[0] for m in data["modules"]}
+    return data["rc"], set(data["modules"]) if full else {m.split(".")[0] for m in data["modules"]}
 
 
 def test_check_of_a_one_line_file_imports_no_engine_heavyweights(tmp_path):
@@ -40,6 +43,7 @@ def test_check_of_a_one_line_file_imports_no_engine_heavyweights(tmp_path):
     assert rc == 0
     assert "fdd_lang" in mods  # the probe really ran the check
     assert not mods & set(HEAVY), mods & set(HEAVY)
+    assert not _modules("check", str(f), full=True)[1] & set(KERNEL), "fddc check loaded the render kernel"
 
 
 def test_help_imports_neither_the_language_nor_the_engine():

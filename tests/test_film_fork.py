@@ -1,5 +1,5 @@
-"""Pool workers forked from a process that has used Numba's OpenMP threads and OpenEXR's thread pool
-still render, with the phong kernel, the same bytes as a serial run; the other start methods too."""
+"""Pool workers forked from a process that has rendered on several threads and used OpenEXR's thread
+pool still render, with the phong kernel, the same bytes as a serial run; the other start methods too."""
 
 from __future__ import annotations
 
@@ -50,12 +50,12 @@ def _film(scene, out: Path, workers: int) -> list[bytes]:
 
 @pytest.mark.parametrize("ext", [".png", ".exr"])
 @pytest.mark.slow
-def test_workers_after_the_parent_used_openmp_and_openexr(scene, tmp_path: Path, ext: str) -> None:
+def test_workers_after_the_parent_used_render_threads_and_openexr(scene, tmp_path: Path, ext: str) -> None:
     """PNG films fork their workers, EXR films start them from a forkserver (render_film._start_method)."""
     expected = "forkserver" if ext == ".exr" else render_film_module.START_METHOD
     assert render_film_module._start_method(ext) == expected
-    # what makes a forked child hang if it touches these runtimes: the parallel kernel with all
-    # threads, and an EXR encoded, in this (the parent) process first
+    # what could make a forked child hang if a runtime kept threads: a render on every core, and an
+    # EXR encoded, in this (the parent) process first
     frame = evaluate_frame(scene, 0.3)
     image = render_phong(frame, W, H, PhongOptions(spp=SPP))
     encode_frame(image, ".exr")
@@ -75,9 +75,9 @@ def test_other_start_methods_give_the_same_bytes(scene, tmp_path: Path, method: 
 
 
 @pytest.mark.slow
-def test_the_parent_thread_keeps_its_numba_threads(scene, tmp_path: Path) -> None:
-    import numba
+def test_the_parent_thread_keeps_its_render_threads(scene, tmp_path: Path) -> None:
+    from fdd_engine.render import threads
 
-    before = numba.get_num_threads()
+    before = threads.threads()
     _film(scene, tmp_path / "%02d.png", workers=2)
-    assert numba.get_num_threads() == before
+    assert threads.threads() == before

@@ -17,30 +17,34 @@ def test_warm_scene_compiles() -> None:
     assert result.ok, [d.message for d in result.diagnostics]
 
 
-def test_warm_up_loads_the_jit_phong_kernel() -> None:
-    kernels = importlib.import_module("fdd_engine.render.jit_kernels")
-    warm_up()
-    # compiled or loaded from the cache, both of them: the first film frame is not
-    assert kernels.render_kernel.signatures
-    assert kernels.render_kernel_serial.signatures
+def test_warm_up_renders_with_the_c_kernel_on_one_thread(monkeypatch: pytest.MonkeyPatch) -> None:
+    from fdd_engine.render import phong, threads
+
+    seen: list[int] = []
+    render = phong.ext.render
+    monkeypatch.setattr(phong.ext, "render", lambda *a: (seen.append(a[-1]), render(*a))[1])
+    with threads.render_threads(3):
+        warm_up()
+        assert threads.threads() == 3  # the setting is restored
+    assert seen == [1]  # the kernel ran, on the thread count a film task uses
 
 
-def test_a_dask_task_renders_on_one_numba_thread_and_restores_the_count() -> None:
-    import numba
+def test_a_dask_task_renders_on_one_renderer_thread_and_restores_the_count() -> None:
+    from fdd_engine.render import threads
 
     seen: list[int] = []
 
     def render_one(scene, t):
         import numpy as np
 
-        seen.append(numba.get_num_threads())
+        seen.append(threads.threads())
         return np.zeros((2, 3, 3), dtype=np.float32)
 
-    before = numba.get_num_threads()
+    before = threads.threads()
     results = render_film_module.render_jobs(None, [0.0, 1.0], render_one, ".png")
     assert seen == [1, 1]
     assert [(w, h) for w, h, _ in results] == [(3, 2), (3, 2)]
-    assert numba.get_num_threads() == before
+    assert threads.threads() == before
 
 
 @pytest.mark.parametrize(("n", "workers"), [(1, 2), (7, 2), (100, 2), (100, 1), (1000, 4), (30, 16)])

@@ -1,4 +1,4 @@
-"""The culling spheres' hierarchy (jit_bvh): every primitive in one leaf, every node's sphere around its
+"""The culling spheres' hierarchy (bvh.py): every primitive in one leaf, every node's sphere around its
 contents, and the fast variant's answers through it exactly the reference loops' on crowded scenes."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fdd_engine.render import handmade as hm
-from fdd_engine.render import jit_bvh
+from fdd_engine.render import bvh
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_lang import ir
 
@@ -18,13 +18,13 @@ def test_every_primitive_is_in_one_leaf_inside_every_sphere_above_it() -> None:
     rng = np.random.default_rng(1)
     centres = rng.normal(size=(333, 3)) * [5.0, 3.0, 0.5]
     radii = rng.uniform(0.01, 0.6, 333)
-    node_f, node_i, order = jit_bvh.build(centres, radii**2)
+    node_f, node_i, order = bvh.build(centres, radii**2)
     assert sorted(order.tolist()) == list(range(333))
 
     def check(m: int, ancestors: list[int]) -> None:
         first, count, left, right = node_i[m]
         if count > 0:
-            assert left == right == -1 and count <= jit_bvh.LEAF_SIZE
+            assert left == right == -1 and count <= bvh.LEAF_SIZE
             for k in order[first:first + count]:
                 for a in [*ancestors, m]:
                     gap = np.linalg.norm(centres[k] - node_f[a, :3]) + radii[k]
@@ -34,7 +34,7 @@ def test_every_primitive_is_in_one_leaf_inside_every_sphere_above_it() -> None:
         check(right, [*ancestors, m])
 
     check(0, [])
-    empty_f, empty_i, empty_order = jit_bvh.build(np.zeros((0, 3)), np.zeros(0))
+    empty_f, empty_i, empty_order = bvh.build(np.zeros((0, 3)), np.zeros(0))
     assert empty_i.tolist() == [[0, 0, -1, -1]] and empty_order.size == 0
 
 

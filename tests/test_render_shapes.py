@@ -1,4 +1,4 @@
-"""Ray intersection of the primitives in the kernels' own tests (jit_shapes): distances, normals,
+"""Ray intersection of the primitives in the kernels' own tests (kernel.c): distances, normals,
 Table 3.1 texture coordinates; the fast and reference variants answer alike."""
 
 from __future__ import annotations
@@ -10,9 +10,10 @@ import pytest
 
 from fdd_engine.frame import ObjectState
 from fdd_engine.render import handmade as hm
-from fdd_engine.render import jit_shapes
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.camera import View
-from fdd_engine.render.jit_scene import PI_NEEDS_UV, JitScene, flatten
+from fdd_engine.render.packed import PackedScene, flatten
+from fdd_engine.shapes.layout import PI_NEEDS_UV
 from fdd_engine.render.textures import PictureCache
 from fdd_engine.shapes import Primitive, primitives
 from fdd_engine.shapes.tube import TUBE_RADIUS
@@ -23,13 +24,13 @@ from fdd_lang import ir
 @dataclass
 class Tracer:
     prims: list[Primitive]
-    scene: JitScene
+    scene: PackedScene
 
     def closest(self, o: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         out = []
         for reference in (False, True):
             t, k, aux = np.empty(len(o)), np.empty(len(o), np.int64), np.empty(len(o), np.int64)
-            jit_shapes.closest_hits(self.scene.prim_i, self.scene.prim_f, self.scene.seg, self.scene.chunk,
+            ext.closest_hits(self.scene.prim_i, self.scene.prim_f, self.scene.seg, self.scene.chunk,
                                     o, d, reference, t, k, aux)
             out.append((t, k, aux))
         (t, k, aux), ref = out
@@ -61,7 +62,7 @@ def _hit(tr: Tracer, o, d):
         return None
     p = ro + t[:, None] * rd
     out = np.empty((1, 8))
-    jit_shapes.surfaces(tr.scene.prim_i, tr.scene.prim_f, tr.scene.seg, k, aux, p, out)
+    ext.surfaces(tr.scene.prim_i, tr.scene.prim_f, tr.scene.seg, k, aux, p, out)
     return t[0], out[0, :3], out[0, 3:6], out[0, 6:]
 
 
@@ -145,8 +146,7 @@ def test_closest_of_several_and_occlusion() -> None:
     sc = tr.scene
     for reference in (False, True):
         last = np.full(1, -1, dtype=np.int64)
-        stack = np.empty(64, dtype=np.int64)
-        blocked = [jit_shapes.occluded(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, sc.node_f, sc.node_i, sc.order,
-                                       stack, last, 0, -1, 0.0, 0.0, 0.0, tmax, 0.0, 0.0, 1.0, reference)
+        blocked = [ext.occluded(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, sc.node_f, sc.node_i, sc.order,
+                                last, 0, -1, 0.0, 0.0, 0.0, tmax, 0.0, 0.0, 1.0, reference)
                    for tmax in (10.0, 1.0)]
         assert blocked == [True, False]

@@ -5,17 +5,22 @@ Each failure names the missing piece."""
 
 from __future__ import annotations
 
+import sys
 import typing
 from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
 
 from fdd_engine.export.mitsuba import frame_to_dict
 from fdd_engine.render import handmade as hm
-from fdd_engine.render import jit_cache, jit_shapes
+from fdd_engine.render import kernel_sources
+from fdd_engine.render.errors import RenderError
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.camera import View
-from fdd_engine.render.jit_scene import flatten
+from fdd_engine.render.packed import flatten
 from fdd_engine.render.lights import point_lights
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import PictureCache
@@ -24,9 +29,33 @@ from fdd_engine.shapes import MODULES, NOT_DRAWN, SHAPES, UnknownKind, primitive
 from fdd_engine.shapes.layout import PI_KIND
 from fdd_lang import ir
 
-ANALYTIC = ("params", "bounds", "intersect", "surface")
-IN_WORLD = ("build", "hit", "surface")
-COMMON = ("IR", "KINDS", "KERNEL_ID", "CONVEX", "EXAMPLES", "outline", "mitsuba_nodes")
+ANALYTIC = ("params", "bounds")
+IN_WORLD = ("build",)
+COMMON = ("IR", "KINDS", "KERNEL_ID", "KERNEL_SOURCE", "CONVEX", "EXAMPLES", "outline", "mitsuba_nodes")
+#: The translation unit of the C kernel, which includes every shape's C file and dispatches to it.
+KERNEL_C = Path(kernel_sources.PACKAGE) / "render" / "kernel.c"
+
+
+def missing_c_pieces(module: ModuleType) -> list[str]:
+    """What of the kind's C math (its KERNEL_SOURCE) the kernel lacks: the file, its ray test and
+    surface functions, its include in kernel.c and the dispatch's calls of both, its kind code."""
+    name = module.__name__
+    stem = name.rsplit(".", 1)[1]
+    src = Path(module.KERNEL_SOURCE)
+    if not src.is_file():
+        return [f"{name}'s C math {src.name} does not exist"]
+    if src.parent != Path(kernel_sources.PACKAGE) / "shapes" or src.stem != stem:
+        return [f"{name}.KERNEL_SOURCE is not shapes/{stem}.c beside it"]
+    text, unit = src.read_text(), KERNEL_C.read_text()
+    test = f"{stem}_intersect" if hasattr(module, "params") else f"{stem}_hit"  # a tube is hit in the world
+    out = [f"{src.name} lacks {fn}" for fn in (test, f"{stem}_surface") if f"{fn}(" not in text]
+    if f'#include "../shapes/{src.name}"' not in unit:
+        out.append(f"render/kernel.c does not include shapes/{src.name}")
+    out += [f"render/kernel.c's dispatch does not call {fn}" for fn in (test, f"{stem}_surface")
+            if unit.count(f"{fn}(") < 1]
+    if ext.KIND_CODES.get(stem) != module.KERNEL_ID:
+        out.append(f"{name}.KERNEL_ID is not the kernel's kind code for '{stem}'")
+    return out
 
 
 def geometry_classes() -> dict[str, type]:
@@ -64,17 +93,17 @@ def missing_engine_pieces(kind: str) -> list[str]:
     out = [f"{name} lacks {a}" for a in COMMON if not hasattr(module, a)]
     analytic = any(hasattr(module, a) for a in ANALYTIC if a != "surface")
     kernel = ANALYTIC if analytic else IN_WORLD
-    out += [f"{name} lacks {a} (the kernel's functions)" for a in kernel if not hasattr(module, a)]
+    out += [f"{name} lacks {a} (the packing's functions)" for a in kernel if not hasattr(module, a)]
     if out:
         return out
+    out += missing_c_pieces(module)
     classes = module.IR if isinstance(module.IR, tuple) else (module.IR,)
     if KINDS[kind] not in classes:
         out.append(f"{name}.IR does not include {KINDS[kind].__name__}")
     if not any(g.kind == kind for g in module.EXAMPLES):
         out.append(f"{name}.EXAMPLES has no '{kind}' geometry")
-    stem = "shapes/" + name.rsplit(".", 1)[1]
-    if stem not in jit_cache.JIT_MODULES:
-        out.append(f"'{stem}' is missing from render/jit_cache.JIT_MODULES")
+    if Path(module.KERNEL_SOURCE) not in kernel_sources.sources():
+        out.append(f"{Path(module.KERNEL_SOURCE).name} is not among the kernel's sources (stale-build check)")
     return out
 
 
@@ -100,6 +129,25 @@ def test_taking_a_piece_of_the_torus_away_is_named(piece: str, named: str,
         monkeypatch.delattr(torus, piece)
     found = missing_engine_pieces("torus")
     assert any(named in m for m in found), found
+
+
+@pytest.mark.parametrize(("c_text", "named"), [
+    ("", "torus.c lacks torus_intersect"),
+    ("static inline double torus_intersect(void) { return 0; }", "torus.c lacks torus_surface"),
+])
+def test_taking_the_torus_c_math_away_is_named(c_text: str, named: str, tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    from fdd_engine.shapes import torus
+
+    fake = tmp_path / "fdd_engine" / "shapes" / "torus.c"
+    fake.parent.mkdir(parents=True)
+    fake.write_text(c_text)
+    monkeypatch.setattr(kernel_sources, "PACKAGE", tmp_path / "fdd_engine")
+    (tmp_path / "fdd_engine" / "render").mkdir()
+    (tmp_path / "fdd_engine" / "render" / "kernel.c").write_text(KERNEL_C.read_text())
+    monkeypatch.setattr(torus, "KERNEL_SOURCE", fake)
+    monkeypatch.setattr(sys.modules[__name__], "KERNEL_C", tmp_path / "fdd_engine" / "render" / "kernel.c")
+    assert any(named in m for m in missing_c_pieces(torus)), missing_c_pieces(torus)
 
 
 def test_kernel_ids_are_distinct() -> None:
@@ -134,11 +182,11 @@ def test_every_drawable_reaches_every_consumer(g: ir.Geometry) -> None:
     hits = []
     for reference in (False, True):
         t, k, aux = np.empty(len(a)), np.empty(len(a), np.int64), np.empty(len(a), np.int64)
-        jit_shapes.closest_hits(p.prim_i, p.prim_f, p.seg, p.chunk, o, d, reference, t, k, aux)
+        ext.closest_hits(p.prim_i, p.prim_f, p.seg, p.chunk, o, d, reference, t, k, aux)
         seen = k >= 0
         out = np.empty((int(seen.sum()), 8))
         at_hit = np.ascontiguousarray(o[seen] + t[seen, None] * d[seen])
-        jit_shapes.surfaces(p.prim_i, p.prim_f, p.seg, k[seen], aux[seen], at_hit, out)
+        ext.surfaces(p.prim_i, p.prim_f, p.seg, k[seen], aux[seen], at_hit, out)
         assert np.allclose(np.linalg.norm(out[:, :3], axis=1), 1.0), f"{g.kind}: normals not unit"
         hits.append(k)
     assert np.array_equal(hits[0], hits[1]), f"{g.kind}: the variants disagree on which rays hit"
@@ -154,8 +202,21 @@ def test_an_unknown_kernel_id_raises_in_the_kernel() -> None:
     p.prim_i[:, PI_KIND] = 1 + max(m.KERNEL_ID for m in MODULES)
     t, k, aux = np.empty(1), np.empty(1, np.int64), np.empty(1, np.int64)
     with pytest.raises(ValueError, match="unknown primitive kernel id"):
-        jit_shapes.closest_hits(p.prim_i, p.prim_f, p.seg, p.chunk, np.array([[-6.0, 0, 0]]),
-                                np.array([[1.0, 0, 0]]), True, t, k, aux)
+        ext.closest_hits(p.prim_i, p.prim_f, p.seg, p.chunk, np.array([[-6.0, 0, 0]]),
+                         np.array([[1.0, 0, 0]]), True, t, k, aux)
+
+
+@pytest.mark.parametrize("code", [-1, 1 + max(m.KERNEL_ID for m in MODULES)])
+def test_a_render_with_an_unknown_kind_code_is_a_render_error(code: int,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """The kernel's dispatch has no default: a code it does not know comes back to Python."""
+    from fdd_engine.shapes import sphere
+
+    frame = _one(ir.Sphere(1.0)).frame
+    monkeypatch.setattr(sphere, "KERNEL_ID", code)
+    for variant in ("fast", "reference"):
+        with pytest.raises(RenderError, match="unknown primitive kernel id"):
+            render_phong(frame, 16, 12, PhongOptions(variant=variant))
 
 
 def test_the_kinds_not_drawn_have_their_own_handling() -> None:

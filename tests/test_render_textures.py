@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fdd_engine.render.image import write_image
-from fdd_engine.render.jit_textures import _CREST, _DEEP, _RUBIK
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.textures import (
     DARK,
     LIGHT,
@@ -17,8 +17,8 @@ from fdd_engine.render.textures import (
     sample_bilinear,
 )
 
-RUBIK_COLOURS = _RUBIK
-WATER_CREST, WATER_DEEP = np.array(_CREST), np.array(_DEEP)
+RUBIK_COLOURS = np.array(ext.RUBIK)
+WATER_CREST, WATER_DEEP = np.array(ext.CREST), np.array(ext.DEEP)
 RNG = np.random.default_rng(7)
 UV = RNG.random((500, 2))
 P = RNG.uniform(-2, 2, (500, 3))

@@ -11,9 +11,9 @@ import pytest
 
 from fdd_engine.export import crosscheck as cc
 from fdd_engine.render import handmade as hm
-from fdd_engine.render import jit_shapes
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.camera import View
-from fdd_engine.render.jit_scene import flatten
+from fdd_engine.render.packed import flatten
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import PictureCache
 from fdd_engine.render.wireframe import object_segments
@@ -39,7 +39,7 @@ def first_crossing(o: np.ndarray, d: np.ndarray, far: float, steps: int = 200_00
 
 
 def hit(o, d, tmin: float = 1e-9) -> float:
-    return torus.intersect(R, T, *map(float, o), *map(float, d), tmin)[0]
+    return ext.local_intersect(torus.KERNEL_ID, R, T, *map(float, o), *map(float, d), tmin)[0]
 
 
 @pytest.mark.parametrize(("o", "d", "want"), [
@@ -106,7 +106,7 @@ def test_normal_and_uv_at_known_points() -> None:
     cases = [((R + T, 0, 0), (1, 0, 0), (0.0, 0.0)), ((0, R, T), (0, 0, 1), (0.25, 0.25)),
              ((-(R - T), 0, 0), (1, 0, 0), (0.5, 0.5)), ((0, -R, -T), (0, 0, -1), (0.75, 0.75))]
     for p, n, uv in cases:
-        mx, my, mz, u, v = torus.surface(R, T, 0, *map(float, p), True)
+        mx, my, mz, u, v = ext.local_surface(torus.KERNEL_ID, R, T, 0, *map(float, p), True)
         m = np.array([mx, my, mz]) / math.sqrt(mx * mx + my * my + mz * mz)
         assert m == pytest.approx(n, abs=1e-12) and (u, v) == pytest.approx(uv, abs=1e-12)
 
@@ -116,7 +116,7 @@ def test_the_normal_is_the_gradient_of_the_implicit_surface() -> None:
     uv = rng.uniform(0, 1, (50, 2))
     pts = torus.point(R, T, uv[:, 0], uv[:, 1])
     for (u0, v0), p in zip(uv, pts, strict=True):
-        mx, my, mz, u, v = torus.surface(R, T, 0, *map(float, p), True)
+        mx, my, mz, u, v = ext.local_surface(torus.KERNEL_ID, R, T, 0, *map(float, p), True)
         grad = np.array([(sdf(p + e) - sdf(p - e)) / 2e-6 for e in np.eye(3) * 1e-6])
         assert np.array([mx, my, mz]) / T == pytest.approx(grad, abs=1e-6)
         assert (u, v) == pytest.approx((u0, v0), abs=1e-9)
@@ -159,7 +159,7 @@ def test_the_kernel_dispatch_reaches_the_torus_under_a_sheared_transform() -> No
     inv = np.linalg.inv(world)
     for reference in (False, True):
         t, k, aux = np.empty(300), np.empty(300, np.int64), np.empty(300, np.int64)
-        jit_shapes.closest_hits(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, o, d, reference, t, k, aux)
+        ext.closest_hits(sc.prim_i, sc.prim_f, sc.seg, sc.chunk, o, d, reference, t, k, aux)
         seen = k >= 0
         assert 30 < seen.sum() < 300
         p = o[seen] + t[seen, None] * d[seen]
@@ -170,7 +170,7 @@ def test_the_kernel_dispatch_reaches_the_torus_under_a_sheared_transform() -> No
             lo, ld = inv[:3, :3] @ o[i] + inv[:3, 3], inv[:3, :3] @ d[i]
             assert t[i] == pytest.approx(hit(lo, ld), rel=1e-12)
         out = np.empty((int(seen.sum()), 8))
-        jit_shapes.surfaces(sc.prim_i, sc.prim_f, sc.seg, k[seen], aux[seen], np.ascontiguousarray(p), out)
+        ext.surfaces(sc.prim_i, sc.prim_f, sc.seg, k[seen], aux[seen], np.ascontiguousarray(p), out)
         grad = np.stack([sdf(local + e) - sdf(local - e) for e in np.eye(3) * 1e-7], axis=1)
         world_grad = grad @ inv[:3, :3]
         world_grad /= np.linalg.norm(world_grad, axis=1, keepdims=True)

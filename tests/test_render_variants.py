@@ -166,40 +166,20 @@ def test_agreement_can_fail() -> None:
     assert differing_share(reseeded, ref) > 10 * EDGE_SHARE
 
 
-def test_one_thread_renders_with_the_serial_kernel_to_the_same_bytes(monkeypatch) -> None:
-    """A film worker (one Numba thread) runs render_kernel_serial; its image must be the parallel
-    kernel's exactly, or a film's frames would depend on which process rendered them."""
-    import numba
+@pytest.mark.parametrize("variant", ["fast", "reference"])
+def test_one_thread_renders_the_same_bytes_as_several(variant: str) -> None:
+    """A film worker renders on its own thread alone; its image must be the threaded render's
+    exactly, or a film's frames would depend on which process rendered them."""
+    from fdd_engine.render.threads import render_threads
 
-    from fdd_engine.render import jit_kernels
-
-    f = every_primitive({"floor": tex("chessboard", 2.0), "ball": tex("yinyang")})
-    opts = PhongOptions(spp=4)
-    parallel = render_phong(f, W, H, opts)
-    calls: list[str] = []
-    serial_kernel = jit_kernels.render_kernel_serial
-    monkeypatch.setattr(jit_kernels, "render_kernel_serial",
-                        lambda *a: (calls.append("serial"), serial_kernel(*a))[1])
-    previous = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
+    f = every_primitive({"floor": tex("chessboard", 2.0), "ball": tex("yinyang"), "can": tex("rubik", 2.0)})
+    opts = PhongOptions(spp=4, variant=variant)
+    with render_threads(4):
+        threaded = render_phong(f, W, H, opts)
+    with render_threads(1):
         serial = render_phong(f, W, H, opts)
-    finally:
-        numba.set_num_threads(previous)
-    assert calls == ["serial"]
-    assert np.array_equal(serial, parallel)
+    assert np.array_equal(serial, threaded)
     assert serial.max() > 0.1
-
-
-def test_the_reference_variant_runs_the_serial_kernel_to_the_same_bytes_too() -> None:
-    from fdd_engine.render.threads import numba_threads
-
-    f = every_primitive({"floor": tex("rubik", 2.0)})
-    opts = PhongOptions(spp=4, variant="reference")
-    parallel = render_phong(f, W, H, opts)
-    with numba_threads(1):
-        serial = render_phong(f, W, H, opts)
-    assert np.array_equal(serial, parallel)
 
 
 def test_unknown_variant_is_a_render_error() -> None:

@@ -3,7 +3,7 @@
 Exit codes (DESIGN.md): 0 success, 1 errors in the input (or a failed cross-check), 2 usage or I/O
 error. No input makes `fddc` print a traceback; set FDD_DEBUG=1 to see one for an internal error.
 
-Start-up: only the module of the subcommand being run is imported (`fddc check` never loads numba,
+Start-up: only the module of the subcommand being run is imported (`fddc check` never loads the render kernel,
 Mitsuba, Dask or OpenImageIO); the other subcommands appear in `fddc --help` through the one-line
 help of `_COMMANDS`, which tests/test_cli_startup.py keeps equal to what the modules register.
 """

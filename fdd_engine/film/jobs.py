@@ -18,7 +18,7 @@ __all__ = ["WORKER_PRELOAD", "render_scene_frame", "scene_renderer"]
 
 #: What render_scene_frame imports when it first runs; a process pool imports these once, in its
 #: forkserver, so that its workers start warm (render_film._preload_for).
-WORKER_PRELOAD = ("fdd_engine.time", "fdd_engine.render.phong", "fdd_engine.render.wireframe", "numba")
+WORKER_PRELOAD = ("fdd_engine.time", "fdd_engine.render.phong", "fdd_engine.render.wireframe")
 
 
 def render_scene_frame(scene: Any, t: float, *, shading: str, width: int, height: int, spp: int = 1,

@@ -32,7 +32,7 @@ from fdd_engine.film.output import (
     remove_stale_temps,
 )
 from fdd_engine.film.progress import Progress
-from fdd_engine.render.threads import numba_threads
+from fdd_engine.render.threads import render_threads, set_default_threads
 
 __all__ = ["FilmError", "RenderOne", "default_workers", "render_film", "render_job", "render_jobs"]
 
@@ -63,10 +63,10 @@ def render_job(scene: Any, t: float, render_one: RenderOne, ext: str) -> JobResu
 def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: str) -> list[JobResult]:
     """Several frames, each rendered and encoded as by render_job: one Dask task for a few frames
     costs the scheduler, the client and the worker's event loop one round trip instead of several.
-    The frames render on this thread alone (one Numba thread, restored afterwards): Dask runs one
+    The frames render on this thread alone (one renderer thread, restored afterwards): Dask runs one
     task per worker thread, so a renderer with a thread per core in each would oversubscribe the
     cores, as Dask's nanny already prevents for OpenMP, MKL and OpenBLAS."""
-    with numba_threads(1):
+    with render_threads(1):
         return [render_job(scene, t, render_one, ext) for t in times]
 
 
@@ -96,14 +96,12 @@ def _pool_job(t: float) -> JobResult:
 
 
 def _one_thread_libraries() -> None:
-    """In a pool worker: one Numba thread (the phong renderer then runs its serial kernel, which never
-    enters OpenMP) and no OpenEXR thread pool. A forked worker must not use either runtime's threads,
-    which stayed behind in the parent: it would wait for them forever (measured: an EXR frame encoded
-    in a forked child after the parent had encoded one never finished)."""
-    if "numba" in sys.modules:
-        import numba
-
-        numba.set_num_threads(1)
+    """In a pool worker: the phong renderer on the worker's own thread alone (its siblings use the other
+    cores; the C kernel starts and joins its threads within each render, so a fork inherits none) and
+    no OpenEXR thread pool, whose threads stayed behind in the parent: a forked worker would wait for
+    them forever (measured: an EXR frame encoded in a forked child after the parent had encoded one
+    never finished)."""
+    set_default_threads(1)
     if "OpenImageIO" in sys.modules:
         import OpenImageIO
 
@@ -113,7 +111,7 @@ def _one_thread_libraries() -> None:
 #: Thread pools of numerical libraries: one thread per worker process, as Dask's nanny does, or a
 #: pool of N processes would run N x cores threads. (A forked worker has its libraries' settings from
 #: the parent; _one_thread_libraries sets them.)
-_SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
+_SINGLE_THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "FDD_RENDER_THREADS")
 
 
 #: Modules every pool worker needs, imported once in the forkserver so forked workers start warm.
@@ -150,9 +148,9 @@ def _start_method(ext: str) -> str:
 
 def _pool_context(render_one: RenderOne, method: str = START_METHOD) -> multiprocessing.context.BaseContext:
     """fork: a worker is a copy of this process made after its first frame, with every module imported
-    and the renderer's kernels loaded, so it starts in milliseconds (under forkserver, measured on this
-    2-core machine, ~0.65 s a worker of imports and Numba cache loading, a sixth of a 100-frame
-    320x240 film). macOS cannot fork safely once system frameworks are loaded, and Windows has no
+    and the renderer loaded, so it starts in milliseconds (under forkserver, measured on this 2-core
+    machine with the earlier numba kernels, ~0.65 s a worker of imports and kernel loading, a sixth of
+    a 100-frame 320x240 film). macOS cannot fork safely once system frameworks are loaded, and Windows has no
     fork: there, workers fork from a server that has imported the renderer (forkserver) or spawn."""
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":
@@ -205,12 +203,12 @@ _AHEAD = 4
 
 
 def _one_renderer_thread(render_one: RenderOne) -> contextlib.AbstractContextManager[None]:
-    """While the parent renders beside its children, give its Numba kernels one thread (when
-    render_one's module preloads Numba), as the children have: otherwise it would run a thread per
-    core next to them. The previous setting is restored."""
-    if "numba" not in _preload_for(render_one):
+    """While the parent renders beside its children, give its phong renders one thread (when
+    render_one's module preloads the phong renderer), as the children have: otherwise it would run a
+    thread per core next to them. The previous setting is restored."""
+    if "fdd_engine.render.phong" not in _preload_for(render_one):
         return contextlib.nullcontext()
-    return numba_threads(1)
+    return render_threads(1)
 
 
 def _steal(futures: dict[Future[JobResult], tuple[int, float]]) -> tuple[int, float] | None:

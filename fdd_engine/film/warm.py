@@ -1,11 +1,10 @@
-"""Warming a long-lived render worker: import the renderers and load their compiled kernels once, at
-worker start, instead of during the first film's first frame.
+"""Warming a long-lived render worker: import the renderers (and map the C kernel) once, at worker
+start, instead of during the first film's first frame.
 
 A Dask worker started as `dask worker --preload fdd_engine.film.warm tcp://HOST:8786` (or a
 `LocalCluster(..., preload=["fdd_engine.film.warm"])`) runs `dask_setup` before it takes tasks, so
-the first film it renders does not pay the ~0.5 s of imports and Numba cache loading per worker.
-Not for the process pool: its workers fork from a server, and a process that has run the OpenMP
-kernel must not fork (render_film forks from a server that only imported modules).
+the first film it renders does not pay its imports per worker (docs/film.md). Not needed by the
+process pool: its workers fork from the parent or from a server that imported the same modules.
 """
 
 from __future__ import annotations
@@ -25,11 +24,11 @@ camera cam distance 2 magnification 2 { track { at 0: p (-6, 0, 3) l ball target
 
 
 def warm_up() -> None:
-    """Render WARM_SCENE with the phong kernels, parallel and serial, and the wireframe renderer, and
-    encode it as a film frame is."""
+    """Render WARM_SCENE with the phong renderer on one thread (as a film task does) and the wireframe
+    renderer, and encode it as a film frame is."""
     from fdd_engine.film.output import encode_frame
     from fdd_engine.render.phong import PhongOptions, render_phong
-    from fdd_engine.render.threads import numba_threads
+    from fdd_engine.render.threads import render_threads
     from fdd_engine.render.wireframe import WireframeOptions, render_wireframe
     from fdd_engine.time import evaluate_frame
     from fdd_lang import compile_text
@@ -38,9 +37,8 @@ def warm_up() -> None:
     if not result.ok:  # pragma: no cover - the scene above is checked by the tests
         raise RuntimeError(f"the warm-up scene does not compile: {[d.message for d in result.diagnostics]}")
     frame = evaluate_frame(result.scene, 0.5)
-    encode_frame(render_phong(frame, 8, 6, PhongOptions()), ".png")
-    with numba_threads(1):  # the kernel a film task runs (render_film.render_jobs)
-        render_phong(frame, 8, 6, PhongOptions())
+    with render_threads(1):  # as a film task renders (render_film.render_jobs)
+        encode_frame(render_phong(frame, 8, 6, PhongOptions()), ".png")
     encode_frame(render_wireframe(frame, 8, 6, WireframeOptions()), ".png")
 
 

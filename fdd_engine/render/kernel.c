@@ -67,6 +67,36 @@ static inline int sphere_meets_cone(double cx, double cy, double cz, double r2, 
 
 /* --------------------------------------------------------------------------- the kind dispatch */
 
+/* The one dispatch on the kind code for an analytic kind's ray test in its object CS (p0, p1 its packed
+ * parameters): t (inf where missed) and *aux; *known = 0 for a code that is not an analytic kind. */
+static inline double local_intersect(int64_t kind, double p0, double p1, const double l[3], const double e[3],
+                                     double tmin, int64_t *aux, int *known) {
+    *known = 1;
+    switch (kind) {
+    case KIND_SPHERE: return sphere_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    case KIND_CYLINDER: return cylinder_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    case KIND_PLANE: return plane_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    case KIND_TORUS: return torus_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
+    }
+    *known = 0;
+    *aux = 0;
+    return INFINITY;
+}
+
+/* ... and its surface at the object-space hit l: normal m (not unit) and (u, v); 0 for an unknown code. */
+static inline int local_surface(int64_t kind, double p0, double p1, int64_t aux, const double l[3], int need_uv,
+                                double m[3], double *u, double *v) {
+    switch (kind) {
+    case KIND_SPHERE: sphere_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); return 1;
+    case KIND_CYLINDER: cylinder_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); return 1;
+    case KIND_PLANE: plane_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); return 1;
+    case KIND_TORUS: torus_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); return 1;
+    }
+    m[0] = m[1] = m[2] = 0.0;
+    *u = *v = 0.0;
+    return 0;
+}
+
 /* Primitive k's hit along a world ray: t (inf where missed) and *aux. from_eye: the ray starts at the
  * eye, whose local position is stored (PF_EYE). reference: no culling, no stored eye. An unknown kind
  * code is reported (Scene.error) and misses. */
@@ -89,15 +119,10 @@ static inline double hit_prim(Scene *sc, int64_t k, double ox, double oy, double
         to_local_point(pf, ox, oy, oz, l);
     }
     to_local_dir(pf, dx, dy, dz, e);
-    double p0 = pf[PF_P0], p1 = pf[PF_P1];
-    switch (kind) {
-    case KIND_SPHERE: return sphere_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
-    case KIND_CYLINDER: return cylinder_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
-    case KIND_PLANE: return plane_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
-    case KIND_TORUS: return torus_intersect(p0, p1, l[0], l[1], l[2], e[0], e[1], e[2], tmin, aux);
-    }
-    report(sc, ERR_KIND);
-    return INFINITY;
+    int known;
+    double t = local_intersect(kind, pf[PF_P0], pf[PF_P1], l, e, tmin, aux, &known);
+    if (!known) report(sc, ERR_KIND);
+    return t;
 }
 
 /* At a world hit p on primitive k: unit world normal n, object-space point l, (u, v). */
@@ -108,23 +133,20 @@ static inline void surface(Scene *sc, int64_t k, int64_t aux, double px, double 
     int64_t kind = pi[PI_KIND];
     int need_uv = pi[PI_NEEDS_UV] != 0;
     to_local_point(pf, px, py, pz, l);
-    double p0 = pf[PF_P0], p1 = pf[PF_P1], m[3];
-    switch (kind) {
-    case KIND_TUBE: tube_surface(sc, k, aux, px, py, pz, n, u, v); return;
-    case KIND_SPHERE: sphere_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); break;
-    case KIND_CYLINDER: cylinder_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); break;
-    case KIND_PLANE:
-        plane_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v);
-        /* a plane's world normal is constant: stored once (packed.flatten) */
+    double m[3];
+    if (kind == KIND_TUBE) {
+        tube_surface(sc, k, aux, px, py, pz, n, u, v);
+        return;
+    }
+    if (!local_surface(kind, pf[PF_P0], pf[PF_P1], aux, l, need_uv, m, u, v)) {
+        report(sc, ERR_KIND);
+        n[0] = n[1] = n[2] = 0.0;
+        return;
+    }
+    if (kind == KIND_PLANE) { /* a plane's world normal is constant: stored once (packed.flatten) */
         n[0] = pf[PF_NRM];
         n[1] = pf[PF_NRM + 1];
         n[2] = pf[PF_NRM + 2];
-        return;
-    case KIND_TORUS: torus_surface(p0, p1, aux, l[0], l[1], l[2], need_uv, m, u, v); break;
-    default:
-        report(sc, ERR_KIND);
-        n[0] = n[1] = n[2] = 0.0;
-        *u = *v = 0.0;
         return;
     }
     /* inverse transpose: n_world = m @ inverse[:3, :3] */

@@ -329,6 +329,29 @@ static PyObject *py_occluded(PyObject *self, PyObject *args) {
     return PyBool_FromLong(blocked);
 }
 
+static PyObject *py_local_intersect(PyObject *self, PyObject *args) {
+    (void)self;
+    long long kind;
+    double p0, p1, l[3], e[3], tmin;
+    if (!PyArg_ParseTuple(args, "Lddddddddd", &kind, &p0, &p1, &l[0], &l[1], &l[2], &e[0], &e[1], &e[2], &tmin))
+        return NULL;
+    int64_t aux;
+    int known;
+    double t = local_intersect(kind, p0, p1, l, e, tmin, &aux, &known);
+    if (!known) return kernel_error(ERR_KIND);
+    return Py_BuildValue("(dL)", t, (long long)aux);
+}
+
+static PyObject *py_local_surface(PyObject *self, PyObject *args) {
+    (void)self;
+    long long kind, aux;
+    double p0, p1, l[3], m[3], u, v;
+    int need_uv;
+    if (!PyArg_ParseTuple(args, "LddLdddp", &kind, &p0, &p1, &aux, &l[0], &l[1], &l[2], &need_uv)) return NULL;
+    if (!local_surface(kind, p0, p1, aux, l, need_uv, m, &u, &v)) return kernel_error(ERR_KIND);
+    return Py_BuildValue("(ddddd)", m[0], m[1], m[2], u, v);
+}
+
 static PyObject *py_uniform(PyObject *self, PyObject *args) {
     (void)self;
     long long ix, iy, k;
@@ -413,6 +436,12 @@ static PyMethodDef methods[] = {
     {"closest_hits", py_closest_hits, METH_VARARGS, closest_hits_doc},
     {"surfaces", py_surfaces, METH_VARARGS, surfaces_doc},
     {"occluded", py_occluded, METH_VARARGS, occluded_doc},
+    {"local_intersect", py_local_intersect, METH_VARARGS,
+     "local_intersect(kind, p0, p1, ox, oy, oz, dx, dy, dz, tmin) -> (t, aux): an analytic kind's ray test in its "
+     "object CS, through the kernel's dispatch."},
+    {"local_surface", py_local_surface, METH_VARARGS,
+     "local_surface(kind, p0, p1, aux, lx, ly, lz, need_uv) -> (mx, my, mz, u, v): its normal (not unit) and "
+     "(u, v) at an object-space hit."},
     {"uniform", py_uniform, METH_VARARGS, "uniform(ix, iy, k, salt): the jitter in (0, 1) of sample k of a pixel."},
     {"pymod", py_pymod, METH_VARARGS, "pymod(a, b): numpy's float modulo, as the kernel computes it."},
     {"procedural", py_procedural, METH_VARARGS, "procedural(tex, u, v, x, y, z, scale) -> (r, g, b)"},

@@ -58,10 +58,10 @@ class PhongOptions:
     """One of VARIANTS."""
 
 
-def salt(axis: int, seed: int) -> np.uint64:
+def salt(axis: int, seed: int) -> int:
     """The per-axis key term of the sampling hash (kernel.c: uniform): (axis·0x27D4EB2F + seed) mod
     2^32, computed with Python integers so that any seed, negative or huge, is well defined."""
-    return np.uint64((axis * 0x27D4EB2F + seed) & 0xFFFFFFFF)
+    return (axis * 0x27D4EB2F + seed) & 0xFFFFFFFF
 
 
 def render_phong(frame: FrameState, width: int, height: int, options: PhongOptions = PhongOptions()
@@ -82,8 +82,8 @@ def render_phong(frame: FrameState, width: int, height: int, options: PhongOptio
     ny = int(math.ceil(spp / nx))
     image = np.empty((height, width, 3), dtype=np.float32)
     try:
-        ext.render(image, scene.camera, spp, nx, ny, int(salt(1, options.seed)),
-                   int(salt(2, options.seed)), scene.prim_i, scene.prim_f, scene.seg, scene.chunk,
+        ext.render(image, scene.camera, spp, nx, ny, salt(1, options.seed),
+                   salt(2, options.seed), scene.prim_i, scene.prim_f, scene.seg, scene.chunk,
                    scene.node_f, scene.node_i, scene.order,
                    scene.state_i, scene.state_f, scene.pixels, scene.pic_meta, scene.lights, scene.ambient,
                    scene.background, bool(options.shadows), scene.falloff, options.variant == "reference",

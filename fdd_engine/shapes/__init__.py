@@ -2,17 +2,20 @@
 table that finds them by IR geometry kind.
 
 A shape module holds everything about its kind: its IR class(es) and kind strings (`IR`, `KINDS`),
-its id in the render kernels (`KERNEL_ID`), whether it is convex (`CONVEX`), and either `params` /
-`bounds` / `intersect` / `surface` (an analytic surface in its object CS) or `build` / `hit` /
-`surface` (a tube in the world), `outline` (wireframe) and `mitsuba_nodes` (the Mitsuba export).
-render/jit_shapes.py dispatches on `KERNEL_ID` (an unknown id raises there); wireframe, packing and
+its kind code in the C render kernel (`KERNEL_ID`), whether it is convex (`CONVEX`), either `params` /
+`bounds` (an analytic surface in its object CS) or `build` (a tube in the world), `outline`
+(wireframe) and `mitsuba_nodes` (the Mitsuba export); its ray test and surface frame are C, in
+`KERNEL_SOURCE` (<kind>.c beside the module: `<kind>_intersect` / `<kind>_surface`, a tube's
+`tube_hit` / `tube_surface`), which render/kernel.c includes and dispatches to in one switch on the
+kind code (an unknown code is an error returned to Python, never a default); wireframe, packing and
 export find the module through `shape_of`, which raises for a kind without one. Kinds that are not
 drawn as surfaces are listed in NOT_DRAWN with who handles them; tests/test_render_shapes_complete.py
 checks that every IR geometry class is in exactly one of the two.
 
-Adding a drawable kind: its IR class (fdd_lang), a module here, its line in `MODULES`, its branch in
-jit_shapes.hit_prim / surface (jit_cache finds the module by itself); the completeness test names what
-is missing (the torus was added this way: torus.py, its line here, two branches in jit_shapes).
+Adding a drawable kind: its IR class (fdd_lang), a module here and its C file beside it, its line in
+`MODULES`, its kind code in render/kernel.h, its include and its cases in kernel.c's `local_intersect`
+/ `local_surface` (the stale-build check finds the new C file by itself); the completeness test names
+what is missing.
 """
 
 from __future__ import annotations
@@ -59,7 +62,7 @@ def shape_of(kind: str) -> ModuleType:
 
 @dataclass
 class Primitive:
-    """One drawable object of a frame as the ray tracer packs it (render/jit_scene.py)."""
+    """One drawable object of a frame as the ray tracer packs it (render/packed.py)."""
 
     index: int
     state: ObjectState

@@ -11,7 +11,8 @@ from pathlib import Path
 from setuptools import Extension, setup
 
 _HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("kernel_sources", _HERE / "fdd_engine/render/kernel_sources.py")
+_SOURCES = _HERE / "fdd_engine" / "render" / "kernel_sources.py"
+_spec = importlib.util.spec_from_file_location("kernel_sources", _SOURCES)
 assert _spec is not None and _spec.loader is not None
 kernel_sources = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(kernel_sources)

@@ -151,8 +151,9 @@ def agreement(w: int = 160, h: int = 120, spp: int = 4) -> tuple[float, float]:
 def bench_pack(n: int, repeat: int) -> None:
     """CPU seconds to pack a frame of n spheres (plus a plane, a cylinder, a path and a light) for the
     kernels: `primitives` and `flatten`, the per-frame work before the kernel (best of `repeat`)."""
-    from fdd_engine.render.camera import View
     from fdd_engine.render.jit_scene import flatten
+
+    from fdd_engine.render.camera import View
     from fdd_engine.render.textures import PictureCache
     from fdd_engine.shapes import primitives
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from fdd_engine.render import handmade as hm
 from fdd_engine.render import bvh
+from fdd_engine.render import handmade as hm
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_lang import ir
 

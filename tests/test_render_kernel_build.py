@@ -29,7 +29,8 @@ def test_the_extension_was_built_from_the_sources_in_the_tree() -> None:
     check_build(ext.SOURCES_SHA256)
     names = {p.relative_to(kernel_sources.PACKAGE).as_posix() for p in kernel_sources.sources()}
     assert {"render/kernel.c", "render/kernel.h", "render/kernel_module.c", "render/textures.c",
-            "shapes/sphere.c", "shapes/cylinder.c", "shapes/plane.c", "shapes/torus.c", "shapes/tube.c"} <= names
+            "shapes/sphere.c", "shapes/cylinder.c", "shapes/plane.c", "shapes/torus.c",
+            "shapes/tube.c"} <= names
 
 
 @pytest.mark.parametrize("change", ["edit", "new file", "removed file"])

@@ -9,8 +9,8 @@ from fdd_engine.frame import SurfaceBlend
 from fdd_engine.render import handmade as hm
 from fdd_engine.render.kernel import ext
 from fdd_engine.render.phong import PhongOptions, render_phong, salt
-from fdd_engine.render.threads import render_threads
 from fdd_engine.render.textures import TEXTURE_NAMES, evaluate_texture
+from fdd_engine.render.threads import render_threads
 from fdd_lang import ir
 
 

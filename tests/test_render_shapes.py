@@ -10,12 +10,12 @@ import pytest
 
 from fdd_engine.frame import ObjectState
 from fdd_engine.render import handmade as hm
-from fdd_engine.render.kernel import ext
 from fdd_engine.render.camera import View
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.packed import PackedScene, flatten
-from fdd_engine.shapes.layout import PI_NEEDS_UV
 from fdd_engine.render.textures import PictureCache
 from fdd_engine.shapes import Primitive, primitives
+from fdd_engine.shapes.layout import PI_NEEDS_UV
 from fdd_engine.shapes.tube import TUBE_RADIUS
 from fdd_engine.space import at
 from fdd_lang import ir

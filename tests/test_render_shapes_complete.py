@@ -17,11 +17,11 @@ import pytest
 from fdd_engine.export.mitsuba import frame_to_dict
 from fdd_engine.render import handmade as hm
 from fdd_engine.render import kernel_sources
+from fdd_engine.render.camera import View
 from fdd_engine.render.errors import RenderError
 from fdd_engine.render.kernel import ext
-from fdd_engine.render.camera import View
-from fdd_engine.render.packed import flatten
 from fdd_engine.render.lights import point_lights
+from fdd_engine.render.packed import flatten
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import PictureCache
 from fdd_engine.render.wireframe import object_segments

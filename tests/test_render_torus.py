@@ -11,8 +11,8 @@ import pytest
 
 from fdd_engine.export import crosscheck as cc
 from fdd_engine.render import handmade as hm
-from fdd_engine.render.kernel import ext
 from fdd_engine.render.camera import View
+from fdd_engine.render.kernel import ext
 from fdd_engine.render.packed import flatten
 from fdd_engine.render.phong import PhongOptions, render_phong
 from fdd_engine.render.textures import PictureCache

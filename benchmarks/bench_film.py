@@ -19,11 +19,10 @@ Cluster start-up is timed apart; every Dask run gets a fresh cluster, once with 
 once with workers started with `--preload fdd_engine.film.warm` (which load the renderer before
 taking tasks). Each way runs --repeat times (default 5), the ways taking turns, and the median is
 reported: this machine's timings vary by 10-20 %.
---quick renders 20 frames at spp 1 instead of 100 at --spp (default 16: with the JIT phong renderer
+--quick renders 20 frames at spp 1 instead of 100 at --spp (default 16: with the C phong kernel
 a frame at spp 4 takes ~25 ms of CPU, so worker start-up, not rendering, would dominate). The serial
-baseline runs with one renderer thread (NUMBA_NUM_THREADS=1; the phong kernel is itself
-row-parallel) unless --renderer-threads; pool and Dask workers always get one thread each. A cold
-JIT cache (the renderer's source just changed) makes every worker compile: run it twice.
+baseline runs with one renderer thread (FDD_RENDER_THREADS=1; the phong kernel is itself
+row-parallel) unless --renderer-threads; pool and Dask workers always get one thread each.
 """
 
 from __future__ import annotations
@@ -276,13 +275,13 @@ def speed(frames: int, spp: int, repeat: int = 5) -> None:
     print(f"Parallel rendering: {frames} frames at 320x240, phong, spp {spp}, demo scene; "
           f"{os.cpu_count()} cores on this machine, load average {os.getloadavg()[0]:.1f} before; "
           f"renderer threads in this process: "
-          f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'all')}; "
+          f"FDD_RENDER_THREADS={os.environ.get('FDD_RENDER_THREADS', 'all')}; "
           f"median of {repeat} runs (all runs in brackets)")
     outputs: dict[str, list[bytes]] = {}
     with tempfile.TemporaryDirectory(prefix="fdd-bench-speed-") as d:
         run = functools.partial(render_film, scene, times, render_one=render_one, progress=False)
         w0 = time.perf_counter()
-        render_one(scene, float(times[0]))  # JIT compilation / cache load, not part of the baseline
+        render_one(scene, float(times[0]))  # imports and page faults, not part of the baseline
         print(f"  warm-up frame    {time.perf_counter() - w0:7.2f} s   (renderer start-up in this process)")
 
         ways = ["w1", "w2", "dask0", "dask1", "bare"]  # dask1: workers preloaded with fdd_engine.film.warm
@@ -344,8 +343,8 @@ def main(argv: list[str] | None = None) -> int:
     g.add_argument("--speed-only", action="store_true")
     args = p.parse_args(argv)
     if not args.renderer_threads:
-        # before numba is first imported (the phong renderer imports it when it first renders)
-        for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS"):
+        # before the phong renderer first reads its thread count (threads.threads)
+        for k in ("FDD_RENDER_THREADS", "OMP_NUM_THREADS"):
             os.environ.setdefault(k, "1")
     if not args.speed_only:
         table()

@@ -3,16 +3,17 @@
 Run: .venv/bin/python -m benchmarks.bench_render [--size 640x480] [--spp 64] [--numpy-spp 4]
      [--repeat 3] [--variants scalar_rgb,llvm_ad_rgb] [--no-mitsuba]
      .venv/bin/python -m benchmarks.bench_render --pack 10000   (packing only: N spheres, CPU-s)
+     .venv/bin/python -m benchmarks.bench_render --build        (compiling the C kernel, as setup does)
      .venv/bin/python -m benchmarks.bench_render --whole-process [-- bench_render_process options]
      (whole processes, `fddc render` against the `mitsuba` command: benchmarks/bench_render_process.py)
 
-Target (issue): JIT pixel-samples/s >= 1x Mitsuba llvm_ad_rgb and >= 5x scalar_rgb, same scene, size
+Target (issue): kernel pixel-samples/s >= 1x Mitsuba llvm_ad_rgb and >= 5x scalar_rgb, same scene, size
 and spp, Mitsuba's `direct` integrator. The frame is built by hand (no parsing, no time layer): 5
 objects (sphere, textured sphere, textured cylinder, textured plane, path tube), 2 point lights,
 shadows on. Mitsuba gets it through fdd_engine.export.mitsuba.frame_to_dict and runs in a subprocess
-per variant (a JIT variant may abort its process: "LLVM ERROR: Cannot select ... fminimum"). Each
-figure is the best of --repeat renders after a warm-up render (JIT compilation and Mitsuba kernel
-compilation are not counted; first-render times are printed beside). The reference variant runs at
+per variant (a Mitsuba JIT variant may abort its process: "LLVM ERROR: Cannot select ... fminimum"). Each
+figure is the best of --repeat renders after a warm-up render (page faults of our kernel, Mitsuba's
+kernel compilation are not counted; first-render times are printed beside). The reference variant runs at
 --numpy-spp (cost per sample does not depend on spp) so the benchmark stays short.
 
 Rates are given per wall second and per CPU second (all threads of the process); the targets are
@@ -151,9 +152,8 @@ def agreement(w: int = 160, h: int = 120, spp: int = 4) -> tuple[float, float]:
 def bench_pack(n: int, repeat: int) -> None:
     """CPU seconds to pack a frame of n spheres (plus a plane, a cylinder, a path and a light) for the
     kernels: `primitives` and `flatten`, the per-frame work before the kernel (best of `repeat`)."""
-    from fdd_engine.render.jit_scene import flatten
-
     from fdd_engine.render.camera import View
+    from fdd_engine.render.packed import flatten
     from fdd_engine.render.textures import PictureCache
     from fdd_engine.shapes import primitives
 
@@ -178,6 +178,24 @@ def bench_pack(n: int, repeat: int) -> None:
           f"{best[0] / n * 1e6:.1f} us an object; load average {os.getloadavg()[0]:.2f}", flush=True)
 
 
+def bench_build() -> None:
+    """Wall and CPU seconds of compiling the C kernel from scratch as `pip install -e .` does
+    (setup.py build_ext into a temporary folder): the one-time cost that replaced the JIT warm-up."""
+    import tempfile
+
+    root = Path(__file__).resolve().parent.parent
+    with tempfile.TemporaryDirectory(prefix="fdd-bench-build-") as d:
+        before = os.times()
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--build-temp", f"{d}/tmp",
+                        "--build-lib", f"{d}/lib", "--force"], cwd=root, check=True, capture_output=True)
+        wall = time.perf_counter() - t0
+        after = os.times()
+    cpu = (after.children_user - before.children_user) + (after.children_system - before.children_system)
+    print(f"bench_render --build: the C kernel compiled in {wall:.2f} s wall, {cpu:.2f} CPU-s; "
+          f"load average {os.getloadavg()[0]:.2f}", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--size", default="640x480")
@@ -187,6 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--variants", default="scalar_rgb,llvm_ad_rgb")
     ap.add_argument("--no-mitsuba", action="store_true")
     ap.add_argument("--pack", type=int, default=0, metavar="N", help="time packing N spheres, nothing else")
+    ap.add_argument("--build", action="store_true", help="time compiling the C kernel, nothing else")
     ap.add_argument("--mitsuba-child", default=None, help=argparse.SUPPRESS)
     ap.add_argument("--whole-process", action="store_true",
                     help="time `fddc render` against the `mitsuba` command as a user runs them "
@@ -201,20 +220,23 @@ def main(argv: list[str] | None = None) -> int:
     if args.pack:
         bench_pack(args.pack, args.repeat)
         return 0
+    if args.build:
+        bench_build()
+        return 0
     w, h = (int(v) for v in args.size.lower().split("x"))
     if args.mitsuba_child:
         _mitsuba_child(args.mitsuba_child, w, h, args.spp, args.repeat)
         return 0
     print(f"bench_render: phong {w}x{h}, 5 objects, 2 lights, shadows; {os.cpu_count()} CPUs, "
           f"load average {os.getloadavg()[0]:.2f}", flush=True)
-    jit = bench_engine("fast", w, h, args.spp, args.repeat)
-    print(jit.line(f"spp {args.spp}"), flush=True)
+    fast = bench_engine("fast", w, h, args.spp, args.repeat)
+    print(fast.line(f"spp {args.spp}"), flush=True)
     ref = bench_engine("reference", w, h, args.numpy_spp, 1)
     print(ref.line(f"spp {args.numpy_spp}"), flush=True)
     dmax, share = agreement()
     print(f"  agreement fast vs reference (160x120 spp 4): max |diff| {dmax:.2e}, pixels > 1e-4: {share:.3%}")
-    print(f"  fast / reference: {jit.per_wall / ref.per_wall:.1f}x wall, "
-          f"{jit.per_cpu / ref.per_cpu:.1f}x CPU")
+    print(f"  fast / reference: {fast.per_wall / ref.per_wall:.1f}x wall, "
+          f"{fast.per_cpu / ref.per_cpu:.1f}x CPU")
     if args.no_mitsuba:
         return 0
     targets = {"scalar_rgb": 5.0, "llvm_ad_rgb": 1.0}
@@ -226,9 +248,9 @@ def main(argv: list[str] | None = None) -> int:
         print(m.line(f"mitsuba, spp {args.spp}, direct"), flush=True)
         need = targets.get(variant)
         verdict = "" if need is None else (
-            f"; target >= {need:g}x wall: {'met' if jit.per_wall >= need * m.per_wall else 'NOT met'}")
-        print(f"  JIT / {variant}: {jit.per_wall / m.per_wall:.2f}x wall, {jit.per_cpu / m.per_cpu:.2f}x CPU"
-              f"{verdict}", flush=True)
+            f"; target >= {need:g}x wall: {'met' if fast.per_wall >= need * m.per_wall else 'NOT met'}")
+        print(f"  fast / {variant}: {fast.per_wall / m.per_wall:.2f}x wall, "
+              f"{fast.per_cpu / m.per_cpu:.2f}x CPU{verdict}", flush=True)
     return 0
 
 

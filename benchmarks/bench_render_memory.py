@@ -5,7 +5,7 @@ Run: .venv/bin/python -m benchmarks.bench_render_memory [--size 3840x2160] [--sp
      [--engines fast,reference]
 
 Each variant renders the bench_render scene in its own child process; the parent collects the child's
-peak resident set size with os.wait4 (ru_maxrss, the child alone), so interpreter, numpy, numba and
+peak resident set size with os.wait4 (ru_maxrss, the child alone), so interpreter, numpy and
 compiled-kernel memory all count. The output image alone is W·H·3 float32 (about 100 MB at 4K); the
 kernel needs one pixel's samples per thread beyond it.
 """

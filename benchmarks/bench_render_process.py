@@ -9,8 +9,8 @@ Run: .venv/bin/python -m benchmarks.bench_render_process [--quick] [--repeat 5]
 Scenes (written to a temporary folder): "four" is a plane, two spheres, a cylinder and two point
 lights (shadows on); "spheres N" is N small spheres in a grid over a plane, the same two lights.
 For each case the scene is exported once (`fddc mitsuba SCENE -o scene.xml --size --spp`, not timed),
-then each command runs once untimed (Numba's and Dr.Jit's caches warm) and `--repeat` times timed,
-the commands interleaved run by run:
+then each command runs once untimed (Dr.Jit's cache, a baseline's Numba cache and the page cache
+warm) and `--repeat` times timed, the commands interleaved run by run:
 
     ours      fddc render SCENE -o out.png --size WxH --spp N       (load, render, write PNG)
     VARIANT   mitsuba -m VARIANT -o out.exr scene.xml               (load, render, write EXR)

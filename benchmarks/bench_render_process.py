@@ -15,7 +15,8 @@ warm) and `--repeat` times timed, the commands interleaved run by run:
     ours      fddc render SCENE -o out.png --size WxH --spp N       (load, render, write PNG)
     VARIANT   mitsuba -m VARIANT -o out.exr scene.xml               (load, render, write EXR)
     before    PYTHONPATH=DIR python -m fdd_engine.cli render ...    (with --baseline DIR: another tree
-              of this project, e.g. a checkout of main, to compare a change before and after)
+              of this project, e.g. a checkout of main, to compare a change before and after; run
+              with DIR/.venv/bin/python where that exists, since its dependencies may differ)
 
 Each timing is the child's wall time (perf_counter around the process), its CPU time and its peak
 RSS (os.wait4 ru_maxrss, the child alone). Reported: medians, and speed-up = median(theirs) /
@@ -121,7 +122,10 @@ def bench_case(label: str, scene_text: str, size: tuple[int, int], spp: int, var
     cmds = {"ours": [fddc, "render", "scene.fdd", "-o", "out.png", "--size", f"{w}x{h}", "--spp", str(spp)]}
     envs: dict[str, dict[str, str] | None] = {"ours": None}
     if baseline is not None:
-        cmds["before"] = [sys.executable, "-m", "fdd_engine.cli", *cmds["ours"][1:]]
+        # the baseline's own environment where it has one: its dependencies may differ from ours
+        own = baseline / ".venv" / "bin" / "python"
+        python = str(own) if own.exists() else sys.executable
+        cmds["before"] = [python, "-m", "fdd_engine.cli", *cmds["ours"][1:]]
         envs["before"] = {**os.environ, "PYTHONPATH": str(baseline)}
     for v in variants:
         cmds[v] = [_tool("mitsuba"), "-m", v, "-o", f"out-{v}.exr", "scene.xml"]

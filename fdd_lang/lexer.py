@@ -1,14 +1,21 @@
-"""The regex tokenizer: one pass per line, cached by line text, shared by the splitter, parser and formatter.
+r"""The tokenizer: one pass per line, cached by line text, shared by the splitter, parser and formatter.
 
 Tokenizing line by line (with the block-comment state carried from line to line) lets the
 incremental parser reuse the tokens of every unchanged line after an edit. Tokens are plain tuples
 for speed; words are classified into keywords later, per statement, because the classic and the
 extended language reserve different words.
+
+The scanner itself is C (`scan_line` in fdd_lang/_cparse.c, the only one). Per token, after white
+space (space, tab, form feed, vertical tab, U+001C-U+001F, U+0085, U+00A0, U+2028, U+2029, U+FEFF):
+`# ...` to the line's end and `(* ... *)` (which may span lines) are COMMENT; `"..."` is STRING, a
+`"` without its closing quote on the line USTRING (to the line's end); a word is a letter or `_`
+(any script: Python's `[^\W\d]`) then letters, digits and `_`, and words joined by dots
+(`FDDObj.Sphere`) are DOTTED; NUMBER is `[0-9]+(\.[0-9]+)?([eE][+-]?[0-9]+)?`; `..` is DOTDOT; one of
+`(){},:=+-*/^~` is PUNCT; any other character is BAD (E102).
 """
 
 from __future__ import annotations
 
-import re
 from typing import TYPE_CHECKING, NamedTuple
 
 if TYPE_CHECKING:
@@ -16,6 +23,7 @@ if TYPE_CHECKING:
 
 from fdd_lang.fastpath import classic_line
 from fdd_lang.keywords import HEADER_PREFIX, STATEMENT_WORDS
+from fdd_lang.native import cparse
 
 # Token kinds produced here (raw kinds; the parser maps them to grammar terminals).
 WORD = "WORD"
@@ -27,36 +35,6 @@ DOTDOT = "DOTDOT"
 PUNCT = "PUNCT"
 COMMENT = "COMMENT"  # line comment or a block comment (or the part of one on this line)
 BAD = "BAD"  # a character no token starts with (E102)
-
-# One match per token: leading white space is eaten (possessively) by the same match, so a line is
-# walked by one finditer. Trailing white space matches nothing, which finditer skips.
-_TOKEN_RE = re.compile(
-    r"""[ \t\f\v\x1c-\x1f\x85\xa0\u2028\u2029\ufeff]*+
-      (?:(?P<lc>\#[^\n]*)
-      |(?P<bc>\(\*)
-      |(?P<str>"[^"\n]*")
-      |(?P<ustr>"[^"\n]*)
-      |(?P<dotted>[^\W\d]\w*(?:\.[^\W\d]\w*)+)
-      |(?P<word>[^\W\d]\w*)
-      |(?P<num>[0-9]+(?:\.[0-9]+)?(?:[eE][+-]?[0-9]+)?)
-      |(?P<dotdot>\.\.)
-      |(?P<punct>[(){},:=+\-*/^~])
-      |(?P<bad>.))""",
-    re.VERBOSE,
-)
-_KIND = {
-    "lc": COMMENT,
-    "str": STRING,
-    "ustr": USTRING,
-    "dotted": DOTTED,
-    "word": WORD,
-    "num": NUMBER,
-    "dotdot": DOTDOT,
-    "punct": PUNCT,
-    "bad": BAD,
-}
-_COMMENT_END = re.compile(r"\*\)")
-
 
 class LineTok(NamedTuple):
     """A token of one line: its raw kind, its text and its code-point columns [col, end)."""
@@ -72,6 +50,12 @@ class LineScan(NamedTuple):
     in_comment_after: bool  # the line ends inside an unterminated (* block comment
     open_comment_col: int  # column of the `(*` that is still open at the line's end, or -1
     fast: ClassicNew | None = None  # a whole classic statement read by fdd_lang.fastpath (no tokens kept)
+
+
+cparse.configure_lexer(
+    LineTok, LineScan, (WORD, DOTTED, NUMBER, STRING, USTRING, DOTDOT, PUNCT, COMMENT, BAD)
+)
+_scan_line = cparse.scan_line
 
 
 def is_statement_start(tok: LineTok) -> bool:
@@ -102,35 +86,7 @@ def scan_lines(lines: list[str]) -> list[LineScan]:
 
 def scan_line(line: str, in_comment: bool) -> LineScan:
     """Tokens of one line given whether it starts inside a block comment."""
-    out: list[LineTok] = []
-    append = out.append
-    new = tuple.__new__  # LineTok(...) without the Python-level __new__ of a NamedTuple
-    kinds = _KIND
-    pos = 0
-    n = len(line)
-    if in_comment:
-        m = _COMMENT_END.search(line)
-        if m is None:
-            return LineScan((LineTok(COMMENT, line, 0, n),) if n else (), True, -1)
-        append(LineTok(COMMENT, line[: m.end()], 0, m.end()))
-        pos = m.end()
-    while True:
-        for m in _TOKEN_RE.finditer(line, pos):
-            group = m.lastgroup
-            text = m[group]  # type: ignore[index]
-            end = m.end()
-            if group == "bc":
-                col = end - 2
-                close = _COMMENT_END.search(line, end)
-                if close is None:
-                    append(LineTok(COMMENT, line[col:], col, n))
-                    return LineScan(tuple(out), True, col)
-                pos = close.end()
-                append(LineTok(COMMENT, line[col:pos], col, pos))
-                break  # go on after the comment
-            append(new(LineTok, (kinds[group], text, end - len(text), end)))
-        else:
-            return LineScan(tuple(out), False, -1)
+    return _scan_line(line, in_comment)
 
 
 class LineCache:
@@ -171,7 +127,7 @@ class LineCache:
                         s = LineScan((), False, -1, fl)
                         fresh_fast += 1
                     else:
-                        s = scan_line(line, in_comment)
+                        s = _scan_line(line, in_comment)
                     self.scanned += 1
                 new[key] = s
             out.append(s)

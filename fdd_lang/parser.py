@@ -29,6 +29,7 @@ import marshal
 import os
 import re
 import sys
+from array import array
 from functools import partial
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -37,22 +38,18 @@ from fdd_lang import syntax as S
 from fdd_lang.expr import hint
 from fdd_lang.keywords import CLASSIC_KEYWORDS, EXTENDED_KEYWORDS, STATEMENT_WORDS
 from fdd_lang.lexer import (
-    BAD,
     COMMENT,
-    DOTDOT,
-    DOTTED,
     HEADER_PREFIX,
-    NUMBER,
-    PUNCT,
-    STRING,
-    USTRING,
     WORD,
     LineTok,
 )
+from fdd_lang.native import cparse as _cparse
 from fdd_lang.syntax import RSpan
 
 if TYPE_CHECKING:
     from lark import Lark
+
+
 
 # --------------------------------------------------------------------------- token classification
 
@@ -184,6 +181,10 @@ def _new_token(ttype: str, text: str, line: int, col: int, end_line: int, end_co
     return t
 
 
+_MISS = object()  # the plain pass's answer to a statement its table rejects
+_cparse.configure(Token, HEADER_PREFIX, _MISS)
+
+
 # --------------------------------------------------------------------------- results
 
 
@@ -198,64 +199,13 @@ class ParsedStatement(NamedTuple):
 
 
 def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[Token], list[Diag], set[int]]:
-    """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here."""
-    types = _CLASSIC_TYPES if classic else _EXTENDED_TYPES
-    punct_types = _PUNCT_TYPES
-    interp = _INTERP_RE.match
-    str_new = _str_new
-    out: list[Token] = []
-    append = out.append
-    diags: list[Diag] = []
-    tainted: set[int] = set()
-    n = len(rel_tokens)
-    i = 0
-    last_bad: tuple[int, int] | None = None
-    while i < n:
-        line, (kind, text, col, end) = rel_tokens[i]
-        i += 1
-        if kind is NUMBER:
-            ttype = "NUMBER"
-        elif kind is PUNCT:
-            ttype = punct_types[text]
-            if classic and (text == "-" or text == "+") and i < n:
-                nline, ntok = rel_tokens[i]
-                if ntok.kind is NUMBER and nline == line and ntok.col == end:
-                    i += 1
-                    ttype, text, end = "NUMBER", (text + ntok.text if text == "-" else ntok.text), ntok.end
-        elif kind is WORD:
-            ttype = types.get(text) or ("INTERP" if interp(text) else "NAME")
-        elif kind is COMMENT:
-            continue
-        elif kind is BAD:
-            diags.append(("E102", f"unexpected character {text!r}", (line, col, line, end)))
-            if out and out[-1].line == line and out[-1].end_column == col:
-                tainted.add(len(out) - 1)
-            last_bad = (line, end)
-            continue
-        elif kind is STRING:
-            ttype, text = "STRING", text[1:-1]
-        elif kind is USTRING:
-            diags.append(("E104", "unterminated string: missing closing '\"'", (line, col, line, end)))
-            ttype, text = "STRING", text[1:]
-            tainted.add(len(out))
-        elif kind is DOTTED:
-            ttype = "HEADER" if text.startswith(HEADER_PREFIX) else "DOTTED"
-        elif kind is DOTDOT:
-            ttype = "DOTDOT"
-        else:
-            raise ValueError(f"unknown token kind {kind!r}")
-        t = str_new(Token, text)  # _new_token, inlined: this runs for every token of a file
-        t.type = ttype
-        t.line = t.end_line = line
-        t.column = col
-        t.end_column = end
-        append(t)
-        if last_bad is not None:
-            if last_bad == (line, col):
-                tainted.add(len(out) - 1)
-            last_bad = None
-    return out, diags, tainted
+    """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here.
 
+    Words become keywords of the statement's dialect, `C<digits>` INTERP, other words NAME; in a
+    classic statement a sign touching the number after it is part of that number. The work is done
+    by the C module (`_cparse.c`: this runs for every token of a file); the recovery path and the
+    plain pass read the same tokens."""
+    return _cparse.convert(rel_tokens, classic, _CLASSIC_TYPES if classic else _EXTENDED_TYPES, _PUNCT_TYPES)
 
 
 # --------------------------------------------------------------------------- tree building
@@ -639,21 +589,20 @@ def _cache_file() -> str:
 
 # --------------------------------------------------------------------------- the plain LALR pass
 
-# Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
-# nonterminal name to the next state (int: a shift or goto), a reduction (tuple: size, callback,
-# left-hand side) or a folded run of pass-through reductions (_Fold).
+# Lark's own table and callbacks, recoded once into arrays for the C loop (`_cparse.Table`): per
+# state and symbol (terminal or nonterminal) the next state (a shift or goto) or the rule to reduce
+# by; per rule its size, left-hand side and what its reduction does.
 #
-# The callbacks do what Lark's tree builder does for an LALR parser without placeholders (lark's
+# A reduction does what Lark's tree builder does for an LALR parser without placeholders (lark's
 # parse_tree_builder: ChildFilterLALR_NoPlaceholders, ExpandSingleChild, the transformer's method),
 # without the layers of wrapper objects: a rule whose name starts with `_` (`_dis_name`, and the
 # `__x_star_n` rules Lark makes for `x*`) yields the plain list of its children, which the rule
-# using it splices in where Lark would splice the children of a Tree.
+# using it splices in where Lark would splice the children of a Tree; then the rule's callback
+# (the `_Build` method Lark's parser calls too) builds the node.
 #
 # A `?rule` with one symbol on its right (`?sum: product`, the expression ladder) passes its child
-# through unchanged and only moves the top state: with the state below it fixed, a run of them ends in
-# a state that depends on nothing else, so the run is walked once per (state, lookahead, state
-# below) and looked up after that.
-_Table = tuple[list[dict[str, Any]], int, int]
+# through unchanged and only moves the top state (no callback, no list).
+_Table = Any  # _cparse.Table
 _TABLE: _Table | None = None
 _TABLE_GENERATION = -1  # the kind table's generation _TABLE was made for
 _TABLE_FORMAT = 1  # of the stored table (`_describe`)
@@ -694,8 +643,15 @@ def _tree(name: str, children: list) -> Any:
     return Tree(name, children)
 
 
-def _callback(spec: tuple, size: int, transformer: Any) -> Any:
-    """One rule's callback (see `_spec`) as one function of the (fresh) list of its children."""
+# how the C loop reduces by a rule (`_cparse.c`, enum of the same order)
+_PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER = range(6)
+
+
+def _rule(spec: tuple | None, size: int, lhs: int, transformer: Any) -> tuple:
+    """One rule's reduction (see `_spec`) for `_cparse.Table`: (size, lhs symbol, mode, callback or
+    None, expand1, children to splice right to left, (index, splice) per kept child)."""
+    if spec is None:
+        return (size, lhs, _PASS, None, False, (), ())
     builder, expand1, to_include = spec
     build: Any
     if builder is None:
@@ -703,82 +659,21 @@ def _callback(spec: tuple, size: int, transformer: Any) -> Any:
     elif builder[0] == "m":
         build = getattr(transformer, builder[1])
     elif builder[0] == "d":
-        default, rule = transformer.__default__, builder[1]
-        build = lambda c: default(rule, c, None)  # noqa: E731
+        default, name = transformer.__default__, builder[1]
+        build = lambda c: default(name, c, None)  # noqa: E731
     elif builder[0] == "t":
         build = partial(_tree, builder[1])
     else:
         raise ValueError(f"unknown callback builder {builder!r}")
     if to_include is None:
-        if build is None:
-            return list  # already a fresh list: a copy keeps that promise for the caller that splices it
-        if expand1:
-            return lambda c: c[0] if len(c) == 1 else build(c)
-        return build
+        return (size, lhs, _LIST if build is None else _BUILD_NODE, build, expand1, (), ())
+    to_include = tuple((int(i), bool(x)) for i, x in to_include)
     if to_include == ((0, True), (1, False)) and build is None:  # `x*` growing on the left
-
-        def grow(c: list) -> list:
-            items = c[0]
-            items.append(c[1])
-            return items
-
-        return grow
+        return (size, lhs, _GROW, None, False, (), ())
     if [i for i, _ in to_include] == list(range(size)):  # every child kept: splice in place
-        expanded = [i for i, x in to_include if x][::-1]  # right to left, so earlier indices stay put
-
-        def select(c: list) -> list:
-            for k in expanded:
-                c[k : k + 1] = c[k]
-            return c
-
-    else:  # some children dropped (anonymous tokens such as "foo" in a rule, none today)
-
-        def select(c: list) -> list:
-            out: list = []
-            for i, x in to_include:
-                if x:
-                    out.extend(c[i])
-                else:
-                    out.append(c[i])
-            return out
-
-    def filtered(c: list) -> Any:
-        c = select(c)
-        if build is None:
-            return c
-        if expand1 and len(c) == 1:
-            return c[0]
-        return build(c)
-
-    return filtered
-
-
-class _ShiftReduce(tuple):
-    """A shift into a state whose only action is one reduction of one symbol (`atom: NUMBER -> num`,
-    a name, a keyword): (callback, left-hand side), done at once. Reducing before looking at the
-    next token is LR's default reduction: it changes no parse, and a wrong next token is still
-    rejected before it is shifted (in the state the reduction leads to)."""
-
-    __slots__ = ()
-
-
-class _Fold(dict):
-    """A run of pass-through reductions from one state on one lookahead: maps the state below to the
-    state the run ends in, each entry worked out the first time it is needed."""
-
-    __slots__ = ("states", "lhs", "lookahead")
-
-    def __init__(self, states: list[dict[str, Any]], lhs: str, lookahead: str) -> None:
-        super().__init__()
-        self.states, self.lhs, self.lookahead = states, lhs, lookahead
-
-    def __missing__(self, below: int) -> int:
-        states = self.states
-        top = states[below][self.lhs]
-        while (act := states[top].get(self.lookahead)).__class__ is _Fold:
-            top = states[below][act.lhs]
-        self[below] = top
-        return top
+        expanded = tuple(i for i, x in to_include if x)[::-1]  # right to left: earlier indices stay put
+        return (size, lhs, _SELECT, build, expand1, expanded, ())
+    return (size, lhs, _FILTER, build, expand1, (), to_include)  # some children dropped (none today)
 
 
 def _table() -> _Table:
@@ -859,95 +754,30 @@ def _describe(parser: Lark, start: str = "start") -> dict:
 
 
 def _load_table(data: dict, transformer: Any) -> _Table:
-    """The plain pass's table from `_describe`'s data: reductions become (size, callback, lhs) and
-    pass-through runs `_Fold`s."""
-    rules = data["rules"]
-    ops = [
-        None if spec is None else (size, _callback(spec, size, transformer), lhs) for size, lhs, spec in rules
-    ]
-    states: list[dict[str, Any]] = []
-    for acts in data["states"]:
-        recoded: dict[str, Any] = {}
+    """The C loop's table from `_describe`'s data: symbols numbered, actions one array."""
+    rules, states = data["rules"], data["states"]
+    symbols: dict[str, int] = {"$END": 0}
+    for _, lhs, _ in rules:
+        symbols.setdefault(lhs, len(symbols))
+    for acts in states:
+        for name in acts:
+            symbols.setdefault(name, len(symbols))
+    nsyms = len(symbols)
+    actions = array("i", bytes(4 * len(states) * nsyms))
+    for k, acts in enumerate(states):
+        row = k * nsyms
         for name, a in acts.items():
-            if a >= 0:
-                recoded[name] = a
-            else:
-                op = ops[-1 - a]
-                recoded[name] = _Fold(states, rules[-1 - a][1], name) if op is None else op
-        states.append(recoded)
-    nonterminals = {lhs for _, lhs, _ in rules}  # whose entries are gotos, not shifts
-    for recoded in states:
-        for name, a in recoded.items():
-            if a.__class__ is int and name not in nonterminals:
-                there = list(states[a].values())
-                op = there[0] if there else None
-                if op.__class__ is tuple and op[0] == 1 and all(x is op for x in there):
-                    recoded[name] = _ShiftReduce((op[1], op[2]))
-    return (states, data["start"], data["end"])
+            actions[row + symbols[name]] = a + 1 if a >= 0 else a  # 0 is "no action"
+    recoded = [_rule(spec, size, symbols[lhs], transformer) for size, lhs, spec in rules]
+    return _cparse.Table(len(states), nsyms, actions.tobytes(), recoded, symbols, data["start"], data["end"],
+                         symbols["$END"])
 
 
 def _parse_plain(tokens: list[Token], table: _Table | None = None) -> Any:
     """Lark's LALR parse of a statement without recovery (the same reductions and callbacks as Lark's
-    parser, in one loop); `_MISS` at the first token the table rejects. `table`: another grammar's
-    (tests), else the FDD grammar's."""
-    states, top, end = table or _table()
-    ss = [top]  # the state stack; `top` is its last entry
-    vs: list[Any] = []
-    push_state, push_value = ss.append, vs.append
-    for tok in tokens:
-        ttype = tok.type
-        while True:
-            act = states[top].get(ttype)
-            cls = act.__class__
-            if cls is int:
-                push_state(act)
-                push_value(tok)
-                top = act
-                break
-            if cls is _Fold:
-                top = ss[-1] = act[ss[-2]]
-                continue
-            if cls is _ShiftReduce:
-                fn, lhs = act
-                push_value(fn([tok]))
-                top = states[top][lhs]
-                push_state(top)
-                break
-            if act is None:
-                return _MISS
-            size, fn, lhs = act
-            if size:
-                c = vs[-size:]
-                del ss[-size:]
-                del vs[-size:]
-            else:
-                c = []
-            push_value(fn(c))
-            top = states[ss[-1]][lhs]
-            push_state(top)
-    while True:  # the end of the statement: reduce until the start symbol is shifted
-        act = states[top].get("$END")
-        cls = act.__class__
-        if cls is _Fold:
-            top = ss[-1] = act[ss[-2]]
-            continue
-        if act is None or cls is int:
-            return _MISS
-        size, fn, lhs = act
-        if size:
-            c = vs[-size:]
-            del ss[-size:]
-            del vs[-size:]
-        else:
-            c = []
-        push_value(fn(c))
-        top = states[ss[-1]][lhs]
-        push_state(top)
-        if top == end:
-            return vs[-1]
-
-
-_MISS = object()
+    parser, in C); `_MISS` at the first token the table rejects. `table`: another grammar's (tests),
+    else the FDD grammar's."""
+    return (table or _table()).parse(tokens)
 
 
 # --------------------------------------------------------------------------- recovery

@@ -1,0 +1,852 @@
+/* The front end's per-token loop in C: token conversion and the plain LALR pass (fdd_lang/parser.py).
+
+   Nothing here knows the FDD grammar. `Table` runs the LALR table Lark generates from
+   grammars/fdd.lark (parser.py recodes it once into arrays and hands it over), and a rule's
+   reduction does what Lark's tree builder does (the child filter, single-child expansion, the
+   inlined `_rules` and `x*` helpers as lists) before calling the rule's Python callback, the same
+   callback Lark's own parser calls on the recovery path. `convert` turns the lexer's line tokens
+   into the grammar tokens (parser.Token) both paths read.
+
+   Built at install (setup.py, `make setup`); parser.py refuses to start with a module older than
+   this file. */
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <structmember.h>
+#include <string.h>
+
+/* ------------------------------------------------------------------ configuration (set once) */
+
+static PyTypeObject *token_type;          /* parser.Token: a str subclass with slots */
+static PyTypeObject *linetok_type, *linescan_type; /* lexer.LineTok, lexer.LineScan */
+static Py_ssize_t off_type, off_line, off_column, off_end_line, off_end_column;
+/* the lexer's raw kinds, compared by identity as lexer.py's users do */
+static PyObject *k_word, *k_dotted, *k_number, *k_string, *k_ustring, *k_dotdot, *k_punct, *k_comment,
+    *k_bad;
+static PyObject *header_prefix;
+static PyObject *miss;                    /* parser._MISS */
+static PyObject *t_number, *t_string, *t_header, *t_dotted, *t_dotdot, *t_interp, *t_name;
+static PyObject *s_e102, *s_e104, *s_e104_msg, *s_type;
+
+static int configured = 0;
+
+static Py_ssize_t slot_offset(PyTypeObject *tp, const char *name) {
+    PyObject *d = PyDict_GetItemString(tp->tp_dict, name); /* borrowed */
+    if (d == NULL || !Py_IS_TYPE(d, &PyMemberDescr_Type)) {
+        PyErr_Format(PyExc_TypeError, "Token has no slot %s", name);
+        return -1;
+    }
+    PyMemberDef *m = ((PyMemberDescrObject *)d)->d_member;
+    if (m->type != T_OBJECT_EX) {
+        PyErr_Format(PyExc_TypeError, "Token slot %s is not an object slot", name);
+        return -1;
+    }
+    return m->offset;
+}
+
+/* configure(Token, header_prefix, miss): the parser's token class and constants (parser.py) */
+static PyObject *configure(PyObject *self, PyObject *args) {
+    PyObject *tok, *prefix, *m;
+    if (!PyArg_ParseTuple(args, "O!UO", &PyType_Type, &tok, &prefix, &m)) return NULL;
+    if (!PyType_IsSubtype((PyTypeObject *)tok, &PyUnicode_Type)) {
+        PyErr_SetString(PyExc_TypeError, "Token must be a str subclass");
+        return NULL;
+    }
+    if (k_word == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure_lexer must be called first");
+        return NULL;
+    }
+    if ((off_type = slot_offset((PyTypeObject *)tok, "type")) < 0 ||
+        (off_line = slot_offset((PyTypeObject *)tok, "line")) < 0 ||
+        (off_column = slot_offset((PyTypeObject *)tok, "column")) < 0 ||
+        (off_end_line = slot_offset((PyTypeObject *)tok, "end_line")) < 0 ||
+        (off_end_column = slot_offset((PyTypeObject *)tok, "end_column")) < 0)
+        return NULL;
+    Py_XSETREF(token_type, (PyTypeObject *)Py_NewRef(tok));
+    Py_XSETREF(header_prefix, Py_NewRef(prefix));
+    Py_XSETREF(miss, Py_NewRef(m));
+#define INTERN(var, text) if (var == NULL && (var = PyUnicode_InternFromString(text)) == NULL) return NULL
+    INTERN(t_number, "NUMBER");
+    INTERN(t_string, "STRING");
+    INTERN(t_header, "HEADER");
+    INTERN(t_dotted, "DOTTED");
+    INTERN(t_dotdot, "DOTDOT");
+    INTERN(t_interp, "INTERP");
+    INTERN(t_name, "NAME");
+    INTERN(s_e102, "E102");
+    INTERN(s_e104, "E104");
+    INTERN(s_e104_msg, "unterminated string: missing closing '\"'");
+    INTERN(s_type, "type");
+#undef INTERN
+    configured = 1;
+    Py_RETURN_NONE;
+}
+
+#define SLOT(o, off) (*(PyObject **)((char *)(o) + (off)))
+
+static inline void set_slot(PyObject *o, Py_ssize_t off, PyObject *v) {
+    PyObject **p = &SLOT(o, off);
+    PyObject *old = *p;
+    Py_INCREF(v);
+    *p = v;
+    Py_XDECREF(old);
+}
+
+/* str.__new__(Token, text) with its slots filled: what parser._new_token does */
+static PyObject *new_token(PyObject *ttype, PyObject *text, PyObject *line, PyObject *col, PyObject *end) {
+    PyObject *a = PyTuple_Pack(1, text);
+    if (a == NULL) return NULL;
+    PyObject *t = PyUnicode_Type.tp_new(token_type, a, NULL);
+    Py_DECREF(a);
+    if (t == NULL) return NULL;
+    set_slot(t, off_type, ttype);
+    set_slot(t, off_line, line);
+    set_slot(t, off_column, col);
+    set_slot(t, off_end_line, line);
+    set_slot(t, off_end_column, end);
+    return t;
+}
+
+static int is_interp(PyObject *text) { /* C[0-9]+\Z */
+    Py_ssize_t n = PyUnicode_GET_LENGTH(text);
+    if (n < 2 || PyUnicode_READ_CHAR(text, 0) != 'C') return 0;
+    for (Py_ssize_t i = 1; i < n; i++) {
+        Py_UCS4 ch = PyUnicode_READ_CHAR(text, i);
+        if (ch < '0' || ch > '9') return 0;
+    }
+    return 1;
+}
+
+static int add_diag(PyObject *diags, PyObject *code, PyObject *msg, PyObject *line, PyObject *col,
+                    PyObject *end) {
+    PyObject *span = PyTuple_Pack(4, line, col, line, end);
+    if (span == NULL) return -1;
+    PyObject *d = PyTuple_Pack(3, code, msg, span);
+    Py_DECREF(span);
+    if (d == NULL) return -1;
+    int r = PyList_Append(diags, d);
+    Py_DECREF(d);
+    return r;
+}
+
+static int add_index(PyObject *set, Py_ssize_t i) {
+    PyObject *v = PyLong_FromSsize_t(i);
+    if (v == NULL) return -1;
+    int r = PySet_Add(set, v);
+    Py_DECREF(v);
+    return r;
+}
+
+static int unpack_tok(PyObject *pair, PyObject **line, PyObject **tok) {
+    if (!PyTuple_Check(pair) || PyTuple_GET_SIZE(pair) != 2) goto bad;
+    *line = PyTuple_GET_ITEM(pair, 0);
+    *tok = PyTuple_GET_ITEM(pair, 1);
+    if (!PyTuple_Check(*tok) || PyTuple_GET_SIZE(*tok) != 4 || !PyLong_Check(*line)) goto bad;
+    return 0;
+bad:
+    PyErr_SetString(PyExc_TypeError, "convert takes (relative line, LineTok) pairs");
+    return -1;
+}
+
+/* convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted): parser.convert's work */
+static PyObject *convert(PyObject *self, PyObject *args) {
+    PyObject *rel, *words, *puncts;
+    int classic;
+    if (!PyArg_ParseTuple(args, "O!pO!O!", &PyList_Type, &rel, &classic, &PyDict_Type, &words, &PyDict_Type,
+                          &puncts))
+        return NULL;
+    if (!configured) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure was not called");
+        return NULL;
+    }
+    PyObject *out = PyList_New(0), *diags = PyList_New(0), *tainted = PySet_New(NULL);
+    PyObject *text = NULL;
+    if (out == NULL || diags == NULL || tainted == NULL) goto fail;
+    Py_ssize_t n = PyList_GET_SIZE(rel), i = 0;
+    long bad_line = -1, bad_end = -1;
+    int last_bad = 0;
+    while (i < n) {
+        PyObject *line, *tok;
+        if (unpack_tok(PyList_GET_ITEM(rel, i), &line, &tok) < 0) goto fail;
+        i++;
+        PyObject *kind = PyTuple_GET_ITEM(tok, 0), *ttype;
+        PyObject *col = PyTuple_GET_ITEM(tok, 2), *end = PyTuple_GET_ITEM(tok, 3);
+        text = Py_NewRef(PyTuple_GET_ITEM(tok, 1));
+        if (!PyUnicode_Check(text)) {
+            PyErr_SetString(PyExc_TypeError, "a token's text must be a str");
+            goto fail;
+        }
+        if (kind == k_number) {
+            ttype = t_number;
+        } else if (kind == k_punct) {
+            ttype = PyDict_GetItemWithError(puncts, text);
+            if (ttype == NULL) {
+                if (!PyErr_Occurred()) PyErr_SetObject(PyExc_KeyError, text);
+                goto fail;
+            }
+            if (classic && i < n && PyUnicode_GET_LENGTH(text) == 1) {
+                Py_UCS4 ch = PyUnicode_READ_CHAR(text, 0);
+                if (ch == '-' || ch == '+') {
+                    PyObject *nline, *ntok;
+                    if (unpack_tok(PyList_GET_ITEM(rel, i), &nline, &ntok) < 0) goto fail;
+                    int same_line = PyObject_RichCompareBool(nline, line, Py_EQ);
+                    int touching = PyObject_RichCompareBool(PyTuple_GET_ITEM(ntok, 2), end, Py_EQ);
+                    if (same_line < 0 || touching < 0) goto fail;
+                    if (PyTuple_GET_ITEM(ntok, 0) == k_number && same_line && touching) {
+                        i++;
+                        PyObject *merged = ch == '-' ? PyUnicode_Concat(text, PyTuple_GET_ITEM(ntok, 1))
+                                                     : Py_NewRef(PyTuple_GET_ITEM(ntok, 1));
+                        if (merged == NULL) goto fail;
+                        Py_SETREF(text, merged);
+                        ttype = t_number;
+                        end = PyTuple_GET_ITEM(ntok, 3);
+                    }
+                }
+            }
+        } else if (kind == k_word) {
+            ttype = PyDict_GetItemWithError(words, text);
+            if (ttype == NULL) {
+                if (PyErr_Occurred()) goto fail;
+                ttype = is_interp(text) ? t_interp : t_name;
+            }
+        } else if (kind == k_comment) {
+            Py_CLEAR(text);
+            continue;
+        } else if (kind == k_bad) {
+            PyObject *msg = PyUnicode_FromFormat("unexpected character %R", text);
+            if (msg == NULL) goto fail;
+            int r = add_diag(diags, s_e102, msg, line, col, end);
+            Py_DECREF(msg);
+            if (r < 0) goto fail;
+            Py_ssize_t m = PyList_GET_SIZE(out);
+            if (m) {
+                PyObject *prev = PyList_GET_ITEM(out, m - 1);
+                int a = PyObject_RichCompareBool(SLOT(prev, off_line), line, Py_EQ);
+                int b = a > 0 ? PyObject_RichCompareBool(SLOT(prev, off_end_column), col, Py_EQ) : a;
+                if (b < 0) goto fail;
+                if (b && add_index(tainted, m - 1) < 0) goto fail;
+            }
+            bad_line = PyLong_AsLong(line);
+            bad_end = PyLong_AsLong(end);
+            if (PyErr_Occurred()) goto fail;
+            last_bad = 1;
+            Py_CLEAR(text);
+            continue;
+        } else if (kind == k_string) {
+            Py_SETREF(text, PyUnicode_Substring(text, 1, PyUnicode_GET_LENGTH(text) - 1));
+            if (text == NULL) goto fail;
+            ttype = t_string;
+        } else if (kind == k_ustring) {
+            if (add_diag(diags, s_e104, s_e104_msg, line, col, end) < 0) goto fail;
+            Py_SETREF(text, PyUnicode_Substring(text, 1, PyUnicode_GET_LENGTH(text)));
+            if (text == NULL) goto fail;
+            ttype = t_string;
+            if (add_index(tainted, PyList_GET_SIZE(out)) < 0) goto fail;
+        } else if (kind == k_dotted) {
+            int h = PyUnicode_Tailmatch(text, header_prefix, 0, PY_SSIZE_T_MAX, -1);
+            if (h < 0) goto fail;
+            ttype = h ? t_header : t_dotted;
+        } else if (kind == k_dotdot) {
+            ttype = t_dotdot;
+        } else {
+            PyErr_Format(PyExc_ValueError, "unknown token kind %R", kind);
+            goto fail;
+        }
+        PyObject *t = new_token(ttype, text, line, col, end);
+        Py_CLEAR(text);
+        if (t == NULL) goto fail;
+        int r = PyList_Append(out, t);
+        Py_DECREF(t);
+        if (r < 0) goto fail;
+        if (last_bad) {
+            long l = PyLong_AsLong(line), c = PyLong_AsLong(col);
+            if (PyErr_Occurred()) goto fail;
+            if (l == bad_line && c == bad_end && add_index(tainted, PyList_GET_SIZE(out) - 1) < 0) goto fail;
+            last_bad = 0;
+        }
+    }
+    return Py_BuildValue("(NNN)", out, diags, tainted);
+fail:
+    Py_XDECREF(text);
+    Py_XDECREF(out);
+    Py_XDECREF(diags);
+    Py_XDECREF(tainted);
+    return NULL;
+}
+
+/* ------------------------------------------------------------------ the lexer (fdd_lang/lexer.py) */
+
+/* White space between tokens: what str.split() would not keep inside a token, less the line and
+   paragraph ends the editor counts as lines (only these, so every other character is a token). */
+static inline int is_space(Py_UCS4 c) {
+    return c == ' ' || c == '\t' || c == '\f' || c == '\v' || (c >= 0x1c && c <= 0x1f) || c == 0x85 ||
+           c == 0xa0 || c == 0x2028 || c == 0x2029 || c == 0xfeff || c == '\n';
+}
+
+/* Python's \w and \d for str: a name starts with a letter or `_` (any script) and goes on with
+   letters, digits and `_`, as in most languages (and as `str.isidentifier` nearly has it). */
+static inline int is_word(Py_UCS4 c) {
+    if (c < 128) return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    return Py_UNICODE_ISALNUM(c);
+}
+
+static inline int is_name_start(Py_UCS4 c) {
+    if (c < 128) return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+    return Py_UNICODE_ISALNUM(c) && !Py_UNICODE_ISDECIMAL(c);
+}
+
+static inline int is_digit(Py_UCS4 c) { return c >= '0' && c <= '9'; }
+
+
+/* the first "*)" at or after `from`, or -1 */
+static Py_ssize_t comment_end(int kind, const void *data, Py_ssize_t n, Py_ssize_t from) {
+    for (Py_ssize_t i = from; i + 1 < n; i++)
+        if (PyUnicode_READ(kind, data, i) == '*' && PyUnicode_READ(kind, data, i + 1) == ')') return i;
+    return -1;
+}
+
+static int add_linetok(PyObject *out, PyObject *kind, PyObject *line, Py_ssize_t col, Py_ssize_t end) {
+    PyObject *text = PyUnicode_Substring(line, col, end);
+    PyObject *c = text ? PyLong_FromSsize_t(col) : NULL;
+    PyObject *e = c ? PyLong_FromSsize_t(end) : NULL;
+    PyObject *t = e ? linetok_type->tp_alloc(linetok_type, 4) : NULL;
+    if (t == NULL) {
+        Py_XDECREF(text);
+        Py_XDECREF(c);
+        Py_XDECREF(e);
+        return -1;
+    }
+    PyTuple_SET_ITEM(t, 0, Py_NewRef(kind));
+    PyTuple_SET_ITEM(t, 1, text);
+    PyTuple_SET_ITEM(t, 2, c);
+    PyTuple_SET_ITEM(t, 3, e);
+    int r = PyList_Append(out, t);
+    Py_DECREF(t);
+    return r;
+}
+
+static PyObject *line_scan(PyObject *toks, int in_comment, Py_ssize_t open_col) { /* steals toks (a list) */
+    PyObject *tup = toks ? PyList_AsTuple(toks) : NULL;
+    Py_XDECREF(toks);
+    PyObject *col = tup ? PyLong_FromSsize_t(open_col) : NULL;
+    PyObject *s = col ? linescan_type->tp_alloc(linescan_type, 4) : NULL;
+    if (s == NULL) {
+        Py_XDECREF(tup);
+        Py_XDECREF(col);
+        return NULL;
+    }
+    PyTuple_SET_ITEM(s, 0, tup);
+    PyTuple_SET_ITEM(s, 1, PyBool_FromLong(in_comment));
+    PyTuple_SET_ITEM(s, 2, col);
+    PyTuple_SET_ITEM(s, 3, Py_NewRef(Py_None));
+    return s;
+}
+
+/* scan_line(line, in_comment) -> LineScan: the tokens of one line (see lexer.scan_line) */
+static PyObject *scan_line(PyObject *self, PyObject *args) {
+    PyObject *line;
+    int in_comment;
+    if (!PyArg_ParseTuple(args, "Up", &line, &in_comment)) return NULL;
+    if (linetok_type == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure_lexer was not called");
+        return NULL;
+    }
+    int kind = PyUnicode_KIND(line);
+    const void *data = PyUnicode_DATA(line);
+    Py_ssize_t n = PyUnicode_GET_LENGTH(line), pos = 0;
+    PyObject *out = PyList_New(0);
+    if (out == NULL) return NULL;
+#define READ(i) PyUnicode_READ(kind, data, (i))
+#define ADD(k, a, b) if (add_linetok(out, (k), line, (a), (b)) < 0) goto fail
+    if (in_comment) {
+        Py_ssize_t close = comment_end(kind, data, n, 0);
+        if (close < 0) {
+            if (n) ADD(k_comment, 0, n);
+            return line_scan(out, 1, -1);
+        }
+        ADD(k_comment, 0, close + 2);
+        pos = close + 2;
+    }
+    for (;;) {
+        while (pos < n && is_space(READ(pos))) pos++;
+        if (pos >= n) return line_scan(out, 0, -1);
+        Py_UCS4 c = READ(pos);
+        Py_ssize_t e = pos + 1;
+        if (c == '#') { /* a line comment: the rest of the line */
+            while (e < n && READ(e) != '\n') e++;
+            ADD(k_comment, pos, e);
+        } else if (c == '(' && e < n && READ(e) == '*') { /* a block comment, maybe going on below */
+            Py_ssize_t close = comment_end(kind, data, n, pos + 2);
+            if (close < 0) {
+                ADD(k_comment, pos, n);
+                return line_scan(out, 1, pos);
+            }
+            e = close + 2;
+            ADD(k_comment, pos, e);
+        } else if (c == '"') { /* a string; without its closing quote on this line, E104 later */
+            while (e < n && READ(e) != '"' && READ(e) != '\n') e++;
+            if (e < n && READ(e) == '"') {
+                ADD(k_string, pos, e + 1);
+                e++;
+            } else {
+                ADD(k_ustring, pos, e);
+            }
+        } else if (is_name_start(c)) { /* a word, or words joined by dots (a generator, a header) */
+            int dotted = 0;
+            while (e < n && is_word(READ(e))) e++;
+            while (e + 1 < n && READ(e) == '.' && is_name_start(READ(e + 1))) {
+                e += 2;
+                while (e < n && is_word(READ(e))) e++;
+                dotted = 1;
+            }
+            ADD(dotted ? k_dotted : k_word, pos, e);
+        } else if (is_digit(c)) { /* 12, 1.5, 2e-3, 1.5E+10 */
+            while (e < n && is_digit(READ(e))) e++;
+            if (e + 1 < n && READ(e) == '.' && is_digit(READ(e + 1))) {
+                e += 2;
+                while (e < n && is_digit(READ(e))) e++;
+            }
+            if (e < n && (READ(e) == 'e' || READ(e) == 'E')) {
+                Py_ssize_t j = e + 1;
+                if (j < n && (READ(j) == '+' || READ(j) == '-')) j++;
+                if (j < n && is_digit(READ(j))) {
+                    while (j < n && is_digit(READ(j))) j++;
+                    e = j;
+                }
+            }
+            ADD(k_number, pos, e);
+        } else if (c == '.' && e < n && READ(e) == '.') {
+            e++;
+            ADD(k_dotdot, pos, e);
+        } else if (c < 128 && strchr("(){},:=+-*/^~", (int)c) != NULL && c != 0) {
+            ADD(k_punct, pos, e);
+        } else { /* no token starts with this character (E102) */
+            ADD(k_bad, pos, e);
+        }
+        pos = e;
+    }
+#undef READ
+#undef ADD
+fail:
+    Py_DECREF(out);
+    return NULL;
+}
+
+/* configure_lexer(LineTok, LineScan, kinds): the lexer's result types and its 9 raw token kinds */
+static PyObject *configure_lexer(PyObject *self, PyObject *args) {
+    PyObject *tok, *scan, *kinds;
+    if (!PyArg_ParseTuple(args, "O!O!O!", &PyType_Type, &tok, &PyType_Type, &scan, &PyTuple_Type, &kinds))
+        return NULL;
+    if (!PyType_IsSubtype((PyTypeObject *)tok, &PyTuple_Type) ||
+        !PyType_IsSubtype((PyTypeObject *)scan, &PyTuple_Type)) {
+        PyErr_SetString(PyExc_TypeError, "LineTok and LineScan must be tuple types");
+        return NULL;
+    }
+    if (PyTuple_GET_SIZE(kinds) != 9) {
+        PyErr_SetString(PyExc_TypeError, "expected the lexer's 9 token kinds");
+        return NULL;
+    }
+    PyObject **k[9] = {&k_word, &k_dotted, &k_number, &k_string, &k_ustring,
+                       &k_dotdot, &k_punct, &k_comment, &k_bad};
+    for (int i = 0; i < 9; i++) Py_XSETREF(*k[i], Py_NewRef(PyTuple_GET_ITEM(kinds, i)));
+    Py_XSETREF(linetok_type, (PyTypeObject *)Py_NewRef(tok));
+    Py_XSETREF(linescan_type, (PyTypeObject *)Py_NewRef(scan));
+    Py_RETURN_NONE;
+}
+
+/* ------------------------------------------------------------------ the LALR table and its pass */
+
+enum { M_PASS, M_LIST, M_BUILD, M_GROW, M_SELECT, M_FILTER };
+
+typedef struct {
+    int size, lhs, mode, expand1;
+    PyObject *build;          /* the rule's callback, or NULL (the children as a list) */
+    Py_ssize_t nexp, ninc;
+    int *expanded;            /* M_SELECT: children to splice, right to left */
+    int *inc_index;           /* M_FILTER: (index, splice?) per kept child */
+    char *inc_splice;
+} Rule;
+
+typedef struct {
+    PyObject_HEAD
+    int nstates, nsyms, nrules, start, end, end_sym;
+    int *act;                 /* nstates * nsyms: 0 none, s + 1 shift or goto s, -1 - r reduce by rule r */
+    Rule *rules;
+    PyObject *symbols;        /* terminal name -> symbol index */
+} Table;
+
+static void table_dealloc(Table *t) {
+    if (t->rules) {
+        for (int i = 0; i < t->nrules; i++) {
+            Py_XDECREF(t->rules[i].build);
+            PyMem_Free(t->rules[i].expanded);
+            PyMem_Free(t->rules[i].inc_index);
+            PyMem_Free(t->rules[i].inc_splice);
+        }
+        PyMem_Free(t->rules);
+    }
+    PyMem_Free(t->act);
+    Py_XDECREF(t->symbols);
+    Py_TYPE(t)->tp_free((PyObject *)t);
+}
+
+static int int_list(PyObject *seq, Py_ssize_t *n, int **out) {
+    PyObject *f = PySequence_Fast(seq, "expected a sequence of ints");
+    if (f == NULL) return -1;
+    *n = PySequence_Fast_GET_SIZE(f);
+    *out = PyMem_Calloc(*n ? *n : 1, sizeof(int));
+    if (*out == NULL) {
+        Py_DECREF(f);
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < *n; i++) {
+        long v = PyLong_AsLong(PySequence_Fast_GET_ITEM(f, i));
+        if (v == -1 && PyErr_Occurred()) {
+            Py_DECREF(f);
+            return -1;
+        }
+        (*out)[i] = (int)v;
+    }
+    Py_DECREF(f);
+    return 0;
+}
+
+/* Table(nstates, nsyms, actions: bytes of native int, rules, symbols, start, end, end_symbol); a rule
+   is (size, lhs symbol, mode, callback or None, expand1, spliced children, [(index, splice), ...]) */
+static PyObject *table_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
+    int nstates, nsyms, start, end, end_sym;
+    Py_buffer actions;
+    PyObject *rules, *symbols;
+    if (!PyArg_ParseTuple(args, "iiy*O!O!iii", &nstates, &nsyms, &actions, &PyList_Type, &rules, &PyDict_Type,
+                          &symbols, &start, &end, &end_sym))
+        return NULL;
+    Table *t = (Table *)type->tp_alloc(type, 0);
+    if (t == NULL) {
+        PyBuffer_Release(&actions);
+        return NULL;
+    }
+    if (nstates <= 0 || nsyms <= 0 || actions.len != (Py_ssize_t)nstates * nsyms * (Py_ssize_t)sizeof(int) ||
+        start < 0 || start >= nstates || end < 0 || end >= nstates || end_sym < 0 || end_sym >= nsyms) {
+        PyBuffer_Release(&actions);
+        PyErr_SetString(PyExc_ValueError, "inconsistent table dimensions");
+        goto fail;
+    }
+    t->nstates = nstates;
+    t->nsyms = nsyms;
+    t->start = start;
+    t->end = end;
+    t->end_sym = end_sym;
+    t->act = PyMem_Malloc(actions.len);
+    if (t->act == NULL) {
+        PyBuffer_Release(&actions);
+        PyErr_NoMemory();
+        goto fail;
+    }
+    memcpy(t->act, actions.buf, actions.len);
+    PyBuffer_Release(&actions);
+    t->symbols = Py_NewRef(symbols);
+    t->nrules = (int)PyList_GET_SIZE(rules);
+    t->rules = PyMem_Calloc(t->nrules ? t->nrules : 1, sizeof(Rule));
+    if (t->rules == NULL) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    for (int i = 0; i < t->nrules; i++) {
+        Rule *r = &t->rules[i];
+        PyObject *build, *exp, *inc;
+        if (!PyArg_ParseTuple(PyList_GET_ITEM(rules, i), "iiiOpOO", &r->size, &r->lhs, &r->mode, &build,
+                              &r->expand1, &exp, &inc))
+            goto fail;
+        if (r->size < 0 || r->lhs < 0 || r->lhs >= nsyms || r->mode < M_PASS || r->mode > M_FILTER ||
+            (r->mode == M_PASS && r->size != 1) || (r->mode == M_GROW && r->size != 2)) {
+            PyErr_Format(PyExc_ValueError, "rule %d is inconsistent", i);
+            goto fail;
+        }
+        r->build = build == Py_None ? NULL : Py_NewRef(build);
+        if (int_list(exp, &r->nexp, &r->expanded) < 0) goto fail;
+        PyObject *f = PySequence_Fast(inc, "to_include must be a sequence");
+        if (f == NULL) goto fail;
+        r->ninc = PySequence_Fast_GET_SIZE(f);
+        r->inc_index = PyMem_Calloc(r->ninc ? r->ninc : 1, sizeof(int));
+        r->inc_splice = PyMem_Calloc(r->ninc ? r->ninc : 1, 1);
+        if (r->inc_index == NULL || r->inc_splice == NULL) {
+            Py_DECREF(f);
+            PyErr_NoMemory();
+            goto fail;
+        }
+        for (Py_ssize_t k = 0; k < r->ninc; k++) {
+            int idx, sp;
+            if (!PyArg_ParseTuple(PySequence_Fast_GET_ITEM(f, k), "ip", &idx, &sp)) {
+                Py_DECREF(f);
+                goto fail;
+            }
+            if (idx < 0 || idx >= r->size) {
+                Py_DECREF(f);
+                PyErr_Format(PyExc_ValueError, "rule %d keeps a child it does not have", i);
+                goto fail;
+            }
+            r->inc_index[k] = idx;
+            r->inc_splice[k] = (char)sp;
+        }
+        Py_DECREF(f);
+        for (Py_ssize_t k = 0; k < r->nexp; k++)
+            if (r->expanded[k] < 0 || r->expanded[k] >= r->size) {
+                PyErr_Format(PyExc_ValueError, "rule %d splices a child it does not have", i);
+                goto fail;
+            }
+    }
+    for (Py_ssize_t k = 0; k < (Py_ssize_t)nstates * nsyms; k++) {
+        int a = t->act[k];
+        if (a > nstates || a < -t->nrules) {
+            PyErr_SetString(PyExc_ValueError, "an action leads outside the table");
+            goto fail;
+        }
+    }
+    return (PyObject *)t;
+fail:
+    Py_DECREF(t);
+    return NULL;
+}
+
+/* The value of a reduction whose children are the fresh list `c` (stolen): Lark's tree builder. */
+static PyObject *tail(Rule *r, PyObject *c) {
+    if (r->build == NULL) return c;
+    if (r->expand1 && PyList_GET_SIZE(c) == 1) {
+        PyObject *v = Py_NewRef(PyList_GET_ITEM(c, 0));
+        Py_DECREF(c);
+        return v;
+    }
+    PyObject *v = PyObject_CallOneArg(r->build, c);
+    Py_DECREF(c);
+    return v;
+}
+
+static PyObject *reduce(Rule *r, PyObject *c) {
+    switch (r->mode) {
+    case M_LIST:
+        return c;
+    case M_BUILD:
+        return tail(r, c);
+    case M_GROW: { /* `x*` growing on the left: the list so far, one more item */
+        PyObject *items = PyList_GET_ITEM(c, 0);
+        if (PyList_Append(items, PyList_GET_ITEM(c, 1)) < 0) {
+            Py_DECREF(c);
+            return NULL;
+        }
+        Py_INCREF(items);
+        Py_DECREF(c);
+        return items;
+    }
+    case M_SELECT: /* every child kept, the inlined ones spliced in place */
+        for (Py_ssize_t k = 0; k < r->nexp; k++) {
+            int at = r->expanded[k];
+            PyObject *part = Py_NewRef(PyList_GET_ITEM(c, at));
+            int e = PySequence_SetSlice(c, at, at + 1, part);
+            Py_DECREF(part);
+            if (e < 0) {
+                Py_DECREF(c);
+                return NULL;
+            }
+        }
+        return tail(r, c);
+    case M_FILTER: {
+        PyObject *out = PyList_New(0);
+        if (out == NULL) {
+            Py_DECREF(c);
+            return NULL;
+        }
+        for (Py_ssize_t k = 0; k < r->ninc; k++) {
+            PyObject *x = PyList_GET_ITEM(c, r->inc_index[k]);
+            int e;
+            if (r->inc_splice[k]) {
+                Py_ssize_t m = PyList_GET_SIZE(out);
+                e = PySequence_SetSlice(out, m, m, x);
+            } else {
+                e = PyList_Append(out, x);
+            }
+            if (e < 0) {
+                Py_DECREF(out);
+                Py_DECREF(c);
+                return NULL;
+            }
+        }
+        Py_DECREF(c);
+        return tail(r, out);
+    }
+    }
+    Py_DECREF(c);
+    PyErr_SetString(PyExc_SystemError, "unknown reduction mode");
+    return NULL;
+}
+
+typedef struct {
+    int *ss;
+    PyObject **vs;
+    Py_ssize_t n, cap; /* ss holds n + 1 states (the start below), vs n values */
+} Stack;
+
+static int push(Stack *s, int state, PyObject *value) { /* steals value */
+    if (s->n + 1 >= s->cap) {
+        Py_ssize_t cap = s->cap * 2;
+        int *ss = PyMem_Realloc(s->ss, (cap + 1) * sizeof(int));
+        if (ss == NULL) goto nomem;
+        s->ss = ss;
+        PyObject **vs = PyMem_Realloc(s->vs, cap * sizeof(PyObject *));
+        if (vs == NULL) goto nomem;
+        s->vs = vs;
+        s->cap = cap;
+    }
+    s->vs[s->n] = value;
+    s->ss[++s->n] = state;
+    return 0;
+nomem:
+    Py_DECREF(value);
+    PyErr_NoMemory();
+    return -1;
+}
+
+/* Reduce by rule r: pop its children, build its value, push the goto. 0, or -1 with an exception. */
+static int do_reduce(Table *t, Stack *s, Rule *r) {
+    if (r->mode == M_PASS) { /* a `?rule` of one symbol: the child stays, only the state moves */
+        if (s->n < 1) {
+            PyErr_SetString(PyExc_SystemError, "LALR stack underflow");
+            return -1;
+        }
+        int g = t->act[s->ss[s->n - 1] * t->nsyms + r->lhs];
+        if (g <= 0) goto bad_goto;
+        s->ss[s->n] = g - 1;
+        return 0;
+    }
+    if (r->size > s->n) {
+        PyErr_SetString(PyExc_SystemError, "LALR stack underflow");
+        return -1;
+    }
+    PyObject *c = PyList_New(r->size);
+    if (c == NULL) return -1;
+    s->n -= r->size;
+    for (int k = 0; k < r->size; k++) PyList_SET_ITEM(c, k, s->vs[s->n + k]);
+    PyObject *v = reduce(r, c);
+    if (v == NULL) return -1;
+    int g = t->act[s->ss[s->n] * t->nsyms + r->lhs];
+    if (g <= 0) {
+        Py_DECREF(v);
+        goto bad_goto;
+    }
+    return push(s, g - 1, v);
+bad_goto:
+    PyErr_SetString(PyExc_SystemError, "LALR table has no goto after a reduction");
+    return -1;
+}
+
+static int symbol_of(Table *t, PyObject *tok) {
+    PyObject *ttype;
+    if (Py_IS_TYPE(tok, token_type)) {
+        ttype = Py_NewRef(SLOT(tok, off_type));
+    } else if ((ttype = PyObject_GetAttr(tok, s_type)) == NULL) {
+        return -2;
+    }
+    PyObject *v = PyDict_GetItemWithError(t->symbols, ttype);
+    Py_DECREF(ttype);
+    if (v == NULL) return PyErr_Occurred() ? -2 : -1;
+    return (int)PyLong_AsLong(v);
+}
+
+/* parse(tokens) -> the start rule's value, or parser._MISS at the first token the table rejects */
+static PyObject *table_parse(Table *t, PyObject *tokens) {
+    if (!PyList_Check(tokens)) {
+        PyErr_SetString(PyExc_TypeError, "parse takes a list of tokens");
+        return NULL;
+    }
+    if (!configured) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure was not called");
+        return NULL;
+    }
+    Py_ssize_t n = PyList_GET_SIZE(tokens);
+    Stack s = {NULL, NULL, 0, n + 16};
+    PyObject *result = NULL;
+    s.ss = PyMem_Malloc((s.cap + 1) * sizeof(int));
+    s.vs = PyMem_Malloc(s.cap * sizeof(PyObject *));
+    if (s.ss == NULL || s.vs == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    s.ss[0] = t->start;
+    int nsyms = t->nsyms;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *tok = PyList_GET_ITEM(tokens, i);
+        int sym = symbol_of(t, tok);
+        if (sym == -2) goto done;
+        if (sym < 0 || sym >= nsyms) goto missed;
+        for (;;) {
+            int a = t->act[s.ss[s.n] * nsyms + sym];
+            if (a > 0) {
+                if (push(&s, a - 1, Py_NewRef(tok)) < 0) goto done;
+                break;
+            }
+            if (a == 0) goto missed;
+            if (do_reduce(t, &s, &t->rules[-1 - a]) < 0) goto done;
+        }
+    }
+    for (;;) { /* the end of the statement: reduce until the start symbol is reduced */
+        int a = t->act[s.ss[s.n] * nsyms + t->end_sym];
+        if (a >= 0) goto missed;
+        Rule *r = &t->rules[-1 - a];
+        if (do_reduce(t, &s, r) < 0) goto done;
+        if (r->mode != M_PASS && s.ss[s.n] == t->end) {
+            result = Py_NewRef(s.vs[s.n - 1]);
+            goto done;
+        }
+    }
+missed:
+    result = Py_NewRef(miss);
+done:
+    if (s.vs)
+        for (Py_ssize_t k = 0; k < s.n; k++) Py_DECREF(s.vs[k]);
+    PyMem_Free(s.ss);
+    PyMem_Free(s.vs);
+    return result;
+}
+
+static PyMethodDef table_methods[] = {
+    {"parse", (PyCFunction)table_parse, METH_O,
+     "parse(tokens): the statement's node, or parser._MISS where the table rejects a token"},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyTypeObject TableType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "fdd_lang._cparse.Table",
+    .tp_basicsize = sizeof(Table),
+    .tp_dealloc = (destructor)table_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "A Lark LALR table recoded into arrays, with each rule's reduction (see parser._load_table).",
+    .tp_methods = table_methods,
+    .tp_new = table_new,
+};
+
+static PyMethodDef methods[] = {
+    {"configure", configure, METH_VARARGS,
+     "configure(Token, header_prefix, miss): the parser's token class and constants"},
+    {"configure_lexer", configure_lexer, METH_VARARGS,
+     "configure_lexer(LineTok, LineScan, kinds): the lexer's types and token kinds"},
+    {"scan_line", scan_line, METH_VARARGS, "scan_line(line, in_comment) -> LineScan"},
+    {"convert", convert, METH_VARARGS,
+     "convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted)"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "fdd_lang._cparse", "The front end's per-token loop (fdd_lang/parser.py).", -1,
+    methods,
+};
+
+PyMODINIT_FUNC PyInit__cparse(void) {
+    if (PyType_Ready(&TableType) < 0) return NULL;
+    PyObject *m = PyModule_Create(&module);
+    if (m == NULL) return NULL;
+    if (PyModule_AddObjectRef(m, "Table", (PyObject *)&TableType) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

@@ -11,7 +11,7 @@ _FLAGS = ["-O2", "-std=c11", "-Wall", "-Wno-missing-field-initializers"]
 
 EXTENSIONS = [
     # fdd_lang/parser.py: token conversion and the plain LALR pass (docs/frontend.md)
-    Extension("fdd_lang._cparse", ["fdd_lang/_cparse.c"], extra_compile_args=_FLAGS),
+    Extension("fdd_lang.native._cparse", ["fdd_lang/native/_cparse.c"], extra_compile_args=_FLAGS),
 ]
 
 setup(ext_modules=EXTENSIONS)

@@ -17,10 +17,10 @@ from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, LineCache, normalize
 from fdd_lang.lower import Lowering, SourceFile, Unit
-from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement
+from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement_at
 from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Pos, Span
-from fdd_lang.statements import SplitMemo, split, statement_text, statement_tokens
+from fdd_lang.statements import SplitMemo, split, statement_text
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ class DocumentParser:
                 key = statement_text(lines, scans, st)
                 ps = new.get(key) or old.get(key)
                 if ps is None:
-                    ps = parse_statement(statement_tokens(scans, st), fast=self.fast)
+                    ps = parse_statement_at(scans, st, fast=self.fast)
                     reparsed += 1
                 new[key] = ps
                 base = st.line

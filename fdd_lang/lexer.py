@@ -5,7 +5,7 @@ incremental parser reuse the tokens of every unchanged line after an edit. Token
 for speed; words are classified into keywords later, per statement, because the classic and the
 extended language reserve different words.
 
-The scanner itself is C (`scan_line` in fdd_lang/_cparse.c, the only one). Per token, after white
+The scanner itself is C (`scan_line` in fdd_lang/native/_cparse.c, the only one). Per token, after white
 space (space, tab, form feed, vertical tab, U+001C-U+001F, U+0085, U+00A0, U+2028, U+2029, U+FEFF):
 `# ...` to the line's end and `(* ... *)` (which may span lines) are COMMENT; `"..."` is STRING, a
 `"` without its closing quote on the line USTRING (to the line's end); a word is a letter or `_`

@@ -41,6 +41,7 @@ from fdd_lang.lexer import (
     COMMENT,
     HEADER_PREFIX,
     WORD,
+    LineScan,
     LineTok,
 )
 from fdd_lang.native import cparse as _cparse
@@ -48,6 +49,8 @@ from fdd_lang.syntax import RSpan
 
 if TYPE_CHECKING:
     from lark import Lark
+
+    from fdd_lang.statements import Stmt
 
 
 
@@ -203,8 +206,8 @@ def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[
 
     Words become keywords of the statement's dialect, `C<digits>` INTERP, other words NAME; in a
     classic statement a sign touching the number after it is part of that number. The work is done
-    by the C module (`_cparse.c`: this runs for every token of a file); the recovery path and the
-    plain pass read the same tokens."""
+    in C (fdd_lang/native/_cparse.c: this runs for every token of a file); the recovery path and
+    the plain pass read the same tokens."""
     return _cparse.convert(rel_tokens, classic, _CLASSIC_TYPES if classic else _EXTENDED_TYPES, _PUNCT_TYPES)
 
 
@@ -643,7 +646,7 @@ def _tree(name: str, children: list) -> Any:
     return Tree(name, children)
 
 
-# how the C loop reduces by a rule (`_cparse.c`, enum of the same order)
+# how the C loop reduces by a rule (`fdd_lang/native/_cparse.c`, enum of the same order)
 _PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER = range(6)
 
 
@@ -966,11 +969,26 @@ def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True)
     first = next((t for _, t in rel_tokens if t.kind is not COMMENT), None)
     classic = first is not None and first.kind is WORD and first.text == "NEW"
     tokens, lex_diags, tainted = convert(rel_tokens, classic)
+    return _parse_converted(tokens, lex_diags, tainted, classic, fast)
+
+
+def parse_statement_at(scans: list[LineScan], st: Stmt, *, fast: bool = True) -> ParsedStatement:
+    """`parse_statement` of the statement `st` of a file's line scans, its tokens read from them in C
+    (what `statements.statement_tokens` and `convert` do, without the pairs between them)."""
+    tokens, lex_diags, tainted, classic = _cparse.convert_range(
+        scans, st.line, st.index, st.end_line, st.end_index, _CLASSIC_TYPES, _EXTENDED_TYPES, _PUNCT_TYPES
+    )
+    return _parse_converted(tokens, lex_diags, tainted, classic, fast)
+
+
+def _parse_converted(
+    tokens: list[Token], lex_diags: list[Diag], tainted: set[int], classic: bool, fast: bool
+) -> ParsedStatement:
     if not tokens:
         return ParsedStatement(None, tuple(lex_diags), None, None)
     try:
         if fast:  # a well-formed statement needs no recovery: one plain pass, else the careful one
-            node = _parse_plain(tokens)
+            node = _table().parse(tokens)
             if node is not _MISS:
                 return ParsedStatement(node, tuple(lex_diags), None, None)
         return parse_tokens(tokens, classic, lex_diags, tainted)

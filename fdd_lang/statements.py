@@ -12,16 +12,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from fdd_lang.keywords import STATEMENT_WORDS
-from fdd_lang.lexer import (
-    COMMENT,
-    DOTTED,
-    HEADER_PREFIX,
-    PUNCT,
-    WORD,
-    LineScan,
-    LineTok,
-    is_statement_start,
-)
+from fdd_lang.lexer import HEADER_PREFIX, LineScan, LineTok, is_statement_start
+from fdd_lang.native import cparse
 
 __all__ = [
     "HEADER_PREFIX", "LineSummary", "Split", "SplitMemo", "Stmt", "is_statement_start", "split",
@@ -74,40 +66,12 @@ class SplitMemo:
 
 
 def summarize(scan: LineScan, depth: int) -> LineSummary:
-    """What `split` needs of one tokenized line that starts at bracket depth `depth`."""
-    pre_first = pre_last = -1
-    starts: list[list[int]] = []
-    first = True
-    tilde = -1
-    words = STATEMENT_WORDS
-    for ti, tok in enumerate(scan.tokens):
-        kind = tok.kind
-        if kind is COMMENT:
-            continue
-        if kind is PUNCT:
-            t = tok.text
-            if t == "(" or t == "{":
-                depth += 1
-            elif t == ")" or t == "}":
-                if depth:
-                    depth -= 1
-            elif t == "~" and (depth == 0 or first):
-                tilde = tok.col
-                break
-        elif (kind is WORD and tok.text in words) or (kind is DOTTED and tok.text.startswith(HEADER_PREFIX)):
-            if depth == 0 or first:
-                starts.append([ti, ti])
-                depth = 0
-                first = False
-                continue
-        if starts:
-            starts[-1][1] = ti
-        elif pre_first < 0:
-            pre_first = pre_last = ti
-        else:
-            pre_last = ti
-        first = False
-    return pre_first, pre_last, tuple((a, b) for a, b in starts), depth, tilde
+    """What `split` needs of one tokenized line that starts at bracket depth `depth`: a walk over its
+    tokens (C, fdd_lang/native/_cparse.c: this runs for every token of a file). A statement keyword or a
+    classic header starts a statement at depth 0 or as the line's first significant token (the
+    depth is then 0 again); brackets count depth (a closer never below 0); `~` at depth 0 or first
+    on the line ends the scene; comments are skipped."""
+    return cparse.summarize(scan.tokens, depth, STATEMENT_WORDS)
 
 
 def split(scans: list[LineScan], memo: SplitMemo | None = None) -> Split:

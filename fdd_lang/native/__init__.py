@@ -1,4 +1,4 @@
-"""The front end's C module (fdd_lang/_cparse.c), loaded once and checked against its source.
+"""The front end's C module (fdd_lang/native/_cparse.c), loaded once and checked against its source.
 
 It is built at install (`make setup`, `pip install -e .`) and is a hard dependency: missing, or older
 than its source (a pull without `make setup`), it stops the import with what to run, rather than
@@ -14,11 +14,11 @@ from types import ModuleType
 def _load() -> ModuleType:
     here = os.path.dirname(os.path.abspath(__file__))
     try:
-        from fdd_lang import _cparse
+        from fdd_lang.native import _cparse
     except ImportError as exc:
         raise ImportError(
-            f"fdd_lang._cparse (the front end's C module) is not built: run `make setup` "
-            f"(or `pip install -e .`) in {os.path.dirname(here)} ({exc})"
+            f"fdd_lang.native._cparse (the front end's C module) is not built: run `make setup` "
+            f"(or `pip install -e .`) in {os.path.dirname(os.path.dirname(here))} ({exc})"
         ) from exc
     source = os.path.join(here, "_cparse.c")
     try:

@@ -148,26 +148,20 @@ bad:
     return -1;
 }
 
-/* convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted): parser.convert's work */
-static PyObject *convert(PyObject *self, PyObject *args) {
-    PyObject *rel, *words, *puncts;
-    int classic;
-    if (!PyArg_ParseTuple(args, "O!pO!O!", &PyList_Type, &rel, &classic, &PyDict_Type, &words, &PyDict_Type,
-                          &puncts))
-        return NULL;
-    if (!configured) {
-        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure was not called");
-        return NULL;
-    }
+typedef struct {
+    PyObject *line, *tok; /* borrowed: the relative line (an int) and the LineTok */
+} Item;
+
+/* parser.convert's work over a statement's tokens: (tokens, diags, tainted) */
+static PyObject *convert_items(Item *items, Py_ssize_t n, int classic, PyObject *words, PyObject *puncts) {
     PyObject *out = PyList_New(0), *diags = PyList_New(0), *tainted = PySet_New(NULL);
     PyObject *text = NULL;
     if (out == NULL || diags == NULL || tainted == NULL) goto fail;
-    Py_ssize_t n = PyList_GET_SIZE(rel), i = 0;
+    Py_ssize_t i = 0;
     long bad_line = -1, bad_end = -1;
     int last_bad = 0;
     while (i < n) {
-        PyObject *line, *tok;
-        if (unpack_tok(PyList_GET_ITEM(rel, i), &line, &tok) < 0) goto fail;
+        PyObject *line = items[i].line, *tok = items[i].tok;
         i++;
         PyObject *kind = PyTuple_GET_ITEM(tok, 0), *ttype;
         PyObject *col = PyTuple_GET_ITEM(tok, 2), *end = PyTuple_GET_ITEM(tok, 3);
@@ -187,8 +181,7 @@ static PyObject *convert(PyObject *self, PyObject *args) {
             if (classic && i < n && PyUnicode_GET_LENGTH(text) == 1) {
                 Py_UCS4 ch = PyUnicode_READ_CHAR(text, 0);
                 if (ch == '-' || ch == '+') {
-                    PyObject *nline, *ntok;
-                    if (unpack_tok(PyList_GET_ITEM(rel, i), &nline, &ntok) < 0) goto fail;
+                    PyObject *nline = items[i].line, *ntok = items[i].tok;
                     int same_line = PyObject_RichCompareBool(nline, line, Py_EQ);
                     int touching = PyObject_RichCompareBool(PyTuple_GET_ITEM(ntok, 2), end, Py_EQ);
                     if (same_line < 0 || touching < 0) goto fail;
@@ -271,6 +264,195 @@ fail:
     Py_XDECREF(out);
     Py_XDECREF(diags);
     Py_XDECREF(tainted);
+    return NULL;
+}
+
+static int check_configured(void) {
+    if (!configured) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure was not called");
+        return -1;
+    }
+    return 0;
+}
+
+/* convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted): parser.convert */
+static PyObject *convert(PyObject *self, PyObject *args) {
+    PyObject *rel, *words, *puncts;
+    int classic;
+    if (!PyArg_ParseTuple(args, "O!pO!O!", &PyList_Type, &rel, &classic, &PyDict_Type, &words, &PyDict_Type,
+                          &puncts))
+        return NULL;
+    if (check_configured() < 0) return NULL;
+    Py_ssize_t n = PyList_GET_SIZE(rel);
+    Item *items = PyMem_Malloc((n ? n : 1) * sizeof(Item));
+    if (items == NULL) return PyErr_NoMemory();
+    for (Py_ssize_t i = 0; i < n; i++)
+        if (unpack_tok(PyList_GET_ITEM(rel, i), &items[i].line, &items[i].tok) < 0) {
+            PyMem_Free(items);
+            return NULL;
+        }
+    PyObject *r = convert_items(items, n, classic, words, puncts);
+    PyMem_Free(items);
+    return r;
+}
+
+static int scan_tokens(PyObject *scans, Py_ssize_t li, PyObject **tokens) {
+    PyObject *scan = PyList_GET_ITEM(scans, li);
+    if (!PyTuple_Check(scan) || PyTuple_GET_SIZE(scan) < 1 || !PyTuple_Check(PyTuple_GET_ITEM(scan, 0))) {
+        PyErr_SetString(PyExc_TypeError, "scans must be LineScans");
+        return -1;
+    }
+    *tokens = PyTuple_GET_ITEM(scan, 0);
+    return 0;
+}
+
+/* convert_range(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)
+   -> (tokens, diags, tainted, classic): a statement's grammar tokens straight from the line scans
+   (statements.statement_tokens and parser.convert in one), in the dialect its first word names */
+static PyObject *convert_range(PyObject *self, PyObject *args) {
+    PyObject *scans, *cwords, *ewords, *puncts;
+    Py_ssize_t line, index, end_line, end_index;
+    if (!PyArg_ParseTuple(args, "O!nnnnO!O!O!", &PyList_Type, &scans, &line, &index, &end_line, &end_index,
+                          &PyDict_Type, &cwords, &PyDict_Type, &ewords, &PyDict_Type, &puncts))
+        return NULL;
+    if (check_configured() < 0) return NULL;
+    Py_ssize_t nscans = PyList_GET_SIZE(scans);
+    if (line < 0 || end_line < line || end_line >= nscans) {
+        PyErr_SetString(PyExc_IndexError, "statement outside the scans");
+        return NULL;
+    }
+    Py_ssize_t n = 0;
+    for (Py_ssize_t li = line; li <= end_line; li++) {
+        PyObject *toks;
+        if (scan_tokens(scans, li, &toks) < 0) return NULL;
+        Py_ssize_t a = li == line ? index : 0, b = li == end_line ? end_index + 1 : PyTuple_GET_SIZE(toks);
+        if (a < 0 || b > PyTuple_GET_SIZE(toks)) {
+            PyErr_SetString(PyExc_IndexError, "statement outside its line's tokens");
+            return NULL;
+        }
+        if (b > a) n += b - a;
+    }
+    Item *items = PyMem_Malloc((n ? n : 1) * sizeof(Item));
+    PyObject *lines = PyList_New(end_line - line + 1), *r = NULL;
+    if (items == NULL || lines == NULL) {
+        PyMem_Free(items);
+        Py_XDECREF(lines);
+        return PyErr_NoMemory();
+    }
+    Py_ssize_t k = 0;
+    int classic = -1;
+    for (Py_ssize_t li = line; li <= end_line; li++) {
+        PyObject *toks, *rel = PyLong_FromSsize_t(li - line);
+        if (rel == NULL) goto done;
+        PyList_SET_ITEM(lines, li - line, rel);
+        scan_tokens(scans, li, &toks);
+        Py_ssize_t a = li == line ? index : 0, b = li == end_line ? end_index + 1 : PyTuple_GET_SIZE(toks);
+        for (Py_ssize_t j = a; j < b; j++) {
+            PyObject *tok = PyTuple_GET_ITEM(toks, j);
+            if (!PyTuple_Check(tok) || PyTuple_GET_SIZE(tok) != 4) {
+                PyErr_SetString(PyExc_TypeError, "a line's tokens must be LineToks");
+                goto done;
+            }
+            if (classic < 0 && PyTuple_GET_ITEM(tok, 0) != k_comment) {
+                PyObject *text = PyTuple_GET_ITEM(tok, 1);
+                classic = PyTuple_GET_ITEM(tok, 0) == k_word && PyUnicode_Check(text) &&
+                          PyUnicode_CompareWithASCIIString(text, "NEW") == 0;
+            }
+            items[k].line = rel;
+            items[k].tok = tok;
+            k++;
+        }
+    }
+    if (classic < 0) classic = 0;
+    PyObject *conv = convert_items(items, k, classic, classic ? cwords : ewords, puncts);
+    if (conv != NULL) {
+        r = Py_BuildValue("(OOOO)", PyTuple_GET_ITEM(conv, 0), PyTuple_GET_ITEM(conv, 1), PyTuple_GET_ITEM(conv, 2),
+                          classic ? Py_True : Py_False);
+        Py_DECREF(conv);
+    }
+done:
+    PyMem_Free(items);
+    Py_DECREF(lines);
+    return r;
+}
+
+/* summarize(tokens, depth, statement_words) -> statements.LineSummary: one line's part in the split
+   (see statements.summarize) */
+static PyObject *summarize(PyObject *self, PyObject *args) {
+    PyObject *toks, *words;
+    Py_ssize_t depth;
+    if (!PyArg_ParseTuple(args, "O!nO!", &PyTuple_Type, &toks, &depth, &PySet_Type, &words)) return NULL;
+    if (check_configured() < 0) return NULL;
+    Py_ssize_t pre_first = -1, pre_last = -1, tilde = -1, n = PyTuple_GET_SIZE(toks);
+    int first = 1;
+    PyObject *starts = PyList_New(0), *cur = NULL; /* cur: the [first, last] of the last start */
+    Py_ssize_t cur_a = -1, cur_b = -1;
+    if (starts == NULL) return NULL;
+    for (Py_ssize_t ti = 0; ti < n; ti++) {
+        PyObject *tok = PyTuple_GET_ITEM(toks, ti);
+        if (!PyTuple_Check(tok) || PyTuple_GET_SIZE(tok) != 4) {
+            PyErr_SetString(PyExc_TypeError, "a line's tokens must be LineToks");
+            goto fail;
+        }
+        PyObject *kind = PyTuple_GET_ITEM(tok, 0), *text = PyTuple_GET_ITEM(tok, 1);
+        if (kind == k_comment) continue;
+        if (kind == k_punct) {
+            Py_UCS4 c = PyUnicode_GET_LENGTH(text) == 1 ? PyUnicode_READ_CHAR(text, 0) : 0;
+            if (c == '(' || c == '{') {
+                depth++;
+            } else if (c == ')' || c == '}') {
+                if (depth) depth--;
+            } else if (c == '~' && (depth == 0 || first)) {
+                PyObject *col = PyTuple_GET_ITEM(tok, 2);
+                tilde = PyLong_AsSsize_t(col);
+                if (tilde == -1 && PyErr_Occurred()) goto fail;
+                break;
+            }
+        } else if (kind == k_word || kind == k_dotted) {
+            int start;
+            if (kind == k_word) {
+                start = PySet_Contains(words, text);
+            } else {
+                start = PyUnicode_Tailmatch(text, header_prefix, 0, PY_SSIZE_T_MAX, -1);
+            }
+            if (start < 0) goto fail;
+            if (start && (depth == 0 || first)) {
+                if (cur_a >= 0) {
+                    PyObject *pair = Py_BuildValue("(nn)", cur_a, cur_b);
+                    if (pair == NULL || PyList_Append(starts, pair) < 0) {
+                        Py_XDECREF(pair);
+                        goto fail;
+                    }
+                    Py_DECREF(pair);
+                }
+                cur_a = cur_b = ti;
+                depth = 0;
+                first = 0;
+                continue;
+            }
+        }
+        if (cur_a >= 0)
+            cur_b = ti;
+        else if (pre_first < 0)
+            pre_first = pre_last = ti;
+        else
+            pre_last = ti;
+        first = 0;
+    }
+    if (cur_a >= 0) {
+        PyObject *pair = Py_BuildValue("(nn)", cur_a, cur_b);
+        if (pair == NULL || PyList_Append(starts, pair) < 0) {
+            Py_XDECREF(pair);
+            goto fail;
+        }
+        Py_DECREF(pair);
+    }
+    cur = PyList_AsTuple(starts);
+    Py_DECREF(starts);
+    if (cur == NULL) return NULL;
+    return Py_BuildValue("(nnNnn)", pre_first, pre_last, cur, depth, tilde);
+fail:
+    Py_DECREF(starts);
     return NULL;
 }
 
@@ -815,7 +997,7 @@ static PyMethodDef table_methods[] = {
 };
 
 static PyTypeObject TableType = {
-    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "fdd_lang._cparse.Table",
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "fdd_lang.native._cparse.Table",
     .tp_basicsize = sizeof(Table),
     .tp_dealloc = (destructor)table_dealloc,
     .tp_flags = Py_TPFLAGS_DEFAULT,
@@ -830,13 +1012,16 @@ static PyMethodDef methods[] = {
     {"configure_lexer", configure_lexer, METH_VARARGS,
      "configure_lexer(LineTok, LineScan, kinds): the lexer's types and token kinds"},
     {"scan_line", scan_line, METH_VARARGS, "scan_line(line, in_comment) -> LineScan"},
+    {"convert_range", convert_range, METH_VARARGS,
+     "convert_range(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)"},
+    {"summarize", summarize, METH_VARARGS, "summarize(tokens, depth, statement_words) -> LineSummary"},
     {"convert", convert, METH_VARARGS,
      "convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted)"},
     {NULL, NULL, 0, NULL},
 };
 
 static struct PyModuleDef module = {
-    PyModuleDef_HEAD_INIT, "fdd_lang._cparse", "The front end's per-token loop (fdd_lang/parser.py).", -1,
+    PyModuleDef_HEAD_INIT, "fdd_lang.native._cparse", "The front end's per-token loop (fdd_lang/parser.py).", -1,
     methods,
 };
 

@@ -276,6 +276,27 @@ def _curve_decl(kind: str, c: list) -> S.CurveDecl:
 
 
 
+class _TokenNode:
+    """A callback that makes the node of one token: `node(value(token), its span)` (`num`, `var`).
+
+    Lark's parser calls it; the C loop, which meets these for a third of all tokens, builds the same
+    tuple itself from `node` and `value` (`_rule`), without a call into Python."""
+
+    __slots__ = ("node", "value", "__name__")
+
+    def __init__(self, node: type, value: type) -> None:
+        if value is not float and value is not str:
+            raise ValueError(f"a token node takes float or str of its token, not {value!r}")
+        self.node, self.value = node, value
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.__name__ = name  # the rule it builds (what `_spec` looks the callback up by)
+
+    def __call__(self, c: list) -> tuple:
+        t = c[0]
+        return _tuple(self.node, (self.value(t), (t.line, t.column, t.end_line, t.end_column)))
+
+
 class _Build:
     """Callbacks run by the LALR parser on each reduction: they build syntax nodes directly.
 
@@ -482,13 +503,8 @@ class _Build:
     def unop(self, c):
         return S.UnOp(str(c[0]), c[1], _j(c[0], c[1]))
 
-    def num(self, c):
-        t = c[0]
-        return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
-
-    def var(self, c):
-        t = c[0]
-        return _tuple(S.Var, (str(t), (t.line, t.column, t.end_line, t.end_column)))
+    num = _TokenNode(S.Num, float)
+    var = _TokenNode(S.Var, str)
 
     def call(self, c):
         args = c[2] if len(c) == 4 else ()
@@ -502,7 +518,7 @@ class _Build:
         return _tuple(S.Vector, ((c[1], c[3], c[5]), (a.line, a.column, b.end_line, b.end_column)))
 
     def args(self, c):
-        return tuple(x for x in c if not isinstance(x, Token) or x.type != "COMMA")
+        return tuple(c[::2])  # `expr (COMMA expr)*`: the values and the commas alternate
 
 
 _BUILD = _Build()
@@ -647,7 +663,7 @@ def _tree(name: str, children: list) -> Any:
 
 
 # how the C loop reduces by a rule (`fdd_lang/native/_cparse.c`, enum of the same order)
-_PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER = range(6)
+_PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER, _TOKEN_FLOAT, _TOKEN_STR = range(8)
 
 
 def _rule(spec: tuple | None, size: int, lhs: int, transformer: Any) -> tuple:
@@ -668,6 +684,10 @@ def _rule(spec: tuple | None, size: int, lhs: int, transformer: Any) -> tuple:
         build = partial(_tree, builder[1])
     else:
         raise ValueError(f"unknown callback builder {builder!r}")
+    if isinstance(build, _TokenNode):  # the node of one token, built in C
+        if to_include is not None or expand1 or size != 1:
+            raise ValueError(f"{build.__name__}: a token node's rule must have one symbol, kept")
+        return (size, lhs, _TOKEN_FLOAT if build.value is float else _TOKEN_STR, build.node, False, (), ())
     if to_include is None:
         return (size, lhs, _LIST if build is None else _BUILD_NODE, build, expand1, (), ())
     to_include = tuple((int(i), bool(x)) for i, x in to_include)

@@ -638,11 +638,12 @@ static PyObject *configure_lexer(PyObject *self, PyObject *args) {
 
 /* ------------------------------------------------------------------ the LALR table and its pass */
 
-enum { M_PASS, M_LIST, M_BUILD, M_GROW, M_SELECT, M_FILTER };
+enum { M_PASS, M_LIST, M_BUILD, M_GROW, M_SELECT, M_FILTER, M_TOKEN_FLOAT, M_TOKEN_STR };
 
 typedef struct {
     int size, lhs, mode, expand1;
-    PyObject *build;          /* the rule's callback, or NULL (the children as a list) */
+    PyObject *build;          /* the rule's callback, or NULL (the children as a list); M_TOKEN_*: the
+                                 node type (parser._TokenNode) */
     Py_ssize_t nexp, ninc;
     int *expanded;            /* M_SELECT: children to splice, right to left */
     int *inc_index;           /* M_FILTER: (index, splice?) per kept child */
@@ -740,12 +741,18 @@ static PyObject *table_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
         if (!PyArg_ParseTuple(PyList_GET_ITEM(rules, i), "iiiOpOO", &r->size, &r->lhs, &r->mode, &build,
                               &r->expand1, &exp, &inc))
             goto fail;
-        if (r->size < 0 || r->lhs < 0 || r->lhs >= nsyms || r->mode < M_PASS || r->mode > M_FILTER ||
+        if (r->size < 0 || r->lhs < 0 || r->lhs >= nsyms || r->mode < M_PASS || r->mode > M_TOKEN_STR ||
             (r->mode == M_PASS && r->size != 1) || (r->mode == M_GROW && r->size != 2)) {
             PyErr_Format(PyExc_ValueError, "rule %d is inconsistent", i);
             goto fail;
         }
         r->build = build == Py_None ? NULL : Py_NewRef(build);
+        if ((r->mode == M_TOKEN_FLOAT || r->mode == M_TOKEN_STR) &&
+            (r->size != 1 || r->build == NULL || !PyType_Check(build) ||
+             !PyType_IsSubtype((PyTypeObject *)build, &PyTuple_Type))) {
+            PyErr_Format(PyExc_ValueError, "rule %d: a token node needs one symbol and a tuple type", i);
+            goto fail;
+        }
         if (int_list(exp, &r->nexp, &r->expanded) < 0) goto fail;
         PyObject *f = PySequence_Fast(inc, "to_include must be a sequence");
         if (f == NULL) goto fail;
@@ -804,8 +811,35 @@ static PyObject *tail(Rule *r, PyObject *c) {
     return v;
 }
 
+/* parser._TokenNode: node(value(token), (line, column, end_line, end_column)) */
+static PyObject *token_node(Rule *r, PyObject *c) {
+    PyObject *t = PyList_GET_ITEM(c, 0), *v = NULL, *span = NULL, *node = NULL;
+    if (!Py_IS_TYPE(t, token_type)) {
+        PyErr_SetString(PyExc_TypeError, "a token node's child must be a Token");
+        goto done;
+    }
+    v = r->mode == M_TOKEN_FLOAT ? PyFloat_FromString(t) : PyUnicode_FromObject(t);
+    if (v == NULL) goto done;
+    span = PyTuple_Pack(4, SLOT(t, off_line), SLOT(t, off_column), SLOT(t, off_end_line), SLOT(t, off_end_column));
+    if (span == NULL) goto done;
+    PyTypeObject *tp = (PyTypeObject *)r->build;
+    node = tp->tp_alloc(tp, 2);
+    if (node == NULL) goto done;
+    PyTuple_SET_ITEM(node, 0, v);
+    PyTuple_SET_ITEM(node, 1, span);
+    v = span = NULL;
+done:
+    Py_XDECREF(v);
+    Py_XDECREF(span);
+    Py_DECREF(c);
+    return node;
+}
+
 static PyObject *reduce(Rule *r, PyObject *c) {
     switch (r->mode) {
+    case M_TOKEN_FLOAT:
+    case M_TOKEN_STR:
+        return token_node(r, c);
     case M_LIST:
         return c;
     case M_BUILD:

@@ -7,7 +7,7 @@ EXT     := vscode-extension
 
 .PHONY: setup demo test fuzz lint bench ext ext-test e2e llvm bytecode jit-warm clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py fdd_lang/native/_cparse.c
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'

@@ -11,7 +11,8 @@ import os
 from types import ModuleType
 
 
-def _load() -> ModuleType:
+def _load(source: str | None = None) -> ModuleType:
+    """The built module, refused when `source` (its C file, by default the one beside it) is newer."""
     here = os.path.dirname(os.path.abspath(__file__))
     try:
         from fdd_lang.native import _cparse
@@ -20,7 +21,7 @@ def _load() -> ModuleType:
             f"fdd_lang.native._cparse (the front end's C module) is not built: run `make setup` "
             f"(or `pip install -e .`) in {os.path.dirname(os.path.dirname(here))} ({exc})"
         ) from exc
-    source = os.path.join(here, "_cparse.c")
+    source = source or os.path.join(here, "_cparse.c")
     try:
         stale = os.stat(source).st_mtime_ns > os.stat(_cparse.__file__).st_mtime_ns
     except OSError:

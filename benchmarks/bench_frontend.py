@@ -241,7 +241,10 @@ def in_process_fdd(path: str) -> tuple[float, float]:
 def in_process_baseline(python: str, path: str) -> tuple[float, float]:
     """(wall, CPU) seconds of compile_file in the baseline's own interpreter, timed on a second run
     (modules, caches and the heap warm, as they are in this process)."""
-    p = subprocess.run([python, "-c", _FDD_TIMER, path], capture_output=True, text=True, check=True)
+    # run outside this tree: `python -c` puts the working folder first on sys.path, where this
+    # tree's fdd_lang would be imported instead of the baseline's
+    p = subprocess.run([python, "-c", _FDD_TIMER, path], capture_output=True, text=True, check=True,
+                       cwd=os.path.dirname(os.path.abspath(path)))
     w, c = p.stdout.split()
     return float(w), float(c)
 

@@ -47,12 +47,13 @@ class ParseStats:
 class DocumentParser:
     """Parses successive versions of one file, reusing every unchanged line and statement."""
 
-    def __init__(self, file: str = "<text>", *, fast: bool = True) -> None:
+    def __init__(self, file: str = "<text>", *, fast: bool = True, one_shot: bool = False) -> None:
         self.file = file
         self.fast = fast
         self.lines = LineCache(fast)
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
-        self.split_memo = SplitMemo()
+        #: no next version to reuse line summaries for: `split` walks each line once without one
+        self.split_memo: SplitMemo | None = None if one_shot else SplitMemo()
         self.stats = ParseStats()
 
     def parse(self, text: str, base_dir: str) -> SourceFile:
@@ -133,7 +134,8 @@ class DocumentParser:
         """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""
         self.lines = LineCache(self.fast)
         self.cache = {}
-        self.split_memo = SplitMemo()
+        if self.split_memo is not None:
+            self.split_memo = SplitMemo()
 
     def _end_error(
         self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]
@@ -206,7 +208,7 @@ class IncrementalParser:
             if base_dir is not None
             else (os.path.dirname(os.path.abspath(file)) if not file.startswith("<") else os.getcwd())
         )
-        self.doc = DocumentParser(file, fast=fast)
+        self.doc = DocumentParser(file, fast=fast, one_shot=one_shot)
         self.fast = fast
         # includes and pictures must stay in base_dir's tree or an allowed root (fdd_lang/sources.py)
         self.project = Project.around(self.base_dir, allow_roots)

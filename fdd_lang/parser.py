@@ -221,8 +221,14 @@ def _sp(t: Any) -> RSpan:
 
 
 def _j(a: Any, b: Any) -> RSpan:
-    sa, sb = _sp(a), _sp(b)
-    return (sa[0], sa[1], sb[2], sb[3])
+    if isinstance(a, Token):
+        l0, c0 = a.line, a.column
+    else:
+        l0, c0 = a.span[:2]
+    if isinstance(b, Token):
+        return (l0, c0, b.end_line, b.end_column)
+    sb = b.span
+    return (l0, c0, sb[2], sb[3])
 
 
 _tuple = tuple.__new__  # a syntax node (a NamedTuple) without its Python-level __new__, in hot callbacks
@@ -442,9 +448,10 @@ class _Build:
         if isinstance(c[k], Token) and c[k].type == "DOTDOT":
             tb = c[k + 1]
             k += 2
-        colon = c[k]
+        first = c[0]  # the `at` token
         items = tuple(c[k + 1 :])
-        return S.State(ta, tb, items, _j(c[0], items[-1] if items else colon))
+        end = items[-1].span if items else _sp(c[k])  # the last item, else the colon
+        return _tuple(S.State, (ta, tb, items, (first.line, first.column, end[2], end[3])))
 
     surf_state = param_state = at_state
 
@@ -458,10 +465,13 @@ class _Build:
         return S.DisItem(str(name), _sp(name), None, _j(c[0], name))
 
     def dis_call(self, c):
-        k = 1 if c[0].type == "D" else 0
+        first, last = c[0], c[-1]  # tokens: `d` or the name, and `)`
+        k = 1 if first.type == "D" else 0
         name = c[k]
         args = c[k + 2] if len(c) > k + 3 else ()
-        return S.DisItem(str(name), _sp(name), tuple(args), _j(c[0], c[-1]))
+        gen_span = (name.line, name.column, name.end_line, name.end_column)
+        span = (first.line, first.column, last.end_line, last.end_column)
+        return _tuple(S.DisItem, (str(name), gen_span, tuple(args), span, False))
 
     def interp(self, c):
         return S.InterpItem(str(c[0]), _sp(c[0]))
@@ -722,11 +732,20 @@ def _table_key(grammar: str) -> bytes:
     return b"\0".join((head, lark_init, own, grammar.encode()))
 
 
+def _tree_tag() -> str:
+    """A short tag of where this module lives (FNV-1a of its path): two checkouts sharing one cache
+    folder keep a table each, where one file would be rebuilt by each of them in turn."""
+    h = 2166136261
+    for b in __file__.encode():
+        h = ((h ^ b) * 16777619) & 0xFFFFFFFF
+    return f"{h:08x}"
+
+
 def _stored_description() -> dict:
     grammar = _grammar_text()
     key = _table_key(grammar)
     py = "".join(map(str, sys.version_info[:2]))
-    path = os.path.join(_cache_folder(), f"table-py{py}.marshal")
+    path = os.path.join(_cache_folder(), f"table-py{py}-{_tree_tag()}.marshal")
     try:
         with open(path, "rb") as f:
             stored = marshal.load(f)

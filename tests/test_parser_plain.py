@@ -122,13 +122,29 @@ def test_plain_pass_equals_lark_on_any_text(text):
 
 _COMPILE = "from fdd_lang import compile_text; print(compile_text('sphere s radius 1').ok)"
 _LARK_LOADED = "import sys; print('lark' in sys.modules)"
-_CACHES = ["grammar-py{0}{1}-lark{2}.lark-cache", "table-py{0}{1}.marshal"]
+_CACHES = ["grammar-py{0}{1}-lark{2}.lark-cache", "table-py{0}{1}-{3}.marshal"]
 
 
 def _cache_names() -> list[str]:
     import lark
 
-    return sorted(n.format(*sys.version_info[:2], lark.__version__) for n in _CACHES)
+    from fdd_lang.parser import _tree_tag
+
+    return sorted(n.format(*sys.version_info[:2], lark.__version__, _tree_tag()) for n in _CACHES)
+
+
+def test_two_checkouts_keep_a_table_each():
+    """One cache folder, two trees (a worktree and the main checkout): one file would be rebuilt by
+    each in turn, every process paying Lark's import and the table's rebuild."""
+    import fdd_lang.parser as P
+
+    here = P._tree_tag()
+    try:
+        P.__file__, saved = "/elsewhere/fdd_lang/parser.py", P.__file__
+        other = P._tree_tag()
+    finally:
+        P.__file__ = saved
+    assert here != other and len(here) == 8 and P._tree_tag() == here
 
 
 def test_the_compiled_grammar_and_table_are_cached_in_the_user_cache_folder(tmp_path):

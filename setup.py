@@ -1,7 +1,9 @@
 """The compiled parts of fdd (everything else is in pyproject.toml): built by `pip install -e .`,
-which `make setup` runs, so nothing is compiled when a render runs (docs/render.md, "Kernels").
+which `make setup` runs, so nothing is compiled when a scene is parsed or rendered
+(docs/render.md "Kernels", docs/frontend.md).
 
-EXTENSIONS is the list to extend with another C extension."""
+Each C extension is one entry of EXTENSIONS, with its own flags. No -march=native anywhere: the
+modules must run on any machine of the architecture they were built for."""
 
 from __future__ import annotations
 
@@ -17,20 +19,26 @@ assert _spec is not None and _spec.loader is not None
 kernel_sources = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(kernel_sources)
 
-#: -O3; no -ffast-math (the kernel relies on inf and NaN comparisons), no -march=native (CI machines
-#: differ); -fno-math-errno only drops errno writes (sqrt inlines), it changes no value.
-C_FLAGS = ["-O3", "-std=gnu11", "-fno-math-errno", "-Wall", "-Wextra", "-Wno-unused-parameter", "-pthread"]
+#: The render kernel: -O3; no -ffast-math (the kernel relies on inf and NaN comparisons);
+#: -fno-math-errno only drops errno writes (sqrt inlines), it changes no value.
+KERNEL_FLAGS = ["-O3", "-std=gnu11", "-fno-math-errno", "-Wall", "-Wextra", "-Wno-unused-parameter", "-pthread"]
+
+#: The front end's token loop (docs/frontend.md).
+PARSER_FLAGS = ["-O2", "-std=c11", "-Wall", "-Wno-missing-field-initializers"]
 
 EXTENSIONS = [
+    # fdd_engine/render/phong.py: the ray tracer, one file per kind in fdd_engine/shapes/*.c
     Extension(
         "fdd_engine.render._kernel",
         sources=["fdd_engine/render/kernel.c"],
         depends=[p.relative_to(_HERE).as_posix() for p in kernel_sources.sources(_HERE / "fdd_engine")],
         define_macros=[("FDD_KERNEL_SOURCES", f'"{kernel_sources.digest(_HERE / "fdd_engine")}"')],
-        extra_compile_args=C_FLAGS,
+        extra_compile_args=KERNEL_FLAGS,
         extra_link_args=["-pthread"],
         libraries=["m"],
     ),
+    # fdd_lang/parser.py: token conversion and the plain LALR pass
+    Extension("fdd_lang.native._cparse", ["fdd_lang/native/_cparse.c"], extra_compile_args=PARSER_FLAGS),
 ]
 
 setup(ext_modules=EXTENSIONS)

@@ -29,6 +29,7 @@ import marshal
 import os
 import re
 import sys
+from array import array
 from functools import partial
 from typing import TYPE_CHECKING, Any, NamedTuple
 
@@ -37,22 +38,21 @@ from fdd_lang import syntax as S
 from fdd_lang.expr import hint
 from fdd_lang.keywords import CLASSIC_KEYWORDS, EXTENDED_KEYWORDS, STATEMENT_WORDS
 from fdd_lang.lexer import (
-    BAD,
     COMMENT,
-    DOTDOT,
-    DOTTED,
     HEADER_PREFIX,
-    NUMBER,
-    PUNCT,
-    STRING,
-    USTRING,
     WORD,
+    LineScan,
     LineTok,
 )
+from fdd_lang.native import cparse as _cparse
 from fdd_lang.syntax import RSpan
 
 if TYPE_CHECKING:
     from lark import Lark
+
+    from fdd_lang.statements import Stmt
+
+
 
 # --------------------------------------------------------------------------- token classification
 
@@ -184,6 +184,10 @@ def _new_token(ttype: str, text: str, line: int, col: int, end_line: int, end_co
     return t
 
 
+_MISS = object()  # the plain pass's answer to a statement its table rejects
+_cparse.configure(Token, HEADER_PREFIX, _MISS)
+
+
 # --------------------------------------------------------------------------- results
 
 
@@ -198,64 +202,13 @@ class ParsedStatement(NamedTuple):
 
 
 def convert(rel_tokens: list[tuple[int, LineTok]], classic: bool) -> tuple[list[Token], list[Diag], set[int]]:
-    """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here."""
-    types = _CLASSIC_TYPES if classic else _EXTENDED_TYPES
-    punct_types = _PUNCT_TYPES
-    interp = _INTERP_RE.match
-    str_new = _str_new
-    out: list[Token] = []
-    append = out.append
-    diags: list[Diag] = []
-    tainted: set[int] = set()
-    n = len(rel_tokens)
-    i = 0
-    last_bad: tuple[int, int] | None = None
-    while i < n:
-        line, (kind, text, col, end) = rel_tokens[i]
-        i += 1
-        if kind is NUMBER:
-            ttype = "NUMBER"
-        elif kind is PUNCT:
-            ttype = punct_types[text]
-            if classic and (text == "-" or text == "+") and i < n:
-                nline, ntok = rel_tokens[i]
-                if ntok.kind is NUMBER and nline == line and ntok.col == end:
-                    i += 1
-                    ttype, text, end = "NUMBER", (text + ntok.text if text == "-" else ntok.text), ntok.end
-        elif kind is WORD:
-            ttype = types.get(text) or ("INTERP" if interp(text) else "NAME")
-        elif kind is COMMENT:
-            continue
-        elif kind is BAD:
-            diags.append(("E102", f"unexpected character {text!r}", (line, col, line, end)))
-            if out and out[-1].line == line and out[-1].end_column == col:
-                tainted.add(len(out) - 1)
-            last_bad = (line, end)
-            continue
-        elif kind is STRING:
-            ttype, text = "STRING", text[1:-1]
-        elif kind is USTRING:
-            diags.append(("E104", "unterminated string: missing closing '\"'", (line, col, line, end)))
-            ttype, text = "STRING", text[1:]
-            tainted.add(len(out))
-        elif kind is DOTTED:
-            ttype = "HEADER" if text.startswith(HEADER_PREFIX) else "DOTTED"
-        elif kind is DOTDOT:
-            ttype = "DOTDOT"
-        else:
-            raise ValueError(f"unknown token kind {kind!r}")
-        t = str_new(Token, text)  # _new_token, inlined: this runs for every token of a file
-        t.type = ttype
-        t.line = t.end_line = line
-        t.column = col
-        t.end_column = end
-        append(t)
-        if last_bad is not None:
-            if last_bad == (line, col):
-                tainted.add(len(out) - 1)
-            last_bad = None
-    return out, diags, tainted
+    """Raw line tokens -> grammar tokens; lexical errors (E102, E104) reported here.
 
+    Words become keywords of the statement's dialect, `C<digits>` INTERP, other words NAME; in a
+    classic statement a sign touching the number after it is part of that number. The work is done
+    in C (fdd_lang/native/_cparse.c: this runs for every token of a file); the recovery path and
+    the plain pass read the same tokens."""
+    return _cparse.convert(rel_tokens, classic, _CLASSIC_TYPES if classic else _EXTENDED_TYPES, _PUNCT_TYPES)
 
 
 # --------------------------------------------------------------------------- tree building
@@ -268,8 +221,14 @@ def _sp(t: Any) -> RSpan:
 
 
 def _j(a: Any, b: Any) -> RSpan:
-    sa, sb = _sp(a), _sp(b)
-    return (sa[0], sa[1], sb[2], sb[3])
+    if isinstance(a, Token):
+        l0, c0 = a.line, a.column
+    else:
+        l0, c0 = a.span[:2]
+    if isinstance(b, Token):
+        return (l0, c0, b.end_line, b.end_column)
+    sb = b.span
+    return (l0, c0, sb[2], sb[3])
 
 
 _tuple = tuple.__new__  # a syntax node (a NamedTuple) without its Python-level __new__, in hot callbacks
@@ -321,6 +280,27 @@ def _curve_decl(kind: str, c: list) -> S.CurveDecl:
     return S.CurveDecl(kind, str(name), _sp(name), str(shape), _sp(shape), degree, parent, tuple(points),
                        tuple(blocks), times, times_span, _j(kw, c[-1]))
 
+
+
+class _TokenNode:
+    """A callback that makes the node of one token: `node(value(token), its span)` (`num`, `var`).
+
+    Lark's parser calls it; the C loop, which meets these for a third of all tokens, builds the same
+    tuple itself from `node` and `value` (`_rule`), without a call into Python."""
+
+    __slots__ = ("node", "value", "__name__")
+
+    def __init__(self, node: type, value: type) -> None:
+        if value is not float and value is not str:
+            raise ValueError(f"a token node takes float or str of its token, not {value!r}")
+        self.node, self.value = node, value
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.__name__ = name  # the rule it builds (what `_spec` looks the callback up by)
+
+    def __call__(self, c: list) -> tuple:
+        t = c[0]
+        return _tuple(self.node, (self.value(t), (t.line, t.column, t.end_line, t.end_column)))
 
 
 class _Build:
@@ -468,9 +448,10 @@ class _Build:
         if isinstance(c[k], Token) and c[k].type == "DOTDOT":
             tb = c[k + 1]
             k += 2
-        colon = c[k]
+        first = c[0]  # the `at` token
         items = tuple(c[k + 1 :])
-        return S.State(ta, tb, items, _j(c[0], items[-1] if items else colon))
+        end = items[-1].span if items else _sp(c[k])  # the last item, else the colon
+        return _tuple(S.State, (ta, tb, items, (first.line, first.column, end[2], end[3])))
 
     surf_state = param_state = at_state
 
@@ -484,10 +465,13 @@ class _Build:
         return S.DisItem(str(name), _sp(name), None, _j(c[0], name))
 
     def dis_call(self, c):
-        k = 1 if c[0].type == "D" else 0
+        first, last = c[0], c[-1]  # tokens: `d` or the name, and `)`
+        k = 1 if first.type == "D" else 0
         name = c[k]
         args = c[k + 2] if len(c) > k + 3 else ()
-        return S.DisItem(str(name), _sp(name), tuple(args), _j(c[0], c[-1]))
+        gen_span = (name.line, name.column, name.end_line, name.end_column)
+        span = (first.line, first.column, last.end_line, last.end_column)
+        return _tuple(S.DisItem, (str(name), gen_span, tuple(args), span, False))
 
     def interp(self, c):
         return S.InterpItem(str(c[0]), _sp(c[0]))
@@ -529,13 +513,8 @@ class _Build:
     def unop(self, c):
         return S.UnOp(str(c[0]), c[1], _j(c[0], c[1]))
 
-    def num(self, c):
-        t = c[0]
-        return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
-
-    def var(self, c):
-        t = c[0]
-        return _tuple(S.Var, (str(t), (t.line, t.column, t.end_line, t.end_column)))
+    num = _TokenNode(S.Num, float)
+    var = _TokenNode(S.Var, str)
 
     def call(self, c):
         args = c[2] if len(c) == 4 else ()
@@ -549,7 +528,7 @@ class _Build:
         return _tuple(S.Vector, ((c[1], c[3], c[5]), (a.line, a.column, b.end_line, b.end_column)))
 
     def args(self, c):
-        return tuple(x for x in c if not isinstance(x, Token) or x.type != "COMMA")
+        return tuple(c[::2])  # `expr (COMMA expr)*`: the values and the commas alternate
 
 
 _BUILD = _Build()
@@ -639,21 +618,20 @@ def _cache_file() -> str:
 
 # --------------------------------------------------------------------------- the plain LALR pass
 
-# Lark's own table and callbacks, recoded once for a tight loop: per state a dict from a terminal or
-# nonterminal name to the next state (int: a shift or goto), a reduction (tuple: size, callback,
-# left-hand side) or a folded run of pass-through reductions (_Fold).
+# Lark's own table and callbacks, recoded once into arrays for the C loop (`_cparse.Table`): per
+# state and symbol (terminal or nonterminal) the next state (a shift or goto) or the rule to reduce
+# by; per rule its size, left-hand side and what its reduction does.
 #
-# The callbacks do what Lark's tree builder does for an LALR parser without placeholders (lark's
+# A reduction does what Lark's tree builder does for an LALR parser without placeholders (lark's
 # parse_tree_builder: ChildFilterLALR_NoPlaceholders, ExpandSingleChild, the transformer's method),
 # without the layers of wrapper objects: a rule whose name starts with `_` (`_dis_name`, and the
 # `__x_star_n` rules Lark makes for `x*`) yields the plain list of its children, which the rule
-# using it splices in where Lark would splice the children of a Tree.
+# using it splices in where Lark would splice the children of a Tree; then the rule's callback
+# (the `_Build` method Lark's parser calls too) builds the node.
 #
 # A `?rule` with one symbol on its right (`?sum: product`, the expression ladder) passes its child
-# through unchanged and only moves the top state: with the state below it fixed, a run of them ends in
-# a state that depends on nothing else, so the run is walked once per (state, lookahead, state
-# below) and looked up after that.
-_Table = tuple[list[dict[str, Any]], int, int]
+# through unchanged and only moves the top state (no callback, no list).
+_Table = Any  # _cparse.Table
 _TABLE: _Table | None = None
 _TABLE_GENERATION = -1  # the kind table's generation _TABLE was made for
 _TABLE_FORMAT = 1  # of the stored table (`_describe`)
@@ -694,8 +672,15 @@ def _tree(name: str, children: list) -> Any:
     return Tree(name, children)
 
 
-def _callback(spec: tuple, size: int, transformer: Any) -> Any:
-    """One rule's callback (see `_spec`) as one function of the (fresh) list of its children."""
+# how the C loop reduces by a rule (`fdd_lang/native/_cparse.c`, enum of the same order)
+_PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER, _TOKEN_FLOAT, _TOKEN_STR = range(8)
+
+
+def _rule(spec: tuple | None, size: int, lhs: int, transformer: Any) -> tuple:
+    """One rule's reduction (see `_spec`) for `_cparse.Table`: (size, lhs symbol, mode, callback or
+    None, expand1, children to splice right to left, (index, splice) per kept child)."""
+    if spec is None:
+        return (size, lhs, _PASS, None, False, (), ())
     builder, expand1, to_include = spec
     build: Any
     if builder is None:
@@ -703,82 +688,25 @@ def _callback(spec: tuple, size: int, transformer: Any) -> Any:
     elif builder[0] == "m":
         build = getattr(transformer, builder[1])
     elif builder[0] == "d":
-        default, rule = transformer.__default__, builder[1]
-        build = lambda c: default(rule, c, None)  # noqa: E731
+        default, name = transformer.__default__, builder[1]
+        build = lambda c: default(name, c, None)  # noqa: E731
     elif builder[0] == "t":
         build = partial(_tree, builder[1])
     else:
         raise ValueError(f"unknown callback builder {builder!r}")
+    if isinstance(build, _TokenNode):  # the node of one token, built in C
+        if to_include is not None or expand1 or size != 1:
+            raise ValueError(f"{build.__name__}: a token node's rule must have one symbol, kept")
+        return (size, lhs, _TOKEN_FLOAT if build.value is float else _TOKEN_STR, build.node, False, (), ())
     if to_include is None:
-        if build is None:
-            return list  # already a fresh list: a copy keeps that promise for the caller that splices it
-        if expand1:
-            return lambda c: c[0] if len(c) == 1 else build(c)
-        return build
+        return (size, lhs, _LIST if build is None else _BUILD_NODE, build, expand1, (), ())
+    to_include = tuple((int(i), bool(x)) for i, x in to_include)
     if to_include == ((0, True), (1, False)) and build is None:  # `x*` growing on the left
-
-        def grow(c: list) -> list:
-            items = c[0]
-            items.append(c[1])
-            return items
-
-        return grow
+        return (size, lhs, _GROW, None, False, (), ())
     if [i for i, _ in to_include] == list(range(size)):  # every child kept: splice in place
-        expanded = [i for i, x in to_include if x][::-1]  # right to left, so earlier indices stay put
-
-        def select(c: list) -> list:
-            for k in expanded:
-                c[k : k + 1] = c[k]
-            return c
-
-    else:  # some children dropped (anonymous tokens such as "foo" in a rule, none today)
-
-        def select(c: list) -> list:
-            out: list = []
-            for i, x in to_include:
-                if x:
-                    out.extend(c[i])
-                else:
-                    out.append(c[i])
-            return out
-
-    def filtered(c: list) -> Any:
-        c = select(c)
-        if build is None:
-            return c
-        if expand1 and len(c) == 1:
-            return c[0]
-        return build(c)
-
-    return filtered
-
-
-class _ShiftReduce(tuple):
-    """A shift into a state whose only action is one reduction of one symbol (`atom: NUMBER -> num`,
-    a name, a keyword): (callback, left-hand side), done at once. Reducing before looking at the
-    next token is LR's default reduction: it changes no parse, and a wrong next token is still
-    rejected before it is shifted (in the state the reduction leads to)."""
-
-    __slots__ = ()
-
-
-class _Fold(dict):
-    """A run of pass-through reductions from one state on one lookahead: maps the state below to the
-    state the run ends in, each entry worked out the first time it is needed."""
-
-    __slots__ = ("states", "lhs", "lookahead")
-
-    def __init__(self, states: list[dict[str, Any]], lhs: str, lookahead: str) -> None:
-        super().__init__()
-        self.states, self.lhs, self.lookahead = states, lhs, lookahead
-
-    def __missing__(self, below: int) -> int:
-        states = self.states
-        top = states[below][self.lhs]
-        while (act := states[top].get(self.lookahead)).__class__ is _Fold:
-            top = states[below][act.lhs]
-        self[below] = top
-        return top
+        expanded = tuple(i for i, x in to_include if x)[::-1]  # right to left: earlier indices stay put
+        return (size, lhs, _SELECT, build, expand1, expanded, ())
+    return (size, lhs, _FILTER, build, expand1, (), to_include)  # some children dropped (none today)
 
 
 def _table() -> _Table:
@@ -804,11 +732,20 @@ def _table_key(grammar: str) -> bytes:
     return b"\0".join((head, lark_init, own, grammar.encode()))
 
 
+def _tree_tag() -> str:
+    """A short tag of where this module lives (FNV-1a of its path): two checkouts sharing one cache
+    folder keep a table each, where one file would be rebuilt by each of them in turn."""
+    h = 2166136261
+    for b in __file__.encode():
+        h = ((h ^ b) * 16777619) & 0xFFFFFFFF
+    return f"{h:08x}"
+
+
 def _stored_description() -> dict:
     grammar = _grammar_text()
     key = _table_key(grammar)
     py = "".join(map(str, sys.version_info[:2]))
-    path = os.path.join(_cache_folder(), f"table-py{py}.marshal")
+    path = os.path.join(_cache_folder(), f"table-py{py}-{_tree_tag()}.marshal")
     try:
         with open(path, "rb") as f:
             stored = marshal.load(f)
@@ -859,95 +796,30 @@ def _describe(parser: Lark, start: str = "start") -> dict:
 
 
 def _load_table(data: dict, transformer: Any) -> _Table:
-    """The plain pass's table from `_describe`'s data: reductions become (size, callback, lhs) and
-    pass-through runs `_Fold`s."""
-    rules = data["rules"]
-    ops = [
-        None if spec is None else (size, _callback(spec, size, transformer), lhs) for size, lhs, spec in rules
-    ]
-    states: list[dict[str, Any]] = []
-    for acts in data["states"]:
-        recoded: dict[str, Any] = {}
+    """The C loop's table from `_describe`'s data: symbols numbered, actions one array."""
+    rules, states = data["rules"], data["states"]
+    symbols: dict[str, int] = {"$END": 0}
+    for _, lhs, _ in rules:
+        symbols.setdefault(lhs, len(symbols))
+    for acts in states:
+        for name in acts:
+            symbols.setdefault(name, len(symbols))
+    nsyms = len(symbols)
+    actions = array("i", bytes(4 * len(states) * nsyms))
+    for k, acts in enumerate(states):
+        row = k * nsyms
         for name, a in acts.items():
-            if a >= 0:
-                recoded[name] = a
-            else:
-                op = ops[-1 - a]
-                recoded[name] = _Fold(states, rules[-1 - a][1], name) if op is None else op
-        states.append(recoded)
-    nonterminals = {lhs for _, lhs, _ in rules}  # whose entries are gotos, not shifts
-    for recoded in states:
-        for name, a in recoded.items():
-            if a.__class__ is int and name not in nonterminals:
-                there = list(states[a].values())
-                op = there[0] if there else None
-                if op.__class__ is tuple and op[0] == 1 and all(x is op for x in there):
-                    recoded[name] = _ShiftReduce((op[1], op[2]))
-    return (states, data["start"], data["end"])
+            actions[row + symbols[name]] = a + 1 if a >= 0 else a  # 0 is "no action"
+    recoded = [_rule(spec, size, symbols[lhs], transformer) for size, lhs, spec in rules]
+    return _cparse.Table(len(states), nsyms, actions.tobytes(), recoded, symbols, data["start"], data["end"],
+                         symbols["$END"])
 
 
 def _parse_plain(tokens: list[Token], table: _Table | None = None) -> Any:
     """Lark's LALR parse of a statement without recovery (the same reductions and callbacks as Lark's
-    parser, in one loop); `_MISS` at the first token the table rejects. `table`: another grammar's
-    (tests), else the FDD grammar's."""
-    states, top, end = table or _table()
-    ss = [top]  # the state stack; `top` is its last entry
-    vs: list[Any] = []
-    push_state, push_value = ss.append, vs.append
-    for tok in tokens:
-        ttype = tok.type
-        while True:
-            act = states[top].get(ttype)
-            cls = act.__class__
-            if cls is int:
-                push_state(act)
-                push_value(tok)
-                top = act
-                break
-            if cls is _Fold:
-                top = ss[-1] = act[ss[-2]]
-                continue
-            if cls is _ShiftReduce:
-                fn, lhs = act
-                push_value(fn([tok]))
-                top = states[top][lhs]
-                push_state(top)
-                break
-            if act is None:
-                return _MISS
-            size, fn, lhs = act
-            if size:
-                c = vs[-size:]
-                del ss[-size:]
-                del vs[-size:]
-            else:
-                c = []
-            push_value(fn(c))
-            top = states[ss[-1]][lhs]
-            push_state(top)
-    while True:  # the end of the statement: reduce until the start symbol is shifted
-        act = states[top].get("$END")
-        cls = act.__class__
-        if cls is _Fold:
-            top = ss[-1] = act[ss[-2]]
-            continue
-        if act is None or cls is int:
-            return _MISS
-        size, fn, lhs = act
-        if size:
-            c = vs[-size:]
-            del ss[-size:]
-            del vs[-size:]
-        else:
-            c = []
-        push_value(fn(c))
-        top = states[ss[-1]][lhs]
-        push_state(top)
-        if top == end:
-            return vs[-1]
-
-
-_MISS = object()
+    parser, in C); `_MISS` at the first token the table rejects. `table`: another grammar's (tests),
+    else the FDD grammar's."""
+    return (table or _table()).parse(tokens)
 
 
 # --------------------------------------------------------------------------- recovery
@@ -1136,11 +1008,26 @@ def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True)
     first = next((t for _, t in rel_tokens if t.kind is not COMMENT), None)
     classic = first is not None and first.kind is WORD and first.text == "NEW"
     tokens, lex_diags, tainted = convert(rel_tokens, classic)
+    return _parse_converted(tokens, lex_diags, tainted, classic, fast)
+
+
+def parse_statement_at(scans: list[LineScan], st: Stmt, *, fast: bool = True) -> ParsedStatement:
+    """`parse_statement` of the statement `st` of a file's line scans, its tokens read from them in C
+    (what `statements.statement_tokens` and `convert` do, without the pairs between them)."""
+    tokens, lex_diags, tainted, classic = _cparse.convert_range(
+        scans, st.line, st.index, st.end_line, st.end_index, _CLASSIC_TYPES, _EXTENDED_TYPES, _PUNCT_TYPES
+    )
+    return _parse_converted(tokens, lex_diags, tainted, classic, fast)
+
+
+def _parse_converted(
+    tokens: list[Token], lex_diags: list[Diag], tainted: set[int], classic: bool, fast: bool
+) -> ParsedStatement:
     if not tokens:
         return ParsedStatement(None, tuple(lex_diags), None, None)
     try:
         if fast:  # a well-formed statement needs no recovery: one plain pass, else the careful one
-            node = _parse_plain(tokens)
+            node = _table().parse(tokens)
             if node is not _MISS:
                 return ParsedStatement(node, tuple(lex_diags), None, None)
         return parse_tokens(tokens, classic, lex_diags, tainted)

@@ -83,9 +83,11 @@ class CheckCache:
     duration, so their results are reused while the same object (identity: lowering reuses the
     objects of unchanged statements) is in the scene. Its *reference checks* read the objects its
     names resolve to as well, so they are reused while those resolve to the same declarations.
-    `moved` maps id(object) -> (the object of the last version it is a copy of, lines it moved
-    down, renamed): lowering fills it for statements that only moved, and their results are reused
-    shifted. A renamed copy (a classic auto name whose number changed) reuses only an empty result:
+    `moved` maps id(object) -> (the object of the last version it is a copy of, or itself, lines
+    it moved down, renamed): lowering fills it for statements that only moved (their objects are
+    reused as they are: their spans move with their statement's anchor, span.AnchoredSpan), and
+    their results are reused, shifted where a span is plain; a result whose message names a line
+    is computed again. A renamed copy (a classic auto name whose number changed) reuses only an empty result:
     an object check may name the object in its messages, and must not read the name otherwise.
     The causality graph's cycles are reused while the graph is equal. Everything else (names,
     cuts, settings, unused keys, picture files) is re-checked on every call: one pass, cheap.
@@ -223,10 +225,11 @@ class _Checker:
         """The object checks of `obj`: reused, shifted from the copy it moved from, or run."""
         i = id(obj)
         hit = new.get(i) or old.get(i)
-        if hit is not None and hit.obj is obj and hit.duration == self.duration:
+        moved = self.cache.moved.get(i)
+        if (hit is not None and hit.obj is obj and hit.duration == self.duration
+                and not (hit.positional and moved is not None and moved[1])):
             new[i] = hit
             return hit
-        moved = self.cache.moved.get(i)
         if moved is not None:
             src, lines, renamed = moved
             j = id(src)
@@ -255,10 +258,11 @@ class _Checker:
         targets = tuple(first.get(n) or self.lower.get(n.lower()) for n in names)
         i = id(obj)
         hit = new.get(i) or old.get(i)
-        if hit is not None and hit.obj is obj and _same(hit.targets, targets):
+        moved = self.cache.moved.get(i)
+        if (hit is not None and hit.obj is obj and _same(hit.targets, targets)
+                and not (hit.positional and moved is not None and moved[1])):
             new[i] = hit
             return hit
-        moved = self.cache.moved.get(i)
         if moved is not None and not moved[2]:  # renamed: `used` compares names with its own
             src, lines, _ = moved
             j = id(src)

@@ -19,7 +19,7 @@ from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
-from fdd_lang.span import Pos, Span, shifted
+from fdd_lang.span import Anchor, AnchoredSpan, Span, replaced, shifted
 from fdd_lang.syntax import RSpan
 
 
@@ -79,12 +79,12 @@ class Lowering:
         self.base = 0
         self.base_dir = ""
         self.damage: tuple[int, int] | None = None
+        self.anchor = Anchor(0)  # the statement's first line, which its spans count from
 
     # ----------------------------------------------------------------- plumbing
 
     def span(self, r: RSpan) -> Span:
-        b = self.base
-        return Span(self.file, Pos(r[0] + b, r[1]), Pos(r[2] + b, r[3]))
+        return AnchoredSpan(self.file, self.anchor, r[0], r[1], r[2], r[3])
 
     def err(self, code: str, message: str, r: RSpan) -> None:
         d = self.damage
@@ -146,6 +146,7 @@ class Lowering:
             self.file = src.file
             self.base_dir = src.base_dir
             self.base = unit.line
+            self.anchor = Anchor(unit.line)
             self.damage = unit.damage
             node = unit.node
             t = type(node)
@@ -179,11 +180,13 @@ class Lowering:
     def cached_object(self, node: S.Statement, unit: Unit) -> None:
         """Lower an object statement, or reuse its objects and diagnostics from the last update.
 
-        The key holds no line: a statement that only moved is reused with its spans shifted
-        (span.shifted). Nor does it hold a classic statement's auto-name index: a classic object
-        whose number changed (a classic line was inserted above it) is reused renamed, when its
-        statement had no diagnostic (a message may name the object). `moved` records each copy's
-        original, for the checks' cache.
+        The key holds no line: a statement that only moved is reused as it is, its anchor set to
+        its new line (its spans count from it: span.AnchoredSpan). Nor does it hold a classic
+        statement's auto-name index: a classic object whose number changed (a classic line was
+        inserted above it) is reused renamed, when its statement had no diagnostic (a message may
+        name the object). `moved` records each moved or renamed object's original, for the checks'
+        cache. The same statement text twice in one version is lowered again the second time (one
+        anchor is one place).
         """
         n: int | None = None
         if type(node) is S.ClassicNew:
@@ -193,31 +196,32 @@ class Lowering:
             key = (self.file, unit.key, None, kind)
         else:
             key = (self.file, unit.key, self.env)
-        hit = self.new_cache.get(key) or self.old_cache.get(key)
+        hit = None if key in self.new_cache else self.old_cache.get(key)
         if hit is not None and hit[3] != n and hit[1]:
             hit = None
         if hit is None:
             n_obj, n_diag = len(self.objects), len(self.diags)
             self.guarded(node)
             self.lowered += 1
-            hit = (tuple(self.objects[n_obj:]), tuple(self.diags[n_diag:]), unit.line, n)
+            hit = (tuple(self.objects[n_obj:]), tuple(self.diags[n_diag:]), unit.line, n, self.anchor)
         else:
             lines = unit.line - hit[2]
             renamed = hit[3] != n
             objs = hit[0]
             if lines or renamed:
+                hit[4].line = unit.line
                 copies = []
                 taken: dict[str, int] = {}  # auto names this statement gave so far, by kind
                 for o in objs:
-                    c = shifted(o, lines)
+                    c = o
                     if renamed and o.auto_named:
                         i = taken[o.kind] = taken.get(o.kind, 0) + 1
                         prefix = kinds.by_name(o.kind).prefix
-                        c = replace(c, name=f"{prefix}_{self.auto_count.get(o.kind, 0) + i}")
+                        c = replaced(c, name=f"{prefix}_{self.auto_count.get(o.kind, 0) + i}")
                     self.moved[id(c)] = (o, lines, renamed)
                     copies.append(c)
                 objs = tuple(copies)
-                hit = (objs, tuple(shifted(d, lines) for d in hit[1]), unit.line, n)
+                hit = (objs, tuple(shifted(d, lines) for d in hit[1]), unit.line, n, hit[4])
             for o in objs:
                 if o.auto_named:
                     self.auto_count[o.kind] = self.auto_count.get(o.kind, 0) + 1
@@ -282,7 +286,7 @@ class Lowering:
 
     def include(self, node: S.Include) -> None:
         path = os.path.normpath(os.path.join(self.base_dir, node.path))
-        here = (self.file, self.base, self.base_dir, self.damage)
+        here = (self.file, self.base, self.base_dir, self.damage, self.anchor)
         if path in self.active:
             self.err("E402", f"include cycle: '{node.path}' is already being included", node.path_span)
             return
@@ -305,7 +309,7 @@ class Lowering:
             self.err("E401", f"include file not found: '{node.path}' ({reason})", node.path_span)
             return
         self.lower_file(src, path)
-        self.file, self.base, self.base_dir, self.damage = here
+        self.file, self.base, self.base_dir, self.damage, self.anchor = here
 
     def cut(self, node: S.CutDecl) -> None:
         t = self.number(node.time)

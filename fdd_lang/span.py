@@ -61,6 +61,15 @@ class Span:
     start: Pos
     end: Pos
 
+    def __eq__(self, other: object) -> bool:
+        """By place, whichever class holds it (an AnchoredSpan equals the plain Span of its place)."""
+        if not isinstance(other, Span):
+            return NotImplemented
+        return self.file == other.file and self.start == other.start and self.end == other.end
+
+    def __hash__(self) -> int:
+        return hash((self.file, self.start, self.end))
+
     @staticmethod
     def of(file: str, line: int, col: int, end_line: int, end_col: int) -> Span:
         return Span(file, Pos(line, col), Pos(end_line, end_col))
@@ -86,9 +95,78 @@ class Span:
 NO_SPAN = Span("", Pos(0, 0), Pos(0, 0))
 
 
+class Anchor:
+    """The first line of one lowered statement, which the spans of its IR count their lines from.
+
+    Lowering gives every statement one anchor; when an edit only moves a statement (lines inserted
+    or deleted above it), the incremental compiler reuses the statement's objects as they are and
+    sets its anchor's `line`: one assignment per moved statement instead of a new copy of every
+    span in it. The objects of the previous version share the anchor, so they read the new lines
+    from then on (the previous version is superseded; nothing compares the two).
+    """
+
+    __slots__ = ("line",)
+
+    def __init__(self, line: int) -> None:
+        self.line = line
+
+    def __repr__(self) -> str:
+        return f"Anchor({self.line})"
+
+
+class AnchoredSpan(Span):
+    """A span whose lines count from its statement's `Anchor`; `start` and `end` are resolved on
+    each read, so a moved statement's spans move with its anchor. Equal to (and hashed like) the
+    plain Span of the same place; pickles as that plain Span (a copy is the span itself). Never
+    shifted by `shifted`: it moves with its anchor."""
+
+    __slots__ = ("anchor", "l0", "c0", "l1", "c1")
+
+    def __init__(self, file: str, anchor: Anchor, l0: int, c0: int, l1: int, c1: int) -> None:
+        _set_file(self, file)
+        _set_anchor(self, anchor)
+        _set_l0(self, l0)
+        _set_c0(self, c0)
+        _set_l1(self, l1)
+        _set_c1(self, c1)
+
+    @property  # type: ignore[override]
+    def start(self) -> Pos:
+        return Pos(self.anchor.line + self.l0, self.c0)
+
+    @property  # type: ignore[override]
+    def end(self) -> Pos:
+        return Pos(self.anchor.line + self.l1, self.c1)
+
+    def plain(self) -> Span:
+        """The same place as a plain (absolute) Span, which no later move changes."""
+        return Span(self.file, self.start, self.end)
+
+    def __reduce__(self) -> tuple:
+        return (Span, (self.file, self.start, self.end))
+
+    def __copy__(self) -> AnchoredSpan:
+        return self
+
+    def __deepcopy__(self, memo: dict) -> AnchoredSpan:
+        return self
+
+    def __repr__(self) -> str:
+        return f"Span(file={self.file!r}, start={self.start!r}, end={self.end!r})"
+
+
+_set_file = Span.__dict__["file"].__set__
+_set_anchor = AnchoredSpan.__dict__["anchor"].__set__
+_set_l0 = AnchoredSpan.__dict__["l0"].__set__
+_set_c0 = AnchoredSpan.__dict__["c0"].__set__
+_set_l1 = AnchoredSpan.__dict__["l1"].__set__
+_set_c1 = AnchoredSpan.__dict__["c1"].__set__
+
+
 def shift_span(s: Span, lines: int) -> Span:
-    """`s` moved down by `lines`; NO_SPAN (no place at all) stays where it is."""
-    if lines == 0 or (not s.file and s == NO_SPAN):
+    """`s` moved down by `lines`; NO_SPAN (no place at all) stays where it is, and so does an
+    AnchoredSpan (it moves with its anchor)."""
+    if lines == 0 or s.__class__ is not Span or (not s.file and s == NO_SPAN):
         return s
     st, en = s.start, s.end
     return Span(s.file, Pos(st.line + lines, st.character), Pos(en.line + lines, en.character))
@@ -100,6 +178,7 @@ def shift_span(s: Span, lines: int) -> Span:
 _Shift = Callable[[Any, int], Any]
 _SCALARS = (int, float, str, bool, type(None), complex, bytes)
 _SHIFTS: dict[type, _Shift | None] = {t: None for t in _SCALARS}
+_SHIFTS[AnchoredSpan] = None  # moves with its anchor
 
 
 def shifted(value: Any, lines: int) -> Any:
@@ -185,7 +264,7 @@ def _dataclass_shift(cls: type) -> _Shift | None:
             value = f"o.{name}"
         elif hint is Span:
             body += [f"    v = o.{name}",
-                     "    if v.file or v != NO_SPAN:",
+                     "    if v.__class__ is Span and (v.file or v != NO_SPAN):",
                      "        a = v.start; b = v.end",
                      "        v = Span(v.file, Pos(a.line + n, a.character), Pos(b.line + n, b.character))"]
             value = "v"
@@ -199,3 +278,31 @@ def _dataclass_shift(cls: type) -> _Shift | None:
     body.append("    return c")
     exec("\n".join(body) + "\n", env)  # noqa: S102
     return env["shift"]
+
+
+_COPIERS: dict[type, Callable[[Any, dict], Any]] = {}
+
+
+def replaced(value: Any, **changes: Any) -> Any:
+    """`dataclasses.replace` for a frozen slotted IR dataclass, without running `__init__` again.
+
+    What the incremental compiler does to a reused classic object whose auto name changed (a
+    classic line was inserted above it): one new object per later object, so it must cost no more
+    than its slots. The fields given must exist (a misspelt one raises TypeError, as `replace` does).
+    """
+    cls = value.__class__
+    f = _COPIERS.get(cls)
+    if f is None:
+        if "__slots__" not in cls.__dict__ or not is_dataclass(cls):
+            raise TypeError(f"replaced: {cls.__name__} is not a slotted dataclass")
+        names = [fl.name for fl in fields(cls)]
+        env: dict[str, Any] = {"new": object.__new__, "cls": cls, "names": frozenset(names)}
+        body = ["def copy(o, ch):", "    if not names.issuperset(ch):",
+                "        raise TypeError(f'unknown field(s) {sorted(set(ch) - names)}')", "    c = new(cls)"]
+        for name in names:
+            env[f"_s_{name}"] = cls.__dict__[name].__set__
+            body.append(f"    _s_{name}(c, ch[{name!r}] if {name!r} in ch else o.{name})")
+        body.append("    return c")
+        exec("\n".join(body) + "\n", env)  # noqa: S102
+        f = _COPIERS[cls] = env["copy"]
+    return f(value, changes)

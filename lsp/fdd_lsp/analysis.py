@@ -8,6 +8,7 @@ when they are open there (their unsaved text), from the disk otherwise.
 
 from __future__ import annotations
 
+import gc
 import os
 import threading
 from collections.abc import Callable
@@ -75,6 +76,34 @@ class Analysis:
         return build_index(self)
 
 
+class Collector:
+    """Keeps Python's cycle collector off the analyses: after each one, every object alive is moved
+    to the permanent generation (`gc.freeze`), so a full collection scans only what is new since.
+
+    Without it a full collection walks every span, state and token of every open document (about
+    0.2 s per 2,000-line document on an idle core), once per few edits (each edit leaves a few
+    thousand new long-lived objects). Frozen objects are still freed by reference counting (the
+    IR and the caches hold no cycles); only cyclic garbage made before a freeze stays, so when the
+    frozen count has grown to twice what it was after the last full collection (plus `slack`),
+    one full collection runs and the rest is frozen again: memory stays within twice the live set.
+    """
+
+    def __init__(self, slack: int = 200_000) -> None:
+        self.slack = slack
+        self.base: int | None = None  # frozen objects after the last full collection
+        self.full_collections = 0
+
+    def after_analysis(self) -> None:
+        if self.base is not None and gc.get_freeze_count() > 2 * self.base + self.slack:
+            gc.unfreeze()
+            gc.collect()
+            self.full_collections += 1
+            self.base = None
+        gc.freeze()
+        if self.base is None:
+            self.base = gc.get_freeze_count()
+
+
 @dataclass
 class _Doc:
     parser: IncrementalParser
@@ -94,6 +123,7 @@ class DocumentStore:
         #: per-version work (the hover's picture pre-warmer) follow the documents through these
         self.on_update: list[Callable[[str, Analysis], None]] = []
         self.on_close: list[Callable[[str], None]] = []
+        self.collector = Collector()
 
     def _reader(self, path: str) -> tuple[object, str] | None:
         got = self.open_texts.get(path)
@@ -126,6 +156,7 @@ class DocumentStore:
                 return doc.current
             result = p.update(text)
             doc.current = a = Analysis(uri, version, text, p.file, result, p.source, dict(p.included))
+            self.collector.after_analysis()
         for listener in self.on_update:
             listener(uri, a)
         return a

@@ -22,6 +22,7 @@ GRID: Colour = (0.26, 0.27, 0.31)
 HIGHLIGHT: Colour = (1.0, 0.72, 0.15)
 AT_BAR: Colour = (0.33, 0.58, 0.95)
 SURFACE_BAR: Colour = (0.36, 0.78, 0.48)
+PARAM_BAR: Colour = (0.72, 0.48, 0.92)  # a parameter track's states (violet)
 CUT: Colour = (0.95, 0.33, 0.36)
 AXES: tuple[Colour, Colour, Colour] = ((0.95, 0.35, 0.35), (0.4, 0.85, 0.4), (0.4, 0.6, 1.0))
 

@@ -26,6 +26,7 @@ from fdd_lsp.locate import (
     Hit,
     NumberHit,
     ObjectHit,
+    ParamTrackHit,
     StackHit,
     StateHit,
     TextureHit,
@@ -141,18 +142,39 @@ def surface_table(o: ir.Object, highlight: int | None = None) -> str:
     return "\n".join(rows)
 
 
+def _value(v: float | tuple) -> str:
+    return _vec(v) if isinstance(v, tuple) else _n(float(v))
+
+
+def param_table(tr: ir.ParamTrack, highlight: int | None = None) -> str:
+    """A parameter track (`radius { at 0: 1  at 2 .. 3: 2 C0 }`) as a Markdown table."""
+    rows = [f"| # | ta | tb | interp. | {tr.param} | va | vb |", "|---|---|---|---|---|---|---|"]
+    for i, st in enumerate(tr.states):
+        mark = f"**{i + 1}**" if i == highlight else str(i + 1)
+        rows.append(f"| {mark} | {_n(st.ta)} | {_n(st.tb)} | {st.interpolation} | {_value(st.value)} "
+                    f"| {_n(st.va)} | {_n(st.vb)} |")
+    return "\n".join(rows)
+
+
+def _param_heading(tr: ir.ParamTrack) -> str:
+    n = len(tr.states)
+    return f"**`{tr.param}`** track · {n} state{'s' if n != 1 else ''}"
+
+
 # --------------------------------------------------------------------------- pictures
 
 
 def object_pictures(scene: ir.Scene, name: str, duration: float, highlight: tuple[str, int] | None = None,
                     sizes: PictureSizes = PictureSizes()) -> tuple[Picture, ...]:
-    """The timeline strip and the path view of object `name` (`highlight`: ('at' | 'surface', i))."""
+    """The timeline strip and the path view of object `name` (`highlight`: ('at' | 'surface' |
+    'param:K', i)); the strip is taller by a row per parameter track (timeline.height_for)."""
     obj = scene.object(name)
     assert obj is not None
     hl_at = highlight[1] if highlight is not None and highlight[0] == "at" else None
     (tw, th), (pw, ph) = sizes.timeline, sizes.path
     return (
-        Picture(("timeline", name, highlight, tw, th), f"timeline of {name}", (tw, th),
+        Picture(("timeline", name, highlight, tw, th), f"timeline of {name}",
+                (tw, timeline.height_for(th, len(obj.param_tracks))),
                 lambda: timeline.strip(obj, scene.cuts, duration, highlight, width=tw, height=th)),
         Picture(("path", name, hl_at, pw, ph), f"path of {name}", (pw, ph),
                 lambda: pathview.path_view(scene, name, duration, hl_at, width=pw, height=ph).image),
@@ -211,8 +233,11 @@ def _object(scene: ir.Scene, hit: ObjectHit, duration: float, sizes: PictureSize
     lines.append(track_table(o) if o.track else "_no AT states: rests at its parent's origin_")
     if o.surface:
         lines += ["", surface_table(o)]
+    for tr in o.param_tracks:
+        lines += ["", _param_heading(tr), "", param_table(tr)]
     span = hit.word.span if hit.word is not None else None
-    caption = ("timeline 0–" + _n(duration) + " s: AT states (top), surface states, cuts (red) · "
+    params = ", parameter tracks (violet, in this order)" if o.param_tracks else ""
+    caption = ("timeline 0–" + _n(duration) + f" s: AT states (top), surface states{params}, cuts (red) · "
                "path: keys numbered, parent's axes x/y/z red/green/blue")
     return HoverContent(_md(lines), object_pictures(scene, o.name, duration, sizes=sizes), span, caption)
 
@@ -238,12 +263,18 @@ def _state(scene: ir.Scene, hit: StateHit, duration: float, sizes: PictureSizes)
     o, st = hit.obj, hit.state
     span = _span(st.span)
     times = [st.ta] if st.tb == st.ta else [st.ta, st.tb]
-    what = "state" if hit.track == "at" else "surface state"
-    head = f"**{what} {hit.index + 1} of `{o.name}`** · [{_n(st.ta)}, {_n(st.tb)}] · {st.interpolation}"
+    if isinstance(st, ir.ParamState):
+        tr = o.param_tracks[int(hit.track[6:])]
+        what = f"state {hit.index + 1} of the `{tr.param}` track of `{o.name}`"
+    else:
+        what = f"{'state' if hit.track == 'at' else 'surface state'} {hit.index + 1} of `{o.name}`"
+    head = f"**{what}** · [{_n(st.ta)}, {_n(st.tb)}] · {st.interpolation}"
     lines = [head]
     if isinstance(st, ir.ATState):
         lines.append(f"position {_position(st)} · displacements {_displacements(st)} · "
                      f"va {_n(st.va)} · vb {_n(st.vb)}")
+    elif isinstance(st, ir.ParamState):
+        lines.append(f"{tr.param} {_value(st.value)} · va {_n(st.va)} · vb {_n(st.vb)}")
     else:
         lines.append(_surface_what(st))
     lines += ["", _world_rows(scene, o, times)]
@@ -251,6 +282,23 @@ def _state(scene: ir.Scene, hit: StateHit, duration: float, sizes: PictureSizes)
     pics.append(object_pictures(scene, o.name, duration, (hit.track, hit.index), sizes)[0])
     caption = f"`{o.name}` highlighted, from the active camera · timeline: this state highlighted"
     return HoverContent(_md(lines), tuple(pics), span, caption)
+
+
+def _param_track(scene: ir.Scene, hit: ParamTrackHit, duration: float, sizes: PictureSizes) -> HoverContent:
+    """A parameter track's name: the track as a table; an object's also its timeline strip (the
+    track's row among the others)."""
+    tr, o = hit.track, hit.obj
+    owner = f"of `{o.name}`" if o is not None else "of the scene"
+    lines = [f"{_param_heading(tr)} {owner}",
+             "The parameter holds each state's value inside it and is interpolated between states.",
+             "", param_table(tr, hit.state)]
+    pics: tuple[Picture, ...] = ()
+    caption = ""
+    if o is not None:
+        pics = (object_pictures(scene, o.name, duration, None, sizes)[0],)
+        caption = f"timeline 0–{_n(duration)} s: the `{tr.param}` track is violet row {hit.index + 1}"
+    span = tr.states[hit.state].span if hit.state is not None else tr.name_span
+    return HoverContent(_md(lines), pics, _span(span), caption)
 
 
 def _cut(scene: ir.Scene, hit: CutHit) -> HoverContent:
@@ -303,6 +351,8 @@ def hover_content(scene: ir.Scene, file: str, lines: list[str], pos: Pos, durati
         return _object(scene, hit, duration, sizes)
     if isinstance(hit, StateHit):
         return _state(scene, hit, duration, sizes)
+    if isinstance(hit, ParamTrackHit):
+        return _param_track(scene, hit, duration, sizes)
     if isinstance(hit, CutHit):
         return _cut(scene, hit)
     if isinstance(hit, DisplacementHit):

@@ -38,9 +38,19 @@ class ObjectHit:
 @dataclass(frozen=True)
 class StateHit:
     obj: ir.Object
-    track: str  # "at" | "surface"
+    track: str  # "at" | "surface" | "param:K" (the object's K-th parameter track)
     index: int
-    state: ir.ATState | ir.SurfaceState
+    state: ir.ATState | ir.SurfaceState | ir.ParamState
+
+
+@dataclass(frozen=True)
+class ParamTrackHit:
+    """The name of a parameter track (`radius {`, `ambient {`): the track as a whole."""
+
+    obj: ir.Object | None  # None: a scene setting's track
+    index: int  # in obj.param_tracks, or in the scene settings' param_tracks
+    track: ir.ParamTrack
+    state: int | None = None  # a scene track's state under the cursor (an object's is a StateHit)
 
 
 @dataclass(frozen=True)
@@ -79,7 +89,7 @@ class CutHit:
     index: int
 
 
-Hit = ObjectHit | StateHit | DisplacementHit | StackHit | TextureHit | NumberHit | CutHit
+Hit = ObjectHit | StateHit | ParamTrackHit | DisplacementHit | StackHit | TextureHit | NumberHit | CutHit
 
 
 def _in(span: Span, file: str, pos: Pos) -> bool:
@@ -122,7 +132,16 @@ def locate(scene: ir.Scene, file: str, lines: list[str], pos: Pos) -> Hit | None
             return CutHit(c, k)
     obj = next((o for o in scene.objects if _in(o.span, file, pos)), None)
     if obj is None:
+        for k, tr in enumerate(scene.settings.param_tracks):
+            if _on(tr.name_span, file, pos):
+                return ParamTrackHit(None, k, tr)
+            for j, pst in enumerate(tr.states):
+                if _in(pst.span, file, pos):
+                    return ParamTrackHit(None, k, tr, j)
         return _outside_objects(lines, pos)
+    for k, tr in enumerate(obj.param_tracks):
+        if _on(tr.name_span, file, pos):
+            return ParamTrackHit(obj, k, tr)
     toks = tokens(lines, obj.span.start.line, pos.line)
     i = _at_cursor(toks, pos)
     tok = toks[i] if i is not None else None
@@ -134,6 +153,10 @@ def locate(scene: ir.Scene, file: str, lines: list[str], pos: Pos) -> Hit | None
         for j, st in enumerate(states):
             if _in(st.span, file, pos) and not _is_shorthand(st, lines):
                 return StateHit(obj, track, j, st)
+    for k, tr in enumerate(obj.param_tracks):
+        for j, pst in enumerate(tr.states):
+            if _in(pst.span, file, pos):
+                return StateHit(obj, f"param:{k}", j, pst)
     return None
 
 

@@ -1,9 +1,11 @@
 """The timeline strip of an object hover: the whole scene duration, the object's AT and surface
-states as bars, the cut list as markers, the hovered state highlighted.
+states as bars, a row per parameter track (`radius { … }`, `up { … }`), the cut list as markers,
+the hovered state highlighted.
 
-Layout (pixels, for the default 480 × 72): an AT row, a surface row, a cut row, then the time
-axis with its end labels. `Layout` gives the x of a time and each row's band, so that tests and
-the hover text can say where things are.
+Layout (pixels, for the default 480 × 72): an AT row, a surface row, then PARAM_ROW pixels per
+parameter track (the strip grows by that much: `height_for`), a cut row, then the time axis with
+its end labels. `Layout` gives the x of a time and each row's band, so that tests and the hover
+text can say where things are.
 """
 
 from __future__ import annotations
@@ -18,6 +20,12 @@ from fdd_lsp import canvas as cv
 WIDTH, HEIGHT = 480, 72
 _MARGIN = 8
 _MIN_BAR = 3.0  # a zero-length state is drawn this wide (centred on its time)
+PARAM_ROW = 12  # pixels a parameter track's row adds to the strip
+
+
+def height_for(height: int, params: int) -> int:
+    """The strip's height for an object with `params` parameter tracks (`height`: without any)."""
+    return height + PARAM_ROW * params
 
 
 @dataclass(frozen=True)
@@ -25,6 +33,7 @@ class Layout:
     width: int
     height: int
     duration: float
+    params: int = 0  # parameter-track rows (included in `height`)
 
     @property
     def left(self) -> float:
@@ -39,13 +48,21 @@ class Layout:
         return self.left + (self.right - self.left) * min(max(t / d, 0.0), 1.0)
 
     def row(self, name: str) -> tuple[float, float]:
-        """(top, bottom) of the 'at', 'surface' or 'cut' row."""
-        h = self.height
+        """(top, bottom) of the 'at', 'surface', 'param:K' (K-th parameter track) or 'cut' row."""
+        extra = PARAM_ROW * self.params
+        h = self.height - extra
         bands = {"at": (0.08, 0.36), "surface": (0.42, 0.58), "cut": (0.63, 0.75)}
+        if name.startswith("param:"):
+            k = int(name[6:])
+            if not 0 <= k < self.params:
+                raise ValueError(f"unknown timeline row {name!r}")
+            top = round(0.58 * h) + 3 + PARAM_ROW * k
+            return top, top + PARAM_ROW - 4
         if name not in bands:
             raise ValueError(f"unknown timeline row {name!r}")
         a, b = bands[name]
-        return round(a * h), round(b * h)
+        shift = extra if name == "cut" else 0
+        return round(a * h) + shift, round(b * h) + shift
 
     def bar(self, ta: float, tb: float) -> tuple[float, float]:
         x0, x1 = self.x(ta), self.x(tb)
@@ -57,10 +74,16 @@ class Layout:
 
 def strip(obj: ir.Object, cuts: tuple[ir.Cut, ...], duration: float, highlight: tuple[str, int] | None = None,
           width: int = WIDTH, height: int = HEIGHT) -> np.ndarray:
-    """The strip as a display-space image (height, width, 3); `highlight` is ('at' | 'surface', index)."""
-    lay = Layout(width, height, duration)
+    """The strip as a display-space image (height_for(height, tracks), width, 3); `height` is the
+    strip's height without parameter tracks; `highlight` is ('at' | 'surface' | 'param:K', index)."""
+    n = len(obj.param_tracks)
+    height = height_for(height, n)
+    lay = Layout(width, height, duration, n)
     img = cv.canvas(width, height)
-    for row, states, colour in (("at", obj.track, cv.AT_BAR), ("surface", obj.surface, cv.SURFACE_BAR)):
+    rows: list[tuple[str, tuple, tuple]] = [("at", obj.track, cv.AT_BAR),
+                                            ("surface", obj.surface, cv.SURFACE_BAR)]
+    rows += [(f"param:{k}", tr.states, cv.PARAM_BAR) for k, tr in enumerate(obj.param_tracks)]
+    for row, states, colour in rows:
         top, bottom = lay.row(row)
         mid = (top + bottom) / 2
         cv.fill(img, lay.left, mid, lay.right, mid + 1, cv.GRID)  # the row's rail

@@ -32,9 +32,28 @@ def _when(ta: float, tb: float) -> str:
     return f"at {ta:g}" if ta == tb else f"at {ta:g} .. {tb:g}"
 
 
+def _param_tracks(c: Ctx, tracks: tuple[ir.ParamTrack, ...]) -> list[types.DocumentSymbol]:
+    """A symbol per parameter track (`radius { … }`), its states as its children."""
+    out = []
+    for tr in tracks:
+        if tr.span.file != c.a.path:
+            continue
+        states = [
+            types.DocumentSymbol(_when(st.ta, st.tb), types.SymbolKind.Event, c.range(st.span),
+                                 c.range(st.span), detail=tr.param)
+            for st in tr.states if st.span.file == c.a.path
+        ]
+        n = len(tr.states)
+        sel = c.range(tr.name_span) if tr.name_span.file == c.a.path else c.range(tr.span)
+        out.append(types.DocumentSymbol(tr.param, types.SymbolKind.Property, c.range(tr.span), sel,
+                                        detail=f"parameter track, {n} state{'s' if n != 1 else ''}",
+                                        children=states))
+    return out
+
+
 def document_symbols(c: Ctx) -> list[types.DocumentSymbol]:
-    """Objects as the CS tree (children by `in`), each with its states; then constants,
-    displacements, cuts and the scene settings."""
+    """Objects as the CS tree (children by `in`), each with its states and parameter tracks; then
+    constants, displacements, cuts and the scene settings (with their parameter tracks)."""
     a = c.a
     scene = a.scene
     out: list[types.DocumentSymbol] = []
@@ -65,6 +84,7 @@ def document_symbols(c: Ctx) -> list[types.DocumentSymbol]:
                             c.range(st.span), detail=what,
                         )
                     )
+        kids.extend(_param_tracks(c, o.param_tracks))
         sym = idx.symbols.get(("object", o.name, 0))
         detail = sym.detail if sym is not None else o.kind
         rng = c.range(o.span)
@@ -86,7 +106,8 @@ def document_symbols(c: Ctx) -> list[types.DocumentSymbol]:
     st = scene.settings.span
     if st.file == a.path:
         r = c.range(st)
-        out.append(types.DocumentSymbol("scene", types.SymbolKind.Namespace, r, r, detail="settings"))
+        out.append(types.DocumentSymbol("scene", types.SymbolKind.Namespace, r, r, detail="settings",
+                                        children=_param_tracks(c, scene.settings.param_tracks) or None))
     out.sort(key=lambda d: (d.range.start.line, d.range.start.character))
     return out
 

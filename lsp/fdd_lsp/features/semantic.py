@@ -3,8 +3,9 @@
 Keywords, numbers, strings, comments, generators (`FDDObj.ReadSphere`) are lexical; a name is an
 object (`variable`, `declaration` where defined), a constant (`variable readonly`), a displacement
 or function (`function`), a texture or interpolation (`enumMember`), a parameter keyword such as
-`radius` (`property`). Columns and lengths are in the negotiated encoding. A delta is one edit: the
-common prefix and suffix of the previous and the new data.
+`radius` or a parameter track's name (`up {`, `tube {`) (`property`). Columns and lengths are in
+the negotiated encoding. A delta is one edit: the common prefix and suffix of the previous and
+the new data.
 """
 
 from __future__ import annotations
@@ -42,6 +43,11 @@ def classify(a: Analysis) -> list[tuple[int, int, int, int, int]]:
     """(line, col, end, type, modifiers) for every token, in order (code-point columns)."""
     idx = a.index
     out = []
+    tracks = {}  # (line, col) of each parameter track's name (`up {`, `tube {`): a property
+    if a.scene is not None:
+        every = [tr for o in a.scene.objects for tr in o.param_tracks] + list(a.scene.settings.param_tracks)
+        tracks = {(tr.name_span.start.line, tr.name_span.start.character) for tr in every
+                  if tr.name_span.file == a.path}
     for li, scan in enumerate(a.scans):
         for t in scan.tokens:
             k = t.kind
@@ -65,6 +71,8 @@ def classify(a: Analysis) -> list[tuple[int, int, int, int, int]]:
                     cat = occ.key[0]
                     typ = "function" if cat == "displacement" else "variable"
                     mods = (_DECL if occ.definition else 0) | (_RO if cat == "constant" else 0)
+                elif (li, t.col) in tracks:
+                    typ = "property"
                 elif _INTERP.match(t.text) or t.text in V.TEXTURES:
                     typ = "enumMember"
                 elif t.text in _PROPERTIES:

@@ -16,7 +16,7 @@ Targets (issue 11): median <= 30 ms, p95 <= 50 ms at 2,000 lines; <= 60 / 100 ms
 edit <= 5 % of a cold open; completion <= 30 ms; memory after 10,000 edits <= 2x after the first.
 Prints what it measured; exits 0.
 
-    .venv/bin/python -m benchmarks.bench_lsp [--quick] [--no-memory | --memory-only]
+    .venv/bin/python -m benchmarks.bench_lsp [--quick] [--sizes 2000,10000] [--no-memory | --memory-only]
 """
 
 from __future__ import annotations
@@ -241,7 +241,7 @@ async def run(args: argparse.Namespace) -> None:
     client.initialized(types.InitializedParams())
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
-        sizes = () if args.memory_only else (2000,) if args.quick else (2000, 10000)
+        sizes = () if args.memory_only else args.sizes or ((2000,) if args.quick else (2000, 10000))
         for n in sizes:
             for kind in ("classic", "extended"):
                 await latency(client, tmp, kind, n, rounds=3 if args.quick or n > 2000 else 6)
@@ -257,6 +257,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="2,000 lines only, fewer rounds, 1,000 edits")
     ap.add_argument("--no-memory", action="store_true", help="skip the 10,000-edit memory run")
     ap.add_argument("--memory-only", action="store_true", help="only the memory run (on a fresh server)")
+    ap.add_argument("--sizes", type=lambda s: tuple(int(x) for x in s.split(",")), default=None,
+                    help="scene sizes in lines, comma-separated (default 2000,10000; --quick: 2000)")
     args = ap.parse_args(argv if argv is not None else [])
     print(f"machine: {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.1f}; server: {' '.join(SERVER)}")
     asyncio.run(run(args))

@@ -178,3 +178,80 @@ def test_random_edits_of_an_included_file(tmp_path: Path) -> None:
         _edit(rnd, inc_lines, POOL + inc_lines)
         if rnd.random() < 0.3:
             _edit(rnd, main_lines, POOL)
+
+
+def _dialect_lines(dialect: str, n: int, offset: int = 0) -> list[str]:
+    if dialect == "classic":
+        return [
+            f'NEW "FDDObj.ReadSphere" 0.{(i + offset) % 9 + 1} t( 0 1 C1 p {i} {i % 7} 1 ) '
+            f'( 2 3 C1 d "FDDDis.NewWheel" 0 0 1 {i % 3 + 1} va 1 )'
+            for i in range(n)
+        ]
+    return [
+        f"sphere {dialect[0]}{i + offset} radius 0.5 {{ track {{ at 0 .. 1: p ({i}, {i % 7}, 1) "
+        f"d wheel((0, 0, 1), {i % 3 + 1}) at 2 .. 3: p (1, {i}, 2) va 1 }} }}"
+        for i in range(n)
+    ]
+
+
+@pytest.mark.parametrize("dialect", ["classic", "extended"])
+def test_inserted_deleted_and_pasted_lines_at_several_positions_with_an_include(dialect: str,
+                                                                                tmp_path: Path) -> None:
+    """The edits the benchmark times, at the top, next to the include, in the middle and at the end;
+    a pasted block holds findings (one naming a line, E302), a multi-line statement and a comment."""
+    (tmp_path / "inc.fdd").write_text(
+        "key k at (0, 0, 1)\nsphere inside radius 1 in k {\n  track { at 0: p (1, 0, 0) }\n}\n",
+        encoding="utf-8",
+    )
+    main = str(tmp_path / "main.fdd")
+    lines = ["light lamp at (0, -5, 6)", 'include "inc.fdd"', *_dialect_lines(dialect, 24),
+             "sphere after radius 1 in inside { track { at 0: p k } }"]
+    block = [*_dialect_lines(dialect, 6, offset=100), POOL[1], POOL[4], "(* pasted", "*)",
+             "sphere multi radius 0.5 {", "  track { at 0: p (0, 0, 1) }", "}", POOL[7]]
+    ip = IncrementalParser(main, str(tmp_path))
+
+    def check() -> None:
+        text = "\n".join(lines)
+        _same(ip.update(text), compile_text(text, main, base_dir=str(tmp_path)), text)
+
+    check()
+    for at in (0, 1, 2, 13, len(lines) - 1, len(lines)):
+        lines.insert(at, _dialect_lines(dialect, 1, offset=500 + at)[0])
+        check()
+        del lines[at]
+        check()
+        lines[at:at] = block
+        check()
+        del lines[at + 3]  # a line of the pasted block deleted again
+        check()
+        del lines[at : at + len(block) - 1]
+        check()
+        if at < len(lines):
+            del lines[at]  # a line of the scene deleted, then put back
+            check()
+            lines.insert(at, _dialect_lines(dialect, 1, offset=at)[0])
+            check()
+
+
+def test_a_moved_statement_keeps_its_objects_and_its_spans_follow(tmp_path: Path) -> None:
+    """Lines inserted above a statement cost one anchor move: its objects are the same objects, and
+    their spans (resolved through the statement's anchor) name the new lines; a scene pickles with
+    plain spans equal to them."""
+    import pickle
+
+    from fdd_lang.span import AnchoredSpan, Span
+
+    lines = _dialect_lines("extended", 10)
+    file = str(tmp_path / "m.fdd")
+    ip = IncrementalParser(file, str(tmp_path))
+    before = ip.update("\n".join(lines)).scene
+    assert before is not None
+    lines[0:0] = ["", "(* two new lines *)"]
+    after = ip.update("\n".join(lines)).scene
+    assert after is not None and ip.stats.lowered == 0
+    assert all(a is b for a, b in zip(after.objects, before.objects, strict=True))
+    span = after.objects[3].track[1].span
+    assert isinstance(span, AnchoredSpan) and span.start.line == 5
+    plain = pickle.loads(pickle.dumps(after))
+    assert type(plain.objects[3].track[1].span) is Span and plain.objects[3].track[1].span == span
+    assert plain.to_json() == compile_text("\n".join(lines), file, base_dir=str(tmp_path)).scene.to_json()

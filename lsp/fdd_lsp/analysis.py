@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import gc
 import os
+import sys
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -84,24 +85,26 @@ class Collector:
     0.2 s per 2,000-line document on an idle core), once per few edits (each edit leaves a few
     thousand new long-lived objects). Frozen objects are still freed by reference counting (the
     IR and the caches hold no cycles); only cyclic garbage made before a freeze stays, so when the
-    frozen count has grown to twice what it was after the last full collection (plus `slack`),
-    one full collection runs and the rest is frozen again: memory stays within twice the live set.
+    interpreter's allocated blocks have grown to twice what they were after the last full
+    collection (plus `slack`), one full collection runs and the rest is frozen again: memory
+    stays within about twice the live set. (`sys.getallocatedblocks` walks the arenas, well under
+    a millisecond; `gc.get_freeze_count` would walk every frozen object, 40 ms for one document.)
     """
 
     def __init__(self, slack: int = 200_000) -> None:
         self.slack = slack
-        self.base: int | None = None  # frozen objects after the last full collection
+        self.base: int | None = None  # allocated blocks after the last full collection
         self.full_collections = 0
 
     def after_analysis(self) -> None:
-        if self.base is not None and gc.get_freeze_count() > 2 * self.base + self.slack:
+        if self.base is None:
+            self.base = sys.getallocatedblocks()
+        elif sys.getallocatedblocks() > 2 * self.base + self.slack:
             gc.unfreeze()
             gc.collect()
             self.full_collections += 1
-            self.base = None
+            self.base = sys.getallocatedblocks()
         gc.freeze()
-        if self.base is None:
-            self.base = gc.get_freeze_count()
 
 
 @dataclass

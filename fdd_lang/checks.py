@@ -87,8 +87,9 @@ class CheckCache:
     it moved down, renamed): lowering fills it for statements that only moved (their objects are
     reused as they are: their spans move with their statement's anchor, span.AnchoredSpan), and
     their results are reused, shifted where a span is plain; a result whose message names a line
-    is computed again. A renamed copy (a classic auto name whose number changed) reuses only an empty result:
-    an object check may name the object in its messages, and must not read the name otherwise.
+    is computed again. A renamed copy (a classic auto name whose number changed) reuses only an
+    empty result: an object check may name the object in its messages, and must not read the name
+    otherwise.
     The causality graph's cycles are reused while the graph is equal. Everything else (names,
     cuts, settings, unused keys, picture files) is re-checked on every call: one pass, cheap.
     """

@@ -255,3 +255,23 @@ def test_a_moved_statement_keeps_its_objects_and_its_spans_follow(tmp_path: Path
     plain = pickle.loads(pickle.dumps(after))
     assert type(plain.objects[3].track[1].span) is Span and plain.objects[3].track[1].span == span
     assert plain.to_json() == compile_text("\n".join(lines), file, base_dir=str(tmp_path)).scene.to_json()
+
+
+def test_anchored_spans_equal_plain_ones_and_replaced_copies_slots() -> None:
+    """An AnchoredSpan is equal to, and hashes like, the plain Span of its place, before and after
+    its anchor moves; `replaced` copies an IR object with one field changed, refusing unknown ones."""
+    from fdd_lang import ir
+    from fdd_lang.span import Anchor, AnchoredSpan, Pos, Span, replaced, shifted
+
+    anchor = Anchor(10)
+    a = AnchoredSpan("f.fdd", anchor, 1, 2, 1, 7)
+    plain = Span("f.fdd", Pos(11, 2), Pos(11, 7))
+    assert a == plain and plain == a and hash(a) == hash(plain)
+    assert shifted(a, 5) is a  # it moves with its anchor, never by a shift
+    anchor.line = 20
+    assert a.start == Pos(21, 2) and a.plain() == Span("f.fdd", Pos(21, 2), Pos(21, 7))
+    o = ir.Object("ball", ir.Sphere(1.0), span=a)
+    c = replaced(o, name="ball2")
+    assert c.name == "ball2" and c.span is a and c.geometry is o.geometry and o.name == "ball"
+    with pytest.raises(TypeError, match="unknown field"):
+        replaced(o, nmae="x")

@@ -21,7 +21,8 @@ _spec.loader.exec_module(kernel_sources)
 
 #: The render kernel: -O3; no -ffast-math (the kernel relies on inf and NaN comparisons);
 #: -fno-math-errno only drops errno writes (sqrt inlines), it changes no value.
-KERNEL_FLAGS = ["-O3", "-std=gnu11", "-fno-math-errno", "-Wall", "-Wextra", "-Wno-unused-parameter", "-pthread"]
+KERNEL_FLAGS = ["-O3", "-std=gnu11", "-fno-math-errno", "-Wall", "-Wextra", "-Wno-unused-parameter",
+                "-pthread"]
 
 #: The front end's token loop (docs/frontend.md).
 PARSER_FLAGS = ["-O2", "-std=c11", "-Wall", "-Wno-missing-field-initializers"]

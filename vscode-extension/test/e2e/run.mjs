@@ -283,13 +283,22 @@ if (CHECKS.includes("hover")) {
   await check("the hover of an object with its timeline image", async () => {
     await openFile("bouncing_ball.fdd");
     await serverReady();
-    const word = page.locator(".editor-instance .view-line span", { hasText: /^ball$/ }).first();
-    await word.waitFor();
-    const box = await word.boundingBox();
-    await page.mouse.move(box.x + 2, box.y + box.height / 2);
-    await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
     const hover = page.locator(".monaco-hover:visible");
-    await hover.first().waitFor({ timeout: 30000 });
+    // The word's span is found afresh on each try: the server's semantic tokens re-render the line,
+    // and a span found before that has no box any more.
+    await waitFor("the hover over `ball`", async () => {
+      const box = await page.locator(".editor-instance .view-line span", { hasText: /^ball$/ }).first().boundingBox();
+      if (!box) return false;
+      await page.mouse.move(box.x + 2, box.y + box.height / 2);
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      try {
+        await hover.first().waitFor({ timeout: 5000 });
+        return true;
+      } catch {
+        await page.mouse.move(5, 5); // leave and come back: the next try starts a new hover
+        return false;
+      }
+    }, 90000);
     await waitFor("an image in the hover", async () => (await hover.first().locator("img").count()) > 0);
     if (!/ball/.test(await hover.first().innerText())) throw new Error("the hover does not name the object");
     await snap("hover");

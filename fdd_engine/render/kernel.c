@@ -36,33 +36,53 @@ static inline void to_local_dir(const double *pf, double x, double y, double z, 
     l[2] = x * pf[8] + y * pf[9] + z * pf[10];
 }
 
-/* The ray o + t·d, t > 0, may meet the sphere (c, r²): 0 only where it certainly misses. */
-static inline int sphere_meets_ray(double cx, double cy, double cz, double r2, double ox, double oy,
-                                   double oz, double dx, double dy, double dz) {
-    cx -= ox;
-    cy -= oy;
-    cz -= oz;
-    double oc2 = cx * cx + cy * cy + cz * cz;
+/* The ray o + t·d, t > 0, may meet the sphere of squared radius r2 whose centre is at (cx, cy, cz)
+ * = c − o, oc2 = |c − o|², from o: 0 only where it certainly misses. dd = |d|² (a ray's, computed
+ * once per ray; c − o and oc2 once per render for rays from the eye: EYE_COLS). */
+static inline int sphere_meets_ray_rel(double cx, double cy, double cz, double oc2, double r2, double dx,
+                                       double dy, double dz, double dd) {
     if (oc2 <= r2) return 1; /* starts inside */
     double along = cx * dx + cy * dy + cz * dz;
     if (along <= 0.0) return 0; /* starts outside, heading away */
-    double dd = dx * dx + dy * dy + dz * dz;
     return oc2 * dd - along * along <= r2 * dd;
 }
 
+/* ... for the sphere (c, r²) and the ray from o. */
+static inline int sphere_meets_ray(double cx, double cy, double cz, double r2, double ox, double oy,
+                                   double oz, double dx, double dy, double dz, double dd) {
+    cx -= ox;
+    cy -= oy;
+    cz -= oz;
+    return sphere_meets_ray_rel(cx, cy, cz, cx * cx + cy * cy + cz * cz, r2, dx, dy, dz, dd);
+}
+
+/* A sphere seen from the eye, per render (the same values every ray from the eye would compute):
+ * c − e (3), oc2 = |c − e|², and the cone test's threshold. */
+enum { EYE_COLS = 5 };
+
 /* The sphere (c, r²) meets the cone of half-angle α (cos_a, sin_a; α < π/2) around unit direction a
  * from e: seen under half-angle β at angle θ from a, it does when cos θ >= cos(α + β) (a slack of
- * 1e-12 covers round-off). */
-static inline int sphere_meets_cone(double cx, double cy, double cz, double r2, double ex, double ey,
-                                    double ez, double ax, double ay, double az, double cos_a, double sin_a) {
-    cx -= ex;
-    cy -= ey;
-    cz -= ez;
-    double oc2 = cx * cx + cy * cy + cz * cz;
-    if (oc2 <= r2) return 1;
+ * 1e-12 covers round-off), i.e. when oc2 <= r2 (e inside) or (c − e)·a >= this threshold. */
+static inline double cone_threshold(double oc2, double r2, double cos_a, double sin_a) {
     double s2 = r2 / oc2;
     double cos_ab = cos_a * sqrt(1.0 - s2) - sin_a * sqrt(s2);
-    return cx * ax + cy * ay + cz * az >= sqrt(oc2) * (cos_ab - 1e-12);
+    return sqrt(oc2) * (cos_ab - 1e-12);
+}
+
+/* The EYE_COLS row of the sphere c_r2 = (cx, cy, cz, r²) seen from e. */
+static inline void eye_sphere(const double *c_r2, double ex, double ey, double ez, double cos_a, double sin_a,
+                              double *row) {
+    double cx = c_r2[0] - ex, cy = c_r2[1] - ey, cz = c_r2[2] - ez;
+    double oc2 = cx * cx + cy * cy + cz * cz;
+    row[0] = cx;
+    row[1] = cy;
+    row[2] = cz;
+    row[3] = oc2;
+    row[4] = oc2 <= c_r2[3] ? -INFINITY : cone_threshold(oc2, c_r2[3], cos_a, sin_a);
+}
+
+static inline int eye_meets_cone(const double *row, double r2, double ax, double ay, double az) {
+    return row[3] <= r2 || row[0] * ax + row[1] * ay + row[2] * az >= row[4];
 }
 
 /* --------------------------------------------------------------------------- the kind dispatch */
@@ -98,16 +118,23 @@ static inline int local_surface(int64_t kind, double p0, double p1, int64_t aux,
 }
 
 /* Primitive k's hit along a world ray: t (inf where missed) and *aux. from_eye: the ray starts at the
- * eye, whose local position is stored (PF_EYE). reference: no culling, no stored eye. An unknown kind
+ * eye, whose local position is stored (PF_EYE), its culling sphere seen from the eye too
+ * (Scene.eye_prim). dd = |d|². reference: no culling, no stored eye. An unknown kind
  * code is reported (Scene.error) and misses. */
 static inline double hit_prim(Scene *sc, int64_t k, double ox, double oy, double oz, double dx, double dy,
-                              double dz, double tmin, double tmax, int any_hit, int from_eye, int reference,
-                              int64_t *aux) {
+                              double dz, double dd, double tmin, double tmax, int any_hit, int from_eye,
+                              int reference, int64_t *aux) {
     const double *pf = sc->pf + k * PF_COLS;
     *aux = 0;
-    if (!reference && !sphere_meets_ray(pf[PF_CX], pf[PF_CX + 1], pf[PF_CX + 2], pf[PF_CR2], ox, oy, oz, dx,
-                                        dy, dz))
-        return INFINITY;
+    if (!reference) {
+        if (from_eye) {
+            const double *e = sc->eye_prim + k * EYE_COLS;
+            if (!sphere_meets_ray_rel(e[0], e[1], e[2], e[3], pf[PF_CR2], dx, dy, dz, dd)) return INFINITY;
+        } else if (!sphere_meets_ray(pf[PF_CX], pf[PF_CX + 1], pf[PF_CX + 2], pf[PF_CR2], ox, oy, oz, dx, dy, dz,
+                                     dd)) {
+            return INFINITY;
+        }
+    }
     int64_t kind = sc->pi[k * PI_COLS + PI_KIND];
     if (kind == KIND_TUBE) return tube_hit(sc, k, ox, oy, oz, dx, dy, dz, tmin, tmax, any_hit, reference, aux);
     double l[3], e[3];
@@ -169,9 +196,10 @@ static inline double closest_listed(Scene *sc, const int64_t *cand, int64_t ncan
     double best = INFINITY;
     *prim = -1;
     *aux = 0;
+    double dd = dx * dx + dy * dy + dz * dz;
     for (int64_t j = 0; j < ncand; j++) {
         int64_t k = cand ? cand[j] : j, a;
-        double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, INFINITY, 0, 1, reference, &a);
+        double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, INFINITY, 0, 1, reference, &a);
         if (t < best) {
             best = t;
             *prim = k;
@@ -183,12 +211,12 @@ static inline double closest_listed(Scene *sc, const int64_t *cand, int64_t ncan
 
 /* The one walk of the hierarchy: a subtree whose sphere the ray misses holds no hit. shadow = 0: the
  * closest hit from the eye, t < tmax, ties to the lower primitive index as in a loop over every
- * primitive; shadow = 1: the first blocker met, t < tmax, primitives `skip` and `first` left out (the
+ * primitive (o the eye: the spheres seen from it are Scene.eye_node); shadow = 1: the first blocker met, t < tmax, primitives `skip` and `first` left out (the
  * caller tried or ruled them out). t, *prim (-1: none), *aux. */
 static inline double walk(Scene *sc, int64_t *stack, double ox, double oy, double oz, double dx, double dy,
                           double dz, double tmax, int shadow, int64_t skip, int64_t first, int64_t *prim,
                           int64_t *aux) {
-    double best = tmax;
+    double best = tmax, dd = dx * dx + dy * dy + dz * dz;
     *prim = -1;
     *aux = 0;
     int top = 0;
@@ -197,21 +225,25 @@ static inline double walk(Scene *sc, int64_t *stack, double ox, double oy, doubl
         int64_t m = stack[top--];
         const double *nf = sc->node_f + m * 4;
         const int64_t *ni = sc->node_i + m * 4;
-        if (!sphere_meets_ray(nf[0], nf[1], nf[2], nf[3], ox, oy, oz, dx, dy, dz)) continue;
+        if (shadow ? !sphere_meets_ray(nf[0], nf[1], nf[2], nf[3], ox, oy, oz, dx, dy, dz, dd)
+                   : !sphere_meets_ray_rel(sc->eye_node[m * EYE_COLS], sc->eye_node[m * EYE_COLS + 1],
+                                           sc->eye_node[m * EYE_COLS + 2], sc->eye_node[m * EYE_COLS + 3], nf[3],
+                                           dx, dy, dz, dd))
+            continue;
         int64_t count = ni[1];
         if (count > 0 || ni[2] < 0) {
             for (int64_t j = ni[0]; j < ni[0] + count; j++) {
                 int64_t k = sc->order[j], a;
                 if (shadow) {
                     if (k == skip || k == first) continue;
-                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, 1, 0, 0, &a);
+                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 1, 0, 0, &a);
                     if (t < tmax) {
                         *prim = k;
                         *aux = a;
                         return t;
                     }
                 } else {
-                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, 0, 1, 0, &a);
+                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 0, 1, 0, &a);
                     if (t < best || (t == best && *prim >= 0 && k < *prim)) {
                         best = t;
                         *prim = k;
@@ -240,14 +272,15 @@ static inline double walk(Scene *sc, int64_t *stack, double ox, double oy, doubl
 static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, int64_t li, int64_t skip, double ox,
                            double oy, double oz, double dx, double dy, double dz, double tmax, int reference) {
     int64_t a, k;
+    double dd = dx * dx + dy * dy + dz * dz;
     if (reference) {
         for (k = 0; k < sc->n_prim; k++)
-            if (hit_prim(sc, k, ox, oy, oz, dx, dy, dz, TMIN, tmax, 0, 0, 1, &a) < tmax) return 1;
+            if (hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 0, 0, 1, &a) < tmax) return 1;
         return 0;
     }
     int64_t first = last[li];
     if (first >= 0 && first != skip &&
-        hit_prim(sc, first, ox, oy, oz, dx, dy, dz, TMIN, tmax, 1, 0, 0, &a) < tmax)
+        hit_prim(sc, first, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 1, 0, 0, &a) < tmax)
         return 1;
     walk(sc, stack, ox, oy, oz, dx, dy, dz, tmax, 1, skip, first, &k, &a);
     if (k >= 0) {
@@ -258,9 +291,9 @@ static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, int64_t li,
 }
 
 /* The primitives whose culling sphere meets the cone, ascending, into cand (the list a loop over
- * every primitive gives: the only ones a sample ray of the pixel can hit); how many. */
-static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, double ex, double ey,
-                                      double ez, double ax, double ay, double az, double cos_a, double sin_a) {
+ * every primitive gives: the only ones a sample ray of the pixel can hit); how many. The cone is
+ * the eye's, its half-angle the render's (spheres and thresholds: Scene.eye_node, eye_prim). */
+static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, double ax, double ay, double az) {
     int64_t n = 0;
     int top = 0;
     stack[0] = 0;
@@ -268,14 +301,13 @@ static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, 
         int64_t m = stack[top--];
         const double *nf = sc->node_f + m * 4;
         const int64_t *ni = sc->node_i + m * 4;
-        if (!sphere_meets_cone(nf[0], nf[1], nf[2], nf[3], ex, ey, ez, ax, ay, az, cos_a, sin_a)) continue;
+        if (!eye_meets_cone(sc->eye_node + m * EYE_COLS, nf[3], ax, ay, az)) continue;
         int64_t count = ni[1];
         if (count > 0 || ni[2] < 0) {
             for (int64_t j = ni[0]; j < ni[0] + count; j++) {
                 int64_t k = sc->order[j];
                 const double *pf = sc->pf + k * PF_COLS;
-                if (sphere_meets_cone(pf[PF_CX], pf[PF_CX + 1], pf[PF_CX + 2], pf[PF_CR2], ex, ey, ez, ax, ay,
-                                      az, cos_a, sin_a)) {
+                if (eye_meets_cone(sc->eye_prim + k * EYE_COLS, pf[PF_CR2], ax, ay, az)) {
                     int64_t i = n; /* insertion into the ascending list */
                     while (i > 0 && cand[i - 1] > k) {
                         cand[i] = cand[i - 1];
@@ -303,13 +335,11 @@ static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, 
  * jittered inside their cell by a hash of (column, row, sample index, seed): a pixel gets the same
  * samples whatever the thread or row order. */
 
-static inline uint64_t hash_u32(uint64_t x) { /* lowbias32 */
-    const uint64_t mask = 0xFFFFFFFFu;
-    x &= mask;
+static inline uint32_t hash_u32(uint32_t x) { /* lowbias32 (unsigned 32-bit arithmetic wraps mod 2³²) */
     x ^= x >> 16;
-    x = (x * 0x7FEB352Du) & mask;
+    x *= 0x7FEB352Du;
     x ^= x >> 15;
-    x = (x * 0x846CA68Bu) & mask;
+    x *= 0x846CA68Bu;
     x ^= x >> 16;
     return x;
 }
@@ -317,7 +347,7 @@ static inline uint64_t hash_u32(uint64_t x) { /* lowbias32 */
 /* The jitter in (0, 1) of sample k of pixel (ix, iy) on one axis; salt is phong.salt(axis, seed). */
 static inline double uniform(int64_t ix, int64_t iy, int64_t k, uint64_t salt) {
     uint64_t key = ((uint64_t)iy * 0x9E3779B1u) ^ ((uint64_t)ix * 0x85EBCA77u) ^ ((uint64_t)k * 0xC2B2AE3Du) ^ salt;
-    return ((double)hash_u32(hash_u32(key)) + 0.5) / 4294967296.0;
+    return ((double)hash_u32(hash_u32((uint32_t)key)) + 0.5) * 0x1p-32; /* = / 2³², exactly */
 }
 
 /* --------------------------------------------------------------------------- shading (phong.py) */
@@ -477,6 +507,10 @@ static void scratch_free(Scratch *s) {
     free(s->hit_t);
 }
 
+/* The half-angle of a pixel's cone of sample rays, doubled for safety: sin θ <= δ / distance for a
+ * view-plane offset δ (at most half the pixel diagonal), and the plane is >= distance away. */
+static inline double cone_alpha(const double *cam) { return 2.0 * (0.5 * sqrt(2.0) / cam[13]) / cam[12] + 1e-6; }
+
 /* Fill image row `row` with the box-filter mean of spp samples per pixel. reference: no per-pixel
  * candidate lists, no hierarchy, no culling, every shading term. */
 static void render_row(const Job *job, Scratch *s, int64_t row) {
@@ -486,10 +520,7 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
     int64_t width = job->width, spp = job->spp, nx = job->nx, ny = job->ny;
     double ex = cam[0], ey = cam[1], ez = cam[2];
     double dist = cam[12], scale = cam[13], hw = cam[14], hh = cam[15];
-    /* half-angle of a pixel's cone of sample rays, doubled for safety: sin θ <= δ / distance for a
-     * view-plane offset δ (at most half the pixel diagonal), and the plane is >= distance away */
-    double alpha = 2.0 * (0.5 * sqrt(2.0) / scale) / dist + 1e-6;
-    double cos_a = cos(alpha), sin_a = sin(alpha);
+    double alpha = cone_alpha(cam);
     for (int64_t i = 0; i < sc->n_light; i++) s->last[i] = -1;
     float *out = job->image + row * width * 3;
     for (int64_t col = 0; col < width; col++) {
@@ -500,9 +531,9 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
             double z = (hh - ((double)row + 0.5)) / scale;
             double norm = sqrt(dist * dist + y * y + z * z);
             double cx = dist / norm, cy = y / norm, cz = z / norm;
-            ncand = cone_candidates(sc, s->cand, s->stack, ex, ey, ez, cx * cam[3] + cy * cam[4] + cz * cam[5],
+            ncand = cone_candidates(sc, s->cand, s->stack, cx * cam[3] + cy * cam[4] + cz * cam[5],
                                     cx * cam[6] + cy * cam[7] + cz * cam[8],
-                                    cx * cam[9] + cy * cam[10] + cz * cam[11], cos_a, sin_a);
+                                    cx * cam[9] + cy * cam[10] + cz * cam[11]);
             if (ncand == 0) { /* no sample ray can hit anything: every sample is the background */
                 double sr = 0.0, sg = 0.0, sb = 0.0;
                 for (int64_t k = 0; k < spp; k++) { /* the same sum as below, without the rays */
@@ -595,6 +626,21 @@ static void render_image(Job *job, int threads) {
     enum { MAX_THREADS = 256 };
     pthread_t ids[MAX_THREADS];
     int started = 0;
+    Scene *sc = job->sc;
+    /* every culling sphere seen from the eye, once (rays from the eye would each compute the same) */
+    double alpha = cone_alpha(sc->cam), cos_a = cos(alpha), sin_a = sin(alpha);
+    double *eye = malloc(sizeof(double) * EYE_COLS * (size_t)(sc->n_prim + sc->n_node + 1));
+    if (!eye) {
+        report(sc, ERR_MEMORY);
+        return;
+    }
+    for (int64_t k = 0; k < sc->n_prim; k++)
+        eye_sphere(sc->pf + k * PF_COLS + PF_CX, sc->cam[0], sc->cam[1], sc->cam[2], cos_a, sin_a, eye + k * EYE_COLS);
+    for (int64_t m = 0; m < sc->n_node; m++)
+        eye_sphere(sc->node_f + m * 4, sc->cam[0], sc->cam[1], sc->cam[2], cos_a, sin_a,
+                   eye + (sc->n_prim + m) * EYE_COLS);
+    sc->eye_prim = eye;
+    sc->eye_node = eye + sc->n_prim * EYE_COLS;
     if (threads > MAX_THREADS) threads = MAX_THREADS;
     if (threads > job->height) threads = (int)job->height;
     for (int i = 1; i < threads; i++) {
@@ -603,6 +649,8 @@ static void render_image(Job *job, int threads) {
     }
     render_rows(job);
     for (int i = 0; i < started; i++) pthread_join(ids[i], NULL);
+    sc->eye_prim = sc->eye_node = NULL;
+    free(eye);
 }
 
 #include "kernel_module.c"

@@ -47,6 +47,7 @@ typedef struct {
     const double *chunk;
     const double *node_f;
     const int64_t *node_i;
+    int64_t n_node;
     const int64_t *order;
     const int64_t *si;
     const double *sf;
@@ -60,6 +61,9 @@ typedef struct {
     int shadows;
     int falloff;
     int reference;
+    /* the culling spheres of the primitives and of the hierarchy's nodes seen from the eye (kernel.c:
+     * EYE_COLS), made by render_image for its rays from the eye */
+    const double *eye_prim, *eye_node;
     int error; /* set (relaxed, any thread) when a kernel meets a code it does not know */
 } Scene;
 

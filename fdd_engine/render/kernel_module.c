@@ -156,6 +156,7 @@ static PyObject *py_render(PyObject *self, PyObject *args) {
         sc.shadows = shadows;
         sc.falloff = falloff;
         sc.reference = reference;
+        sc.n_node = n_node;
         if (spp < 1 || nx < 1 || ny < 1 || nx * ny < spp) {
             PyErr_SetString(PyExc_ValueError, "render kernel: spp must be >= 1 and fit the nx × ny strata");
             ok = 0;
@@ -220,9 +221,10 @@ static PyObject *py_closest_hits(PyObject *self, PyObject *args) {
         for (int64_t i = 0; i < n; i++) {
             double best = INFINITY;
             int64_t prim = -1, aux = 0, a;
+            double dd = pd[i * 3] * pd[i * 3] + pd[i * 3 + 1] * pd[i * 3 + 1] + pd[i * 3 + 2] * pd[i * 3 + 2];
             for (int64_t k = 0; k < sc.n_prim; k++) {
                 double t = hit_prim(&sc, k, po[i * 3], po[i * 3 + 1], po[i * 3 + 2], pd[i * 3], pd[i * 3 + 1],
-                                    pd[i * 3 + 2], TMIN, INFINITY, 0, 0, reference, &a);
+                                    pd[i * 3 + 2], dd, TMIN, INFINITY, 0, 0, reference, &a);
                 if (t < best) {
                     best = t;
                     prim = k;

@@ -33,6 +33,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, fields, is_dataclass
 from functools import cached_property
+from types import MappingProxyType
 from typing import Any, Literal
 
 from fdd_lang import ir
@@ -205,13 +206,19 @@ class Kind:
         """(IR field, validator, how messages name it) of each parameter that has a validator."""
         return tuple((p.name, p.validator, f"{self.name} {p.what}") for p in self.params if p.validator)
 
-    def words(self) -> dict[str, tuple[Param, ...]]:
-        """Extended-language word -> the parameters it sets, in order (`size` -> width, depth)."""
+    def words(self) -> Mapping[str, tuple[Param, ...]]:
+        """Extended-language word -> the parameters it sets, in order (`size` -> width, depth).
+
+        Made once per kind (lowering asks for it at every object statement); read-only."""
+        return self._words
+
+    @cached_property
+    def _words(self) -> Mapping[str, tuple[Param, ...]]:
         out: dict[str, list[Param]] = {}
         for p in self.params:
             if p.word:
                 out.setdefault(p.word, []).append(p)
-        return {w: tuple(ps) for w, ps in out.items()}
+        return MappingProxyType({w: tuple(ps) for w, ps in out.items()})
 
     def classic_names(self) -> tuple[str, ...]:
         """The classic parameters as the docs and messages name them."""

@@ -19,7 +19,7 @@ from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
-from fdd_lang.span import Anchor, AnchoredSpan, Span, replaced, shifted
+from fdd_lang.span import Anchor, Span, anchored, replaced, shifted
 from fdd_lang.syntax import RSpan
 
 
@@ -84,7 +84,7 @@ class Lowering:
     # ----------------------------------------------------------------- plumbing
 
     def span(self, r: RSpan) -> Span:
-        return AnchoredSpan(self.file, self.anchor, r[0], r[1], r[2], r[3])
+        return anchored(self.file, self.anchor, r)
 
     def err(self, code: str, message: str, r: RSpan) -> None:
         d = self.damage
@@ -684,8 +684,12 @@ class Lowering:
         return tuple(out)
 
     def at_state(self, st: S.State) -> ir.ATState:
-        ta = self.number(st.ta)
-        tb = self.number(st.tb) if st.tb is not None else ta
+        # the hot path of an extended scene: numbers and spans made inline (`number`, `span`)
+        ta = st.ta
+        ta = ta.value if type(ta) is _Num else self.number(ta)
+        tb = st.tb
+        tb = ta if tb is None else tb.value if type(tb) is _Num else self.number(tb)
+        file, anchor = self.file, self.anchor
         interp = "C1"
         position = look = None
         dis: list[ir.Displacement] = []
@@ -694,10 +698,8 @@ class Lowering:
         for item in st.items:
             t = type(item)
             try:
-                if t is S.InterpItem:
-                    if not item.text:
-                        continue  # inserted by error recovery
-                    interp = self.interpolation(item, seen)
+                if t is S.DisItem:
+                    dis.extend(self.displacement(item, anchored(file, anchor, item.span)))
                 elif t is S.PosItem:
                     if "position" in seen:
                         self._once("position", seen, item.span)
@@ -705,10 +707,15 @@ class Lowering:
                     value = item.value
                     if type(value) is S.Var and value.name not in self.constants:
                         position = ir.RefPosition(
-                            ir.Ref(value.name, self.span(value.span)), self.span(item.span)
+                            ir.Ref(value.name, anchored(file, anchor, value.span)),
+                            anchored(file, anchor, item.span),
                         )
                     else:
-                        position = ir.PointPosition(self.vector(value), self.span(item.span))
+                        position = ir.PointPosition(self.vector(value), anchored(file, anchor, item.span))
+                elif t is S.InterpItem:
+                    if not item.text:
+                        continue  # inserted by error recovery
+                    interp = self.interpolation(item, seen)
                 elif t is S.RefPosItem:
                     self._once("position", seen, item.span)
                     position = ir.RefPosition(
@@ -719,13 +726,11 @@ class Lowering:
                     look = ir.LookAt(
                         ir.Ref(item.name, self.span(item.name_span)), item.manner, self.span(item.span)
                     )
-                elif t is S.DisItem:
-                    dis.extend(self.displacement(item, self.span(item.span)))
                 elif t is S.VelocityItem:
                     va, vb = self.velocity(item, seen, va, vb)
             except _Skip:
                 pass
-        return ir.ATState(ta, tb, interp, position, look, tuple(dis), va, vb, self.span(st.span))
+        return ir.ATState(ta, tb, interp, position, look, tuple(dis), va, vb, anchored(file, anchor, st.span))
 
     def _once(self, what: str, seen: set[str], r: RSpan) -> None:
         if what in seen:
@@ -779,10 +784,16 @@ class Lowering:
             )
         out: list[float] = []
         for s, a in zip(gen.signature, args, strict=True):
+            t = type(a)
             if s == "v":
+                if t is _Vector:  # `vector` inline for a literal (x, y, z)
+                    x, y, z = a.items  # type: ignore[union-attr]
+                    if type(x) is _Num and type(y) is _Num and type(z) is _Num:
+                        out += (x.value, y.value, z.value)
+                        continue
                 out.extend(self.vector(a))
             else:
-                out.append(self.number(a))
+                out.append(a.value if t is _Num else self.number(a))  # type: ignore[union-attr]
         return tuple(out)
 
     def surface_state(self, st: S.State) -> ir.SurfaceState:
@@ -857,6 +868,8 @@ def _merge_shorthand(st: ir.ATState, track: tuple[ir.ATState, ...]) -> tuple[ir.
 
 
 _INTERP_RE = re.compile(r"C[0-9]+\Z")
+_Num = S.Num
+_Vector = S.Vector
 _AUTO: list = [-1, None]  # (kind table generation, pattern)
 
 

@@ -120,23 +120,22 @@ class AnchoredSpan(Span):
     plain Span of the same place; pickles as that plain Span (a copy is the span itself). Never
     shifted by `shifted`: it moves with its anchor."""
 
-    __slots__ = ("anchor", "l0", "c0", "l1", "c1")
+    __slots__ = ("anchor", "r")  # r: (l0, c0, l1, c1), the syntax tree's own RSpan tuple, shared
 
     def __init__(self, file: str, anchor: Anchor, l0: int, c0: int, l1: int, c1: int) -> None:
         _set_file(self, file)
         _set_anchor(self, anchor)
-        _set_l0(self, l0)
-        _set_c0(self, c0)
-        _set_l1(self, l1)
-        _set_c1(self, c1)
+        _set_r(self, (l0, c0, l1, c1))
 
     @property  # type: ignore[override]
     def start(self) -> Pos:
-        return Pos(self.anchor.line + self.l0, self.c0)
+        r = self.r
+        return Pos(self.anchor.line + r[0], r[1])
 
     @property  # type: ignore[override]
     def end(self) -> Pos:
-        return Pos(self.anchor.line + self.l1, self.c1)
+        r = self.r
+        return Pos(self.anchor.line + r[2], r[3])
 
     def plain(self) -> Span:
         """The same place as a plain (absolute) Span, which no later move changes."""
@@ -157,10 +156,18 @@ class AnchoredSpan(Span):
 
 _set_file = Span.__dict__["file"].__set__
 _set_anchor = AnchoredSpan.__dict__["anchor"].__set__
-_set_l0 = AnchoredSpan.__dict__["l0"].__set__
-_set_c0 = AnchoredSpan.__dict__["c0"].__set__
-_set_l1 = AnchoredSpan.__dict__["l1"].__set__
-_set_c1 = AnchoredSpan.__dict__["c1"].__set__
+_set_r = AnchoredSpan.__dict__["r"].__set__
+_new = object.__new__
+
+
+def anchored(file: str, anchor: Anchor, r: tuple[int, int, int, int]) -> AnchoredSpan:
+    """`AnchoredSpan(file, anchor, *r)` without the call through `__init__`: lowering makes about 14
+    spans an object, and this keeps the syntax tree's `r` tuple instead of four new slots."""
+    s = _new(AnchoredSpan)
+    _set_file(s, file)
+    _set_anchor(s, anchor)
+    _set_r(s, r)
+    return s
 
 
 def shift_span(s: Span, lines: int) -> Span:

@@ -8,6 +8,7 @@ positions. Exit 0 without errors (warnings allowed), 1 with errors, 2 for usage 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import re
@@ -149,6 +150,18 @@ def _quiet_pipe() -> None:
 
 
 def run_check(args: argparse.Namespace) -> int:
+    # Compiling makes acyclic trees only: with the collector on, its first pass after the compile
+    # would walk the whole scene (about 0.3 s for 10,000 objects) and find nothing to free.
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        return _check(args)
+    finally:
+        if was:
+            gc.enable()
+
+
+def _check(args: argparse.Namespace) -> int:
     all_diags: list[Diagnostic] = []
     io_failed = False
     roots = allowed_roots(args)

@@ -275,3 +275,20 @@ def test_anchored_spans_equal_plain_ones_and_replaced_copies_slots() -> None:
     assert c.name == "ball2" and c.span is a and c.geometry is o.geometry and o.name == "ball"
     with pytest.raises(TypeError, match="unknown field"):
         replaced(o, nmae="x")
+
+
+def test_anchored_builds_the_same_span_as_the_constructor() -> None:
+    """`span.anchored` (lowering's constructor, without `__init__`) makes the AnchoredSpan the class
+    makes, keeping the syntax tree's tuple; both move with their anchor."""
+    import copy
+
+    from fdd_lang.span import Anchor, AnchoredSpan, Pos, Span, anchored
+
+    anchor = Anchor(3)
+    r = (0, 4, 2, 1)
+    a, b = anchored("f.fdd", anchor, r), AnchoredSpan("f.fdd", anchor, *r)
+    assert type(a) is AnchoredSpan and a.r is r and a == b and hash(a) == hash(b)
+    assert (a.file, a.start, a.end) == ("f.fdd", Pos(3, 4), Pos(5, 1))
+    assert repr(a) == repr(b) == repr(Span("f.fdd", Pos(3, 4), Pos(5, 1)))
+    anchor.line = 7
+    assert a.start == b.start == Pos(7, 4) and a.end == Pos(9, 1) and copy.deepcopy(a) is a

@@ -116,3 +116,36 @@ def test_png_is_written_without_a_row_filter_and_reads_back_the_same_codes(tmp_p
     length = int.from_bytes(raw[start - 8:start - 4], "big")
     rows = zlib.decompress(raw[start:start + length])
     assert {rows[r * (1 + 40 * 3)] for r in range(30)} == {0}  # every row's filter byte: None
+
+
+@pytest.mark.parametrize("ext", [".png", ".exr"])
+def test_the_film_encoder_writes_the_bytes_store_image_writes(tmp_path, ext: str) -> None:
+    """One spec for both writers (image_spec): a single `fddc render` PNG and a film's frame of the
+    same pixels are the same file, row filter included."""
+    from fdd_engine.film.output import encode_image
+    from fdd_engine.render.image import file_data, store_image
+
+    rng = np.random.default_rng(11)
+    data = file_data(rng.uniform(0, 1, (24, 32, 3)).astype(np.float32), ext)
+    store_image(tmp_path / f"a{ext}", data)
+    assert encode_image(data, ext) == (tmp_path / f"a{ext}").read_bytes()
+
+
+def test_srgb8_keeps_the_shape_and_the_kernel_loop_refuses_wrong_arrays() -> None:
+    from fdd_engine.render import kernel
+    from fdd_engine.render.image import _bucket_table, srgb8
+
+    x = np.linspace(-0.1, 1.1, 2 * 5 * 3, dtype=np.float32).reshape(2, 5, 3)
+    codes = srgb8(x)
+    assert codes.shape == (2, 5, 3) and codes.dtype == np.uint8
+    assert np.array_equal(srgb8(x[:, ::2]), codes[:, ::2])  # a strided view is copied first
+    base, thresholds = _bucket_table()
+    src = np.zeros(4, np.float32)
+    with pytest.raises(ValueError, match="different lengths"):
+        kernel.ext.srgb8(src, base, thresholds, np.zeros(3, np.uint8))
+    with pytest.raises(ValueError, match="uint8"):
+        kernel.ext.srgb8(src, base, thresholds, np.zeros(4, np.int64))
+    with pytest.raises(ValueError, match="does not reach 1.0"):
+        kernel.ext.srgb8(src, base[:10], thresholds, np.zeros(4, np.uint8))
+    with pytest.raises(ValueError, match="thresholds"):
+        kernel.ext.srgb8(src, base, thresholds[:255], np.zeros(4, np.uint8))

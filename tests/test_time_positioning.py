@@ -474,3 +474,35 @@ def test_work_grows_linearly_with_chain_depth(monkeypatch: pytest.MonkeyPatch):
     small, large = restores(8), restores(16)
     assert large <= 2 * small + 4
     assert large == 2 * 16 + 2  # exactly one restore per state, the two of the root included
+
+
+def test_unique_times_is_np_unique_bit_for_bit() -> None:
+    """positioning.unique_times replaces np.unique on the render path (which imports numpy.ma): the
+    same values, the same order, the same sign of a zero kept from a run of 0.0 and -0.0."""
+    import numpy as np
+
+    from fdd_engine.time.positioning import unique_times
+
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 2, 7, 64, 5000):
+        a = np.round(rng.uniform(-3, 3, n), 1)
+        a[: n // 3] = 0.0
+        a[n // 3: n // 2] = -0.0
+        rng.shuffle(a)
+        assert unique_times(a).tobytes() == np.unique(a).tobytes()
+
+
+def test_fddc_render_does_not_import_numpy_ma(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    src = tmp_path / "s.fdd"
+    src.write_text("light lamp at (0, -4, 4)\nsphere ball radius 1 { track { at 0: p (0, 0, 0) at 2: p (1, 0, 0) } }\n"
+                   "camera cam { track { at 0: p (-6, 0, 1) l ball target } }\n")
+    code = ("import sys; from fdd_engine.cli import main; sys.argv = ['fddc', 'render', sys.argv[1], '-o', "
+            "sys.argv[2], '--time', '1', '--size', '32x24']\ntry:\n    main()\nfinally:\n"
+            "    print('numpy.ma' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code, str(src), str(tmp_path / "s.png")], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "False"

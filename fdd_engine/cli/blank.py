@@ -19,9 +19,27 @@ SHAPES = (ir.Sphere, ir.Cylinder, ir.Plane, ir.HermiteCurve, ir.BSplineCurve, ir
 
 
 def is_blank(image: np.ndarray) -> bool:
-    """True when every pixel has the same value (all black, or one flat colour)."""
+    """True when every pixel has the same value (all black, or one flat colour) within 1e-6.
+
+    A spread of at least 1e-6 among a sample of the pixels (every 97th) is one in the whole image, so
+    most images are answered from the sample: the whole image's spread along its pixel axis cost
+    0.65 s at 3840x2160, a fifth of the render."""
     a = np.asarray(image)
-    return bool(a.size == 0 or np.ptp(a.reshape(-1, a.shape[-1]) if a.ndim == 3 else a, axis=0).max() < 1e-6)
+    if a.size == 0:
+        return True
+    rows = a.reshape(-1, a.shape[-1]) if a.ndim == 3 else a
+    if rows.shape[0] > _SAMPLE_STRIDE and _spread(rows[::_SAMPLE_STRIDE]) >= _FLAT:
+        return False
+    return bool(_spread(rows) < _FLAT)
+
+
+#: Values closer than this are one colour; every _SAMPLE_STRIDE-th pixel row is tried first.
+_FLAT = 1e-6
+_SAMPLE_STRIDE = 97
+
+
+def _spread(rows: np.ndarray) -> float:
+    return float(np.ptp(rows, axis=0).max())
 
 
 def why_blank(scene: ir.Scene, frame: FrameState, shading: str) -> str:

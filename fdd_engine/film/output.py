@@ -25,7 +25,7 @@ import OpenImageIO as oiio
 from numpy.typing import NDArray
 
 from fdd_engine import atomic
-from fdd_engine.render.image import ImageError, file_data, store_image
+from fdd_engine.render.image import ImageError, file_data, image_spec, store_image
 
 __all__ = [
     "DEFAULT_FOLDER_PATTERN",
@@ -178,10 +178,7 @@ def _encode_memfd(data: NDArray[np.uint8] | NDArray[np.float32], ext: str) -> by
         out = oiio.ImageOutput.create(_OIIO_FORMAT[ext])
         if out is None:
             raise OutputError(f"no {ext} writer in this OpenImageIO ({oiio.geterror()})")
-        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2],
-                              oiio.UINT8 if data.dtype == np.uint8 else oiio.FLOAT)
-        spec.attribute("DateTime", "")  # as store_image: the bytes are a function of the pixels
-        if not out.open(path, spec):
+        if not out.open(path, image_spec(data, ext)):
             raise OutputError(f"a {ext} image: cannot open for writing ({out.geterror()})")
         ok = out.write_image(np.ascontiguousarray(data))
         out.close()

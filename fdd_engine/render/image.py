@@ -16,11 +16,12 @@ import OpenImageIO as oiio
 from numpy.typing import NDArray
 
 from fdd_engine.atomic import atomic_target
+from fdd_engine.render import kernel
 
 Image = NDArray[np.float32]
 
-__all__ = ["ImageError", "file_data", "linear_to_srgb", "read_image", "srgb8", "srgb8_thresholds",
-           "srgb_to_linear", "store_image", "write_image"]
+__all__ = ["ImageError", "file_data", "image_spec", "linear_to_srgb", "read_image", "srgb8",
+           "srgb8_thresholds", "srgb_to_linear", "store_image", "write_image"]
 
 _FLOAT_EXTS = {".exr", ".hdr", ".tif", ".tiff"}
 #: libpng's PNG_FILTER_NONE (OIIO's "png:filter" attribute takes libpng's filter flags).
@@ -76,9 +77,9 @@ def srgb8_thresholds() -> NDArray[np.float32]:
 
 
 _ONE_BITS = int(np.float32(1.0).view(np.int32))
-_INF_BITS = int(np.float32(np.inf).view(np.int32))
-_SHIFT = 16
-"""Buckets of 2^16 consecutive float32 bit patterns; no bucket holds two thresholds (checked)."""
+_SHIFT = int(kernel.ext.SRGB_SHIFT)
+"""Buckets of 2^16 consecutive float32 bit patterns (the C loop's SRGB_SHIFT); no bucket holds two
+thresholds (checked)."""
 
 
 @functools.cache
@@ -97,17 +98,13 @@ def _bucket_table() -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
 
 def srgb8(a: NDArray[np.float32]) -> NDArray[np.uint8]:
     """8-bit sRGB codes of linear float32 values, clamped to [0, 1] (NaN gives 0): the bucket of a
-    value's bit pattern gives its code up to one threshold, one comparison the rest."""
+    value's bit pattern gives its code up to one threshold, one comparison the rest. The loop is the
+    render kernel's (image.c: ~10x numpy's gathers at 4K, where they took 0.5 s); the table is this
+    module's."""
     a = np.ascontiguousarray(a, dtype=np.float32)
     base, thresholds = _bucket_table()
-    bits = a.view(np.int32)
-    idx = np.clip(bits, 0, _ONE_BITS)
-    idx >>= _SHIFT
-    codes = base[idx]
-    codes += a >= thresholds[codes]
-    nan = bits > _INF_BITS  # NaN with the sign bit clear; with it set, bits < 0 already gave 0
-    if nan.any():
-        codes[nan] = 0
+    codes = np.empty(a.shape, dtype=np.uint8)
+    kernel.ext.srgb8(a.reshape(-1), base, thresholds, codes.reshape(-1))
     return codes
 
 
@@ -122,24 +119,31 @@ def file_data(pixels: NDArray[np.floating], ext: str) -> NDArray:
     return np.ascontiguousarray(srgb8(a))
 
 
+def image_spec(data: NDArray, ext: str) -> oiio.ImageSpec:
+    """How an (H, W, C) uint8 or float32 array is written to a file of extension `ext`: the one
+    spec of store_image and the film encoder (film/output.py), so both write the same bytes."""
+    spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2],
+                          oiio.UINT8 if data.dtype == np.uint8 else oiio.FLOAT)
+    # no creation date (OpenEXR's capDate): the file is then a function of the pixels alone, and a
+    # film's frames come out byte-identical however and whenever they were rendered
+    spec.attribute("DateTime", "")
+    if ext.lower() == ".png":
+        # no row filter: libpng's adaptive choice costs ~2.7x the encoding time (0.49 s against
+        # 0.18 s for a 3840x2160 render, the file 7 % larger); the pixels are the same either way
+        spec.attribute("png:filter", PNG_FILTER_NONE)
+    return spec
+
+
 def store_image(path: str | os.PathLike[str], data: NDArray, name: str | None = None) -> None:
     """Write an (H, W, C) uint8 or float32 array as it is; the format follows `path`'s extension.
 
     Not atomic by itself (callers write to a temporary). ImageError names `name` (default: path)."""
     file = os.fspath(path)
     label = name if name is not None else file
-    fmt = oiio.UINT8 if data.dtype == np.uint8 else oiio.FLOAT
     out = oiio.ImageOutput.create(file)
     if out is None:
         raise ImageError(f"{label}: no image writer for '{Path(file).suffix}' ({oiio.geterror()})")
-    spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
-    # no creation date (OpenEXR's capDate): the file is then a function of the pixels alone, and a
-    # film's frames come out byte-identical however and whenever they were rendered
-    spec.attribute("DateTime", "")
-    if Path(file).suffix.lower() == ".png":
-        # no row filter: libpng's adaptive choice costs ~2x the encoding time (0.29 s against 0.14 s
-        # for a 1600x1200 render, the file about as large); the pixels are the same either way
-        spec.attribute("png:filter", PNG_FILTER_NONE)
+    spec = image_spec(data, Path(file).suffix)
     if not out.open(file, spec):
         raise ImageError(f"{label}: cannot open for writing ({out.geterror()})")
     ok = out.write_image(np.ascontiguousarray(data))

@@ -21,6 +21,7 @@
 #include "../shapes/tube.c"
 #include "../shapes/torus.c"
 #include "textures.c"
+#include "image.c"
 
 /* --------------------------------------------------------------------------- transforms, culling */
 

@@ -18,7 +18,7 @@ static void views_release(Views *v) {
     v->n = 0;
 }
 
-/* A view of `obj` as a C-contiguous array of `kind` ('d' float64, 'q' int64, 'f' float32) with `ndim`
+/* A view of `obj` as a C-contiguous array of `kind` ('d' float64, 'q' int64, 'f' float32, 'B' uint8) with `ndim`
  * dimensions and, where cols > 0, that many columns; NULL with a ValueError otherwise. rows: its
  * first dimension. */
 static const void *view(Views *v, PyObject *obj, char kind, int ndim, Py_ssize_t cols, int writable,
@@ -38,7 +38,7 @@ static const void *view(Views *v, PyObject *obj, char kind, int ndim, Py_ssize_t
     else ok = ok && f[0] == kind;
     if (!ok || b->ndim != ndim || (cols > 0 && b->shape[ndim - 1] != cols)) {
         PyErr_Format(PyExc_ValueError, "render kernel: '%s' must be a %dD %s array%s", name, ndim,
-                     kind == 'd' ? "float64" : kind == 'q' ? "int64" : "float32",
+                     kind == 'd' ? "float64" : kind == 'q' ? "int64" : kind == 'f' ? "float32" : "uint8",
                      cols > 0 ? " with the layout's column count" : "");
         return NULL;
     }
@@ -433,6 +433,36 @@ static PyObject *py_picture_many(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+static PyObject *py_srgb8(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *src, *base, *thresholds, *dst;
+    if (!PyArg_ParseTuple(args, "OOOO", &src, &base, &thresholds, &dst)) return NULL;
+    Views v = {.n = 0};
+    int64_t n, n_base, n_thr, n_dst;
+    const float *ps, *pt;
+    const uint8_t *pb;
+    uint8_t *pd;
+    int ok = (ps = view(&v, src, 'f', 1, 0, 0, "src", &n)) && (pb = view(&v, base, 'B', 1, 0, 0, "base", &n_base)) &&
+             (pt = view(&v, thresholds, 'f', 1, 256, 0, "thresholds", &n_thr)) &&
+             (pd = (uint8_t *)view(&v, dst, 'B', 1, 0, 1, "dst", &n_dst));
+    if (ok && n_dst != n) {
+        PyErr_SetString(PyExc_ValueError, "srgb8: src and dst have different lengths");
+        ok = 0;
+    }
+    if (ok && n_base <= (0x3F800000 >> SRGB_SHIFT)) {
+        PyErr_SetString(PyExc_ValueError, "srgb8: the bucket table does not reach 1.0");
+        ok = 0;
+    }
+    if (ok) {
+        Py_BEGIN_ALLOW_THREADS
+        srgb8_codes(ps, n, pb, n_base, pt, pd);
+        Py_END_ALLOW_THREADS
+    }
+    views_release(&v);
+    if (!ok) return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
     {"render", py_render, METH_VARARGS, render_doc},
     {"closest_hits", py_closest_hits, METH_VARARGS, closest_hits_doc},
@@ -449,6 +479,9 @@ static PyMethodDef methods[] = {
     {"procedural", py_procedural, METH_VARARGS, "procedural(tex, u, v, x, y, z, scale) -> (r, g, b)"},
     {"procedural_many", py_procedural_many, METH_VARARGS, "procedural_many(tex, uv, local, scale, out)"},
     {"picture_many", py_picture_many, METH_VARARGS, "picture_many(pixels, meta, uv, scale, out): picture 0."},
+    {"srgb8", py_srgb8, METH_VARARGS,
+     "srgb8(src, base, thresholds, dst): dst (uint8) = the 8-bit sRGB codes of src (float32), through "
+     "image.py's bucket table base (uint8) and its 256 thresholds (float32)."},
     {NULL, NULL, 0, NULL},
 };
 
@@ -524,6 +557,7 @@ PyMODINIT_FUNC PyInit__kernel(void) {
           PyModule_AddObject(m, "LIGHT_V", PyFloat_FromDouble(LIGHT_V)) < 0 ||
           PyModule_AddObject(m, "DARK_V", PyFloat_FromDouble(DARK_V)) < 0 ||
           PyModule_AddObject(m, "TMIN", PyFloat_FromDouble(TMIN)) < 0 ||
+          PyModule_AddIntConstant(m, "SRGB_SHIFT", SRGB_SHIFT) < 0 ||
           PyModule_AddStringConstant(m, "SOURCES_SHA256", FDD_KERNEL_SOURCES) < 0;
     if (bad) {
         Py_XDECREF(layout);

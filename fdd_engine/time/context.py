@@ -109,7 +109,7 @@ class EvalContext:
         reqs: list[positioning.Requests] = []
         for members in reversed(groups):  # consumers first: every need of a member is known by then
             parts = [a for n in members for a in need.pop(n, ())]
-            u = np.unique(np.concatenate(parts)) if parts else np.zeros(0)
+            u = positioning.unique_times(np.concatenate(parts)) if parts else np.zeros(0)
             req = positioning.requests(self.plan(members[0]), u)
             reqs.append(req)
             for n in members:

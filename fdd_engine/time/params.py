@@ -59,7 +59,7 @@ def param_values(track: ir.ParamTrack, t: Array) -> Array:
     held = np.maximum(idx, 0)  # before the first state: the first value holds
     out = vals[held].copy()
     between = (idx >= 0) & (idx < n - 1) & (t > tb[held])
-    for i in np.unique(idx[between]).tolist():
+    for i in sorted(set(idx[between].tolist())):  # not np.unique: it imports numpy.ma (~12 ms)
         m = between & (idx == i)
         out[m] = _between(states, vals, i, t[m])
     return out[:, 0] if scalar else out

@@ -127,9 +127,18 @@ class Requests:
     rtimes: dict[int, Array] = field(default_factory=dict)
 
 
+def unique_times(a: Array) -> Array:
+    """np.unique of finite times, without it: np.unique asks numpy.ma whether its input is masked,
+    and importing numpy.ma is ~12 ms of every `fddc render` process."""
+    u = np.sort(a)  # the sort np.unique does, so a run of 0.0 and -0.0 keeps the same first value
+    if u.size > 1:
+        u = u[np.concatenate(([True], u[1:] != u[:-1]))]
+    return u
+
+
 def _uniq(parts: list[Array]) -> Array:
     # a single part is either a run of the sorted, unique u or built from a set: sorted already
-    return np.unique(np.concatenate(parts)) if len(parts) > 1 else np.sort(parts[0])
+    return unique_times(np.concatenate(parts)) if len(parts) > 1 else np.sort(parts[0])
 
 
 def slices(plan: TrackPlan, u: Array) -> list[tuple[int, int, int]]:

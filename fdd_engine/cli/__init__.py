@@ -15,6 +15,11 @@ import importlib
 import os
 import sys
 
+# numpy's OpenBLAS starts a thread per core when numpy is imported, and those threads spin: ~0.1 of
+# the ~0.35 CPU-s of `fddc`'s start-up on a 2-core machine. fddc's matrices are 4x4 (and stacks of
+# them, which numpy loops over itself), so one BLAS thread loses nothing; a user's setting stands.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 # Subcommand -> (its module in fdd_engine.cli, its one-line help). A module that registers several
 # subcommands (check: check, compile, fmt) lists them consecutively, in the order it registers them.
 _COMMANDS: dict[str, tuple[str, str]] = {

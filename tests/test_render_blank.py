@@ -50,3 +50,5 @@ camera cam distance 1.5 magnification 1 { track { at 0: p (-6, -3, 3) l ball tar
                               capture_output=True, text=True, timeout=120)
         assert done.returncode == 0, done.stderr
         assert ("one flat colour" in done.stderr) is warned, done.stderr
+        if not warned:  # nothing else on stderr: no leak reports at exit after the scene was frozen
+            assert done.stderr == ""

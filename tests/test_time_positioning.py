@@ -497,12 +497,13 @@ def test_fddc_render_does_not_import_numpy_ma(tmp_path) -> None:
     import sys
 
     src = tmp_path / "s.fdd"
-    src.write_text("light lamp at (0, -4, 4)\nsphere ball radius 1 { track { at 0: p (0, 0, 0) at 2: p (1, 0, 0) } }\n"
+    src.write_text("light lamp at (0, -4, 4)\n"
+                   "sphere ball radius 1 { track { at 0: p (0, 0, 0) at 2: p (1, 0, 0) } }\n"
                    "camera cam { track { at 0: p (-6, 0, 1) l ball target } }\n")
     code = ("import sys; from fdd_engine.cli import main; sys.argv = ['fddc', 'render', sys.argv[1], '-o', "
             "sys.argv[2], '--time', '1', '--size', '32x24']\ntry:\n    main()\nfinally:\n"
             "    print('numpy.ma' in sys.modules)")
-    done = subprocess.run([sys.executable, "-c", code, str(src), str(tmp_path / "s.png")], capture_output=True,
-                          text=True, timeout=120)
+    done = subprocess.run([sys.executable, "-c", code, str(src), str(tmp_path / "s.png")],
+                          capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "False"

@@ -8,6 +8,7 @@ when they are open there (their unsaved text), from the disk otherwise.
 
 from __future__ import annotations
 
+import atexit
 import gc
 import os
 import sys
@@ -21,6 +22,7 @@ from pygls.uris import from_fs_path, to_fs_path
 from fdd_lang.compiler import CompileResult, IncrementalParser
 from fdd_lang.lexer import LineScan, normalize, scan_lines
 from fdd_lang.lower import SourceFile
+from fdd_lang.parser import gc_paused
 from fdd_lang.statements import Stmt, split
 
 
@@ -95,6 +97,9 @@ class Collector:
         self.slack = slack
         self.base: int | None = None  # allocated blocks after the last full collection
         self.full_collections = 0
+        # at exit the frozen objects are handed back, so the interpreter's last collection frees
+        # extension objects in cycles (else OpenImageIO's nanobind prints leak reports on stderr)
+        atexit.register(gc.unfreeze)
 
     def after_analysis(self) -> None:
         if self.base is None:
@@ -149,7 +154,10 @@ class DocumentStore:
         """Compile `text` as version `version` of `uri`: a no-op when that exact text is current,
         unless `force` (an included file changed)."""
         doc = self._doc(uri)
-        with doc.lock:
+        # the collector stays off until the new objects are frozen (after_analysis): a collection
+        # triggered by any allocation in between, in this thread or the event loop's, walked the
+        # whole new version first (15-27 ms a keystroke at 10,000 lines, all of it in vain)
+        with doc.lock, gc_paused():
             cur = doc.current
             if not force and cur is not None and cur.version == version and cur.text == text:
                 return cur

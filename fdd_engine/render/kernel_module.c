@@ -18,9 +18,9 @@ static void views_release(Views *v) {
     v->n = 0;
 }
 
-/* A view of `obj` as a C-contiguous array of `kind` ('d' float64, 'q' int64, 'f' float32, 'B' uint8) with `ndim`
- * dimensions and, where cols > 0, that many columns; NULL with a ValueError otherwise. rows: its
- * first dimension. */
+/* A view of `obj` as a C-contiguous array of `kind` ('d' float64, 'q' int64, 'f' float32, 'B' uint8)
+ * with `ndim` dimensions and, where cols > 0, that many columns; NULL with a ValueError otherwise.
+ * rows: its first dimension. */
 static const void *view(Views *v, PyObject *obj, char kind, int ndim, Py_ssize_t cols, int writable,
                         const char *name, int64_t *rows) {
     Py_buffer *b = &v->views[v->n];
@@ -449,13 +449,13 @@ static PyObject *py_srgb8(PyObject *self, PyObject *args) {
         PyErr_SetString(PyExc_ValueError, "srgb8: src and dst have different lengths");
         ok = 0;
     }
-    if (ok && n_base <= (0x3F800000 >> SRGB_SHIFT)) {
+    if (ok && n_base <= (SRGB_ONE_BITS >> SRGB_SHIFT)) {
         PyErr_SetString(PyExc_ValueError, "srgb8: the bucket table does not reach 1.0");
         ok = 0;
     }
     if (ok) {
         Py_BEGIN_ALLOW_THREADS
-        srgb8_codes(ps, n, pb, n_base, pt, pd);
+        srgb8_codes(ps, n, pb, pt, pd);
         Py_END_ALLOW_THREADS
     }
     views_release(&v);

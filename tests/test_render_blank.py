@@ -15,6 +15,13 @@ def test_one_colour_is_blank(shape: tuple[int, ...]) -> None:
     assert is_blank(np.zeros((0, 4, 3), np.float32))
 
 
+def test_a_one_channel_image_whose_columns_differ_is_not_blank() -> None:
+    """Every pixel is compared with every other, not only with those of its column."""
+    a = np.tile(np.linspace(0.0, 1.0, 64, dtype=np.float32), (48, 1))  # each column one value
+    assert not is_blank(a)
+    assert not is_blank(np.repeat(a[:, :, None], 3, axis=2))
+
+
 def test_a_spread_below_the_tolerance_is_still_blank() -> None:
     a = np.full((40, 50, 3), 0.5, np.float32)
     a[7, 3, 1] += 4e-7

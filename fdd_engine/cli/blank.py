@@ -27,7 +27,7 @@ def is_blank(image: np.ndarray) -> bool:
     a = np.asarray(image)
     if a.size == 0:
         return True
-    rows = a.reshape(-1, a.shape[-1]) if a.ndim == 3 else a
+    rows = a.reshape(-1, a.shape[-1]) if a.ndim == 3 else a.reshape(-1, 1)  # a pixel a row
     if rows.shape[0] > _SAMPLE_STRIDE and _spread(rows[::_SAMPLE_STRIDE]) >= _FLAT:
         return False
     return bool(_spread(rows) < _FLAT)

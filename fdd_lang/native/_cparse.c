@@ -396,6 +396,10 @@ static PyObject *summarize(PyObject *self, PyObject *args) {
         }
         PyObject *kind = PyTuple_GET_ITEM(tok, 0), *text = PyTuple_GET_ITEM(tok, 1);
         if (kind == k_comment) continue;
+        if (!PyUnicode_Check(text)) {
+            PyErr_SetString(PyExc_TypeError, "a token's text must be a str");
+            goto fail;
+        }
         if (kind == k_punct) {
             Py_UCS4 c = PyUnicode_GET_LENGTH(text) == 1 ? PyUnicode_READ_CHAR(text, 0) : 0;
             if (c == '(' || c == '{') {

@@ -188,6 +188,18 @@ def test_a_table_that_does_not_fit_is_refused():
         cparse.Table(2, 2, bytes(16), [(3, 0, 0, None, False, (), ())], {"$END": 0}, 0, 1, 0)  # PASS of 3
 
 
+def test_the_splitters_summary_refuses_a_token_whose_text_is_not_a_str():
+    """The C summary reads a token's text as a str; anything else is a TypeError, never a crash."""
+    from fdd_lang.keywords import STATEMENT_WORDS
+    from fdd_lang.native import cparse
+
+    toks = scan_line("sphere a { x }", False).tokens
+    assert cparse.summarize(toks, 0, STATEMENT_WORDS)  # the real tokens are summarised
+    bad = (toks[0]._replace(text=5),) + toks[1:]
+    with pytest.raises(TypeError, match="must be a str"):
+        cparse.summarize(bad, 0, STATEMENT_WORDS)
+
+
 def test_scan_lines_uses_the_same_scanner():
     lines = ["a (* x", "y *) 1", "b"]
     assert lexer.scan_lines(lines) == [scan_line("a (* x", False), scan_line("y *) 1", True),

@@ -177,20 +177,27 @@ async function openFile(name) {
 
 async function runCommand(title) {
   const input = page.locator(".quick-input-widget input");
+  const row = page.locator(`.quick-input-list .monaco-list-row:has-text("${title}")`).first();
   for (let i = 0; ; i++) {
-    await page.keyboard.press("F1");
     try {
+      await page.keyboard.press("F1");
       await input.waitFor({ state: "visible", timeout: 10000 });
-      break;
+      await input.fill(`>${title}`, { timeout: 5000 });
+      await row.waitFor({ timeout: 10000 });
+      // the palette may have closed since (below): Enter goes to it only while its input has the focus
+      if (!(await input.evaluate((el) => el === document.activeElement).catch(() => false))) throw new Error("the palette lost the focus");
+      await page.keyboard.press("Enter");
+      return;
     } catch (e) {
-      if (i >= 3) throw e;
-      // A webview's frame held the focus and kept the key: give the focus back to the workbench.
+      if (i >= 4) throw e;
+      // A webview's frame held the focus and kept the key, or a webview that finished loading took the
+      // focus and closed the palette (after a window reload: a fresh-clone failure). Close what is
+      // open, give the focus back to the workbench and start again.
+      if (await input.isVisible().catch(() => false)) await page.keyboard.press("Escape");
       await page.evaluate(() => { if (document.activeElement instanceof HTMLElement) document.activeElement.blur(); });
+      await page.waitForTimeout(500);
     }
   }
-  await input.fill(`>${title}`);
-  await page.locator(`.quick-input-list .monaco-list-row:has-text("${title}")`).first().waitFor();
-  await page.keyboard.press("Enter");
 }
 
 async function gotoLine(line, col = 1) {

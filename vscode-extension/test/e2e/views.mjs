@@ -79,6 +79,26 @@ export async function viewChecks(h) {
     await page.locator('.tab:has-text("tracks.fdd")').first().click();
     await gotoLine(1, 1);
   }
+  /** One Ctrl+Z in the scene's editor, until its text matches `re` (none when it already does: an
+   * earlier undo took both steps). A key that never reached the editor (the focus elsewhere: the
+   * text still as before after 8 s) is sent again; a text that changed otherwise fails, so an undo
+   * is never sent on top of one that took effect. */
+  async function undoTo(what, re) {
+    for (let i = 0; ; i++) {
+      const before = await editorText();
+      if (re.test(before)) return;
+      await focusText();
+      await page.keyboard.press("Control+Z");
+      try {
+        await waitFor(what, async () => re.test(await editorText()), 8000);
+        return;
+      } catch (e) {
+        const now = await editorText();
+        if (re.test(now)) return;
+        if (i >= 3 || now !== before) throw e;
+      }
+    }
+  }
   /** Drags from (x, y) by dx (and dy) in steps, with the modifier held if any. */
   async function dragBy(x, y, dx, dy = 0, modifier = null) {
     if (modifier) await page.keyboard.down(modifier);
@@ -262,12 +282,10 @@ export async function viewChecks(h) {
       await waitFor("`d rotate((0, 0, ±1), angle)` in the state at 2 .. 3", async () =>
         /at 2 \.\. 3: p \(2, 0, [\d.]+\) d rotate\(\(0, 0, -?1\), [\d.]+\)/.test(await editorText()), 30000);
       await snap("editor-rotate");
-      await focusText();
-      // one undo step at a time: a second Ctrl+Z sent before the first edit is applied can be lost
-      await page.keyboard.press("Control+Z");
-      await waitFor("the rotation undone", async () => /at 2 \.\. 3: p \(2, 0, [\d.]+\)$/m.test(await editorText()));
-      await page.keyboard.press("Control+Z");
-      await waitFor("both gestures undone", async () => /at 2 \.\. 3: p \(2, 0, 0\.5\)$/m.test(await editorText()));
+      // one undo step at a time: a second Ctrl+Z sent before the first edit is applied can be lost,
+      // and so can one sent while the preview, redrawn after the first, holds the focus
+      await undoTo("the rotation undone", /at 2 \.\. 3: p \(2, 0, [\d.]+\)$/m);
+      await undoTo("both gestures undone", /at 2 \.\. 3: p \(2, 0, 0\.5\)$/m);
     });
     await check("FDD: Focus draws the grid in the ball's CS; FDD: Unfocus puts it back", async () => {
       const pv = await previewFrame();

@@ -284,8 +284,11 @@ export async function viewChecks(h) {
       await snap("editor-rotate");
       // one undo step at a time: a second Ctrl+Z sent before the first edit is applied can be lost,
       // and so can one sent while the preview, redrawn after the first, holds the focus
-      await undoTo("the rotation undone", /at 2 \.\. 3: p \(2, 0, [\d.]+\)$/m);
-      await undoTo("both gestures undone", /at 2 \.\. 3: p \(2, 0, 0\.5\)$/m);
+      // the state ends there: at the line's end or at the world-position inlay hint (`→ (x, y, z)`),
+      // which the server sends a moment after the text changes (a fresh-clone run timed out on a
+      // text that was right, its hint already drawn)
+      await undoTo("the rotation undone", /at 2 \.\. 3: p \(2, 0, [\d.]+\)(?=\s*(→|$))/m);
+      await undoTo("both gestures undone", /at 2 \.\. 3: p \(2, 0, 0\.5\)(?=\s*(→|$))/m);
     });
     await check("FDD: Focus draws the grid in the ball's CS; FDD: Unfocus puts it back", async () => {
       const pv = await previewFrame();

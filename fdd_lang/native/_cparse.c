@@ -376,6 +376,14 @@ done:
     return r;
 }
 
+/* Append the pair (a, b) to list; -1 with the error set when that fails. */
+static int append_pair(PyObject *list, Py_ssize_t a, Py_ssize_t b) {
+    PyObject *pair = Py_BuildValue("(nn)", a, b);
+    int rc = pair == NULL ? -1 : PyList_Append(list, pair);
+    Py_XDECREF(pair);
+    return rc;
+}
+
 /* summarize(tokens, depth, statement_words) -> statements.LineSummary: one line's part in the split
    (see statements.summarize) */
 static PyObject *summarize(PyObject *self, PyObject *args) {
@@ -422,12 +430,7 @@ static PyObject *summarize(PyObject *self, PyObject *args) {
             if (start < 0) goto fail;
             if (start && (depth == 0 || first)) {
                 if (cur_a >= 0) {
-                    PyObject *pair = Py_BuildValue("(nn)", cur_a, cur_b);
-                    if (pair == NULL || PyList_Append(starts, pair) < 0) {
-                        Py_XDECREF(pair);
-                        goto fail;
-                    }
-                    Py_DECREF(pair);
+                    if (append_pair(starts, cur_a, cur_b) < 0) goto fail;
                 }
                 cur_a = cur_b = ti;
                 depth = 0;
@@ -444,12 +447,7 @@ static PyObject *summarize(PyObject *self, PyObject *args) {
         first = 0;
     }
     if (cur_a >= 0) {
-        PyObject *pair = Py_BuildValue("(nn)", cur_a, cur_b);
-        if (pair == NULL || PyList_Append(starts, pair) < 0) {
-            Py_XDECREF(pair);
-            goto fail;
-        }
-        Py_DECREF(pair);
+        if (append_pair(starts, cur_a, cur_b) < 0) goto fail;
     }
     cur = PyList_AsTuple(starts);
     Py_DECREF(starts);

@@ -23,6 +23,7 @@ reports nothing from the damaged part on, so one mistake gives one diagnostic.
 
 from __future__ import annotations
 
+import atexit
 import gc
 import importlib.util
 import marshal
@@ -1061,3 +1062,19 @@ class _GcPause:
     def __exit__(self, *exc: object) -> None:
         if self.was:
             gc.enable()
+
+
+def freeze_until_exit() -> None:
+    """Move every object alive out of the cycle collector's reach (gc.freeze), until the interpreter
+    exits. Frozen objects are still freed by reference counting (the syntax trees and the IR hold no
+    cycles); at exit they are handed back (atexit, registered once), so the interpreter's last
+    collection frees extension objects in cycles (OpenImageIO's nanobind types report leaks when it
+    cannot)."""
+    global _UNFREEZE_AT_EXIT
+    gc.freeze()
+    if not _UNFREEZE_AT_EXIT:
+        atexit.register(gc.unfreeze)
+        _UNFREEZE_AT_EXIT = True
+
+
+_UNFREEZE_AT_EXIT = False

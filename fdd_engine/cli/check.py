@@ -8,7 +8,6 @@ positions. Exit 0 without errors (warnings allowed), 1 with errors, 2 for usage 
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import os
 import re
@@ -18,6 +17,7 @@ from typing import TextIO
 
 from fdd_lang import compile_file
 from fdd_lang.diagnostics import Diagnostic, Severity
+from fdd_lang.parser import gc_paused
 from fdd_lang.sources import SourceError, read_source
 
 
@@ -152,13 +152,8 @@ def _quiet_pipe() -> None:
 def run_check(args: argparse.Namespace) -> int:
     # Compiling makes acyclic trees only: with the collector on, its first pass after the compile
     # would walk the whole scene (about 0.3 s for 10,000 objects) and find nothing to free.
-    was = gc.isenabled()
-    gc.disable()
-    try:
+    with gc_paused():
         return _check(args)
-    finally:
-        if was:
-            gc.enable()
 
 
 def _check(args: argparse.Namespace) -> int:

@@ -6,8 +6,6 @@ its errors look (the compiler format of `fddc check`) and which option values ar
 
 from __future__ import annotations
 
-import atexit
-import gc
 import math
 import os
 import re
@@ -17,6 +15,7 @@ from pathlib import Path
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.check import print_human
 from fdd_lang import compile_file, ir
+from fdd_lang.parser import freeze_until_exit
 
 __all__ = ["MAX_FRAMES", "MAX_PIXELS", "MAX_SIDE", "MAX_SPP", "check_image", "check_output_file",
            "check_output_folder", "finite_number", "load_scene", "parse_frames", "parse_size"]
@@ -63,28 +62,14 @@ def load_scene(path: str | os.PathLike[str], allow_roots: tuple[str, ...] = ()) 
     print_human(result.diagnostics, sys.stderr)
     if not result.ok or result.scene is None:
         return None
-    _freeze_until_exit()
+    # The compile made acyclic trees with the collector paused; left to it, the collector's next full
+    # pass (early in evaluation) would walk all of them and free nothing: 0.3-0.4 s of a
+    # 10,000-object render. The scene lives as long as the command.
+    freeze_until_exit()
     big = picture_size_errors(result.scene, p.resolve().parent)
     print_human(big, sys.stderr)
     return None if big else result.scene
 
-
-def _freeze_until_exit() -> None:
-    """Move everything alive out of the cycle collector's reach until the interpreter exits.
-
-    The compile made acyclic trees with the collector paused; left to it, the collector's next full
-    pass (early in evaluation) would walk all of them and free nothing: 0.3-0.4 s of a 10,000-object
-    render. Frozen objects are still freed by reference counting (the IR has no cycles); at exit they
-    are handed back (atexit), so the interpreter's last collection frees extension objects in cycles
-    (OpenImageIO's nanobind types report leaks when it cannot)."""
-    global _FROZEN
-    gc.freeze()
-    if not _FROZEN:
-        atexit.register(gc.unfreeze)
-        _FROZEN = True
-
-
-_FROZEN = False
 
 #: Most pixels a picture texture may have (4096 x 4096: the renderer holds it as float64 RGB, 384 MiB).
 MAX_PICTURE_PIXELS = 4096 * 4096

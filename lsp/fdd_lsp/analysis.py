@@ -8,7 +8,6 @@ when they are open there (their unsaved text), from the disk otherwise.
 
 from __future__ import annotations
 
-import atexit
 import gc
 import os
 import sys
@@ -22,7 +21,7 @@ from pygls.uris import from_fs_path, to_fs_path
 from fdd_lang.compiler import CompileResult, IncrementalParser
 from fdd_lang.lexer import LineScan, normalize, scan_lines
 from fdd_lang.lower import SourceFile
-from fdd_lang.parser import gc_paused
+from fdd_lang.parser import freeze_until_exit, gc_paused
 from fdd_lang.statements import Stmt, split
 
 
@@ -97,9 +96,6 @@ class Collector:
         self.slack = slack
         self.base: int | None = None  # allocated blocks after the last full collection
         self.full_collections = 0
-        # at exit the frozen objects are handed back, so the interpreter's last collection frees
-        # extension objects in cycles (else OpenImageIO's nanobind prints leak reports on stderr)
-        atexit.register(gc.unfreeze)
 
     def after_analysis(self) -> None:
         if self.base is None:
@@ -109,7 +105,7 @@ class Collector:
             gc.collect()
             self.full_collections += 1
             self.base = sys.getallocatedblocks()
-        gc.freeze()
+        freeze_until_exit()  # handed back at exit (no nanobind leak reports)
 
 
 @dataclass

@@ -30,14 +30,21 @@ def _scene(n: int) -> str:
     return "\n".join(lines) + "\nlight lamp at (0, 0, 9)\n"
 
 
+#: Lines of the cancelled request's document: its re-analysis must outlast the trip of the cancel
+#: notification, which waits for the GIL while the analysis thread runs (at 3,000 lines a fresh-clone
+#: run answered the request first once the analysis got faster).
+CANCEL_LINES = 12_000
+
+
 @pytest.mark.asyncio
 async def test_cancelled_request_and_the_analysis_goes_on(client: FddClient, tmp_path: Path):
     uri = (tmp_path / "big.fdd").as_uri()
-    client.open(uri, _scene(3000))
+    n = CANCEL_LINES
+    client.open(uri, _scene(n))
     await client.diagnostics_for(uri, 1, timeout=120)
     # every statement changes, so nothing is reused and the next request waits for this version's
     # whole analysis (an inserted comment line is now re-analysed from caches too fast to cancel)
-    v = client.replace_all(uri, _scene(3000).replace(" 0.5 ", " 0.75 "))
+    v = client.replace_all(uri, _scene(n).replace(" 0.5 ", " 0.75 "))
     fut = client.protocol.send_request(
         types.TEXT_DOCUMENT_DOCUMENT_SYMBOL,
         types.DocumentSymbolParams(types.TextDocumentIdentifier(uri)),
@@ -52,7 +59,7 @@ async def test_cancelled_request_and_the_analysis_goes_on(client: FddClient, tmp
     syms = await client.text_document_document_symbol_async(
         types.DocumentSymbolParams(types.TextDocumentIdentifier(uri))
     )
-    assert len(syms) == 3001
+    assert len(syms) == n + 1
 
 
 @pytest.mark.asyncio

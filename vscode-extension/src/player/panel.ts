@@ -6,6 +6,7 @@ import * as crypto from "crypto";
 import * as fs from "fs";
 import * as path from "path";
 import * as vscode from "vscode";
+import type { Command } from "../discovery";
 import { runFddc } from "../fddc";
 import { ViewHost, panelHtml, webviewOptions } from "../views/host";
 import { Film, findFilms, fpsOfTimes, frameFiles } from "./films";
@@ -17,6 +18,10 @@ type FromWebview = { type: "ready" } | { type: "refresh" } | { type: "open"; pat
 export class PlayerManager implements vscode.WebviewPanelSerializer, vscode.Disposable {
   private panel: vscode.WebviewPanel | undefined;
   private films: Film[] = [];
+  /** The film last asked to play: a webview made again (Developer: Reload Webviews) plays it again. */
+  private current: string | undefined;
+  /** Unpacks under way, by cache folder: a second ask for the same film waits for the first. */
+  private readonly unpacking = new Map<string, Promise<void>>();
   private readonly subs: vscode.Disposable[] = [];
 
   constructor(private readonly host: ViewHost) {
@@ -66,11 +71,13 @@ export class PlayerManager implements vscode.WebviewPanelSerializer, vscode.Disp
     }
   }
 
-  /** The player after a reload: the same panel, its film list read again (one player at a time). */
-  async deserializeWebviewPanel(panel: vscode.WebviewPanel): Promise<void> {
+  /** The player after a reload: the same panel, its film list read again, and the film it played (its
+   * webview's state) played again from the same frame (one player at a time). */
+  async deserializeWebviewPanel(panel: vscode.WebviewPanel, state: unknown): Promise<void> {
     if (this.panel) { panel.dispose(); return; }
     panel.webview.options = this.options();
-    this.attach(panel);
+    const film = (state as { path?: unknown } | undefined)?.path;
+    this.attach(panel, typeof film === "string" ? film : undefined);
   }
 
   private options(): vscode.WebviewOptions & vscode.WebviewPanelOptions {
@@ -93,36 +100,39 @@ export class PlayerManager implements vscode.WebviewPanelSerializer, vscode.Disp
     if (this.panel) this.list(dir);
   }
 
-  private list(select?: string): void {
+  /** Lists the films, then plays `select`; `resume` lets a webview made again go on from its frame. */
+  private list(select?: string, resume = false): void {
     this.films = [];
     for (const r of this.roots()) {
       if (!fs.existsSync(r.root)) continue;
       for (const f of findFilms(r.root)) this.films.push({ ...f, label: r.prefix + f.label });
     }
     void this.panel?.webview.postMessage({ type: "films", films: this.films.map((f) => ({ path: f.path, label: f.label, kind: f.kind, frames: f.frames })) });
-    if (select) void this.play(select);
+    if (select) void this.play(select, resume);
   }
 
   private async handle(m: FromWebview, select?: string): Promise<void> {
-    if (m?.type === "ready" || m?.type === "refresh") this.list(m.type === "ready" ? select : undefined);
+    if (m?.type === "ready") this.list(this.current ?? select, true);
+    else if (m?.type === "refresh") this.list();
     else if (m?.type === "open" && typeof m.path === "string") await this.play(m.path);
   }
 
-  private async play(p: string): Promise<void> {
+  private async play(p: string, resume = false): Promise<void> {
     const panel = this.panel;
     const film = this.films.find((f) => f.path === p);
     if (!panel) return;
     const say = (text: string) => void panel.webview.postMessage({ type: "message", text, error: true });
     if (!film) { say(`${p} is not among the films listed`); return; }
+    this.current = p;
     const uri = (f: string) => panel.webview.asWebviewUri(vscode.Uri.file(f)).toString();
     try {
       if (film.kind === "gif") {
-        await panel.webview.postMessage({ type: "play", label: film.label, kind: "gif", frames: [uri(film.path)], fps: 0 });
+        await panel.webview.postMessage({ type: "play", path: film.path, resume, label: film.label, kind: "gif", frames: [uri(film.path)], fps: 0 });
       } else if (film.kind === "frames") {
-        await panel.webview.postMessage({ type: "play", label: film.label, kind: "frames", frames: frameFiles(film.path).map(uri), fps: 25 });
+        await panel.webview.postMessage({ type: "play", path: film.path, resume, label: film.label, kind: "frames", frames: frameFiles(film.path).map(uri), fps: 25 });
       } else {
         const { dir, fps } = await this.unpack(film.path);
-        await panel.webview.postMessage({ type: "play", label: film.label, kind: "fddfilm", frames: frameFiles(dir).map(uri), fps });
+        await panel.webview.postMessage({ type: "play", path: film.path, resume, label: film.label, kind: "fddfilm", frames: frameFiles(dir).map(uri), fps });
       }
     } catch (e) {
       say((e as Error).message);
@@ -141,13 +151,22 @@ export class PlayerManager implements vscode.WebviewPanelSerializer, vscode.Disp
     if (info.code !== 0) throw new Error(`fddc film info: ${info.stderr.trim().split("\n").pop() ?? `exit ${info.code}`}`);
     const fps = fpsOfTimes((JSON.parse(info.stdout) as { times: number[] }).times, 25);
     if (!fs.existsSync(path.join(dir, ".done"))) {
-      fs.rmSync(dir, { recursive: true, force: true });
-      fs.mkdirSync(dir, { recursive: true });
-      this.host.log.appendLine(`$ fddc film unpack ${film} -o ${dir}`);
-      const r = await runFddc(fddc, ["film", "unpack", film, "-o", dir], cwd);
-      if (r.code !== 0) throw new Error(`fddc film unpack: ${r.stderr.trim().split("\n").pop() ?? `exit ${r.code}`}`);
-      fs.writeFileSync(path.join(dir, ".done"), "");
+      let job = this.unpacking.get(dir);
+      if (!job) {
+        job = this.unpackInto(fddc, film, dir, cwd).finally(() => this.unpacking.delete(dir));
+        this.unpacking.set(dir, job);
+      }
+      await job;
     }
     return { dir, fps };
+  }
+
+  private async unpackInto(fddc: Command, film: string, dir: string, cwd: string): Promise<void> {
+    fs.rmSync(dir, { recursive: true, force: true });
+    fs.mkdirSync(dir, { recursive: true });
+    this.host.log.appendLine(`$ fddc film unpack ${film} -o ${dir}`);
+    const r = await runFddc(fddc, ["film", "unpack", film, "-o", dir], cwd);
+    if (r.code !== 0) throw new Error(`fddc film unpack: ${r.stderr.trim().split("\n").pop() ?? `exit ${r.code}`}`);
+    fs.writeFileSync(path.join(dir, ".done"), "");
   }
 }

@@ -3,10 +3,13 @@
 interface FilmEntry { path: string; label: string; kind: string; frames: number }
 type Msg =
   | { type: "films"; films: FilmEntry[] }
-  | { type: "play"; label: string; kind: string; frames: string[]; fps: number }
+  | { type: "play"; path: string; resume: boolean; label: string; kind: string; frames: string[]; fps: number }
   | { type: "message"; text: string; error: boolean };
 
-declare function acquireVsCodeApi(): { postMessage(m: unknown): void };
+/** What the webview made again (Reload Webviews, a window reload) takes back: the film (the panel's
+ * serializer plays it again), the frame and whether it played. */
+interface Saved { path: string; index: number; playing: boolean }
+declare function acquireVsCodeApi(): { postMessage(m: unknown): void; getState(): Saved | undefined; setState(s: Saved): void };
 const api = acquireVsCodeApi();
 const list = document.getElementById("films") as HTMLDivElement;
 const picture = document.getElementById("picture") as HTMLImageElement;
@@ -28,6 +31,7 @@ function show(i: number): void {
   label.textContent = film.kind === "gif" ? `${film.label} (GIF)`
     : `${film.label}: frame ${index + 1} / ${film.frames.length} at ${film.fps.toFixed(2)} fps`;
   document.body.dataset.frame = String(index);
+  api.setState({ path: film.path, index, playing });
 }
 
 function setPlaying(p: boolean): void {
@@ -35,6 +39,7 @@ function setPlaying(p: boolean): void {
   playBtn.textContent = playing ? "⏸" : "▶";
   window.clearInterval(timer);
   if (playing && film) timer = window.setInterval(() => show((index + 1) % film!.frames.length), 1000 / film.fps);
+  if (film) api.setState({ path: film.path, index, playing });
 }
 
 playBtn.addEventListener("click", () => setPlaying(!playing));
@@ -65,8 +70,12 @@ window.addEventListener("message", (ev: MessageEvent<Msg>) => {
       slider.max = String(Math.max(0, m.frames.length - 1));
       slider.disabled = m.kind === "gif";
       document.body.dataset.playing = m.label;
-      show(0);
-      setPlaying(true);
+      {
+        const saved = api.getState();
+        const again = m.resume && saved?.path === m.path;
+        show(again ? saved.index : 0);
+        setPlaying(again ? saved.playing : true);
+      }
       return;
     case "message":
       message.textContent = m.text;

@@ -340,16 +340,34 @@ export async function viewChecks(h) {
   if (has("player")) {
     await check("player: the workspace's films listed; a .fddfilm plays at its fps with a slider", async () => {
       await runCommand("FDD: Open Player");
-      const p = await frameWith("#films");
-      const film = p.locator('.film[data-kind="fddfilm"]');
-      await film.first().waitFor({ timeout: 30000 });
-      if ((await p.locator('.film[data-kind="frames"]').count()) < 1) throw new Error("the frame folder is not listed");
-      await film.first().click();
-      await waitFor("the film's frames at 10 fps", async () => /frame \d \/ 3 at 10\.00 fps/.test(await p.locator("#frame-label").innerText()), 60000);
-      await waitFor("a decoded frame", async () => p.locator("#picture").evaluate((i) => i.complete && i.naturalWidth === 80));
-      await p.locator("#frame").fill("2");
-      await waitFor("frame 3 shown", async () => /frame 3 \/ 3/.test(await p.locator("#frame-label").innerText()));
+      // The frame is found again at every step: the webview is made again when its tab is shown again.
+      const player = () => frameWith("#films");
+      await waitFor("the .fddfilm and the frame folder listed, and the film clicked", async () => {
+        const p = await player();
+        const film = p.locator('.film[data-kind="fddfilm"]').first();
+        if ((await film.count()) < 1 || (await p.locator('.film[data-kind="frames"]').count()) < 1) return false;
+        // the pointer off the tabs: a tab's hover (its file's path) left open covers the list's first row
+        await page.mouse.move(24, 600);
+        await film.click({ timeout: 5000 });
+        return true;
+      }, 60000);
+      const frameLabel = async () => (await player()).locator("#frame-label").innerText();
+      await waitFor("the film's frames at 10 fps", async () => /frame \d \/ 3 at 10\.00 fps/.test(await frameLabel()), 60000);
+      await waitFor("a decoded frame", async () => (await player()).locator("#picture").evaluate((i) => i.complete && i.naturalWidth === 80));
+      await waitFor("the slider set to the last frame", async () => { await (await player()).locator("#frame").fill("2", { timeout: 5000 }); return true; });
+      await waitFor("frame 3 shown", async () => /frame 3 \/ 3/.test(await frameLabel()));
       await snap("player");
+      // Developer: Reload Webviews makes the webview again: it plays the same film from the same frame,
+      // paused as it was (the panel's current film, the webview's state).
+      await (await player()).evaluate(() => { window.fddOldFrame = true; });
+      await runCommand("Developer: Reload Webviews");
+      await waitFor("frame 3 of the same film in the webview made again", async () => {
+        const p = await player();
+        if (await p.evaluate(() => window.fddOldFrame === true)) return false;
+        return /hops\.fddfilm: frame 3 \/ 3 at 10\.00 fps/.test(await p.locator("#frame-label").innerText())
+          && (await p.locator("#play").innerText()) === "▶";
+      }, 60000);
+      await page.mouse.move(24, 600);
     });
   }
 
@@ -387,6 +405,11 @@ export async function viewChecks(h) {
         await t.waitFor({ timeout: 120000 });
         await t.click();
         await (await frameWith(sel, 120000)).locator(sel).first().waitFor({ timeout: 60000 });
+      }
+      // the player plays the film it played before the reload, from the same frame (the player check's)
+      if (has("player")) {
+        await waitFor("the player's film and frame back after the reload", async () =>
+          /hops\.fddfilm: frame 3 \/ 3 at 10\.00 fps/.test(await (await frameWith("#films")).locator("#frame-label").innerText()), 60000);
       }
       await snap("views-reloaded");
       rmSync(h.slowServerMark, { force: true });

@@ -86,11 +86,13 @@ if (SERVER === "real") {
   symlinkSync(path.join(VENV, "bin", "fddc"), path.join(bin, "fddc"));
   fddSettings["fdd.server.path"] = script;
 }
+// workbench.hover.delay: no tab or status bar hover (a file's path) pops up over a webview where a check
+// clicks next (seen: a tab's hover, left open, covered the player's first film).
 writeFileSync(path.join(userData, "User", "settings.json"), JSON.stringify({
   "security.workspace.trust.enabled": false, "workbench.startupEditor": "none",
   "workbench.secondarySideBar.defaultVisibility": "hidden", "chat.disableAIFeatures": true,
   "telemetry.telemetryLevel": "off", "update.mode": "none", "extensions.autoCheckUpdates": false,
-  "extensions.ignoreRecommendations": true, "git.enabled": false, "editor.hover.delay": 200,
+  "extensions.ignoreRecommendations": true, "git.enabled": false, "editor.hover.delay": 200, "workbench.hover.delay": 600000,
   "editor.wordBasedSuggestions": "off", "workbench.tips.enabled": false, "editor.minimap.enabled": false,
   "files.autoSave": "off", "fdd.render.size": "160x120", "fdd.render.spp": 1, "fdd.preview.maxFrames": 31, "fdd.render.filmFrames": 6, ...fddSettings,
 }, null, 2));

@@ -8,19 +8,21 @@ only moved is reused, its spans shifted by lowering), and `stats` says how much 
 from __future__ import annotations
 
 import os
+from bisect import bisect_left
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from fdd_lang import ir
 from fdd_lang.checks import CheckCache, check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
-from fdd_lang.lexer import BAD, LineCache, normalize
+from fdd_lang.lexer import BAD, COMMENT, LineCache, LineScan, normalize
 from fdd_lang.lower import Lowering, SourceFile, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement_at
 from fdd_lang.sources import Project, read_source
-from fdd_lang.span import Pos, Span
-from fdd_lang.statements import SplitMemo, split, statement_text
+from fdd_lang.span import Pos, Span, shifted
+from fdd_lang.statements import SplitMemo, Stmt, open_comment_of, statement_text, walk
 
 
 @dataclass(frozen=True)
@@ -40,100 +42,225 @@ class ParseStats:
     total_reparsed: int = 0
     lines_scanned: int = 0  # lines tokenized in the last update
     lowered: int = 0  # object statements lowered (not reused) in the last update
+    walked: int = 0  # lines the last update's split walked (the edited region when it was spliced)
 
 
+
+
+class _Rec(NamedTuple):
+    """One statement of a parsed version and what came of it: its unit (None for junk) and its
+    syntax diagnostics, kept so that the next version can take it over unchanged (DocumentParser)."""
+
+    stmt: Stmt
+    unit: Unit | None
+    diags: tuple[Diagnostic, ...]
+
+
+_Parsed = tuple[list[LineScan], list["_Rec"], tuple[int, int] | None, int]  # scans, records, `~`, parsed
+
+
+class _Version(NamedTuple):
+    lines: list[str]
+    scans: list[LineScan]
+    recs: list[_Rec]
+    tilde: tuple[int, int] | None
+
+
+def _begins_line(st: Stmt, scans: list[LineScan]) -> bool:
+    """Whether a statement starts at its line's first significant token (nothing before it on the
+    line but comments): the split from that line on depends on nothing above it."""
+    if st.fast:
+        return True
+    if st.junk:
+        return False
+    for i, tok in enumerate(scans[st.line].tokens):
+        if tok.kind is not COMMENT:
+            return i == st.index
+    return False
+
+
+def _moved(rec: _Rec, lines: int) -> _Rec:
+    st, u = rec.stmt, rec.unit
+    return _Rec(
+        Stmt(st.line + lines, st.index, st.end_line + lines, st.end_index, st.junk, st.fast),
+        None if u is None else Unit(u.node, u.line + lines, u.damage, u.key),
+        tuple(shifted(d, lines) for d in rec.diags) if rec.diags else (),
+    )
 
 
 class DocumentParser:
-    """Parses successive versions of one file, reusing every unchanged line and statement."""
+    """Parses successive versions of one file, reusing every unchanged line and statement.
+
+    A version that differs from the last in one region (an edit) is spliced: the statements before
+    the region and after it are taken over from the last version (those after it moved by the
+    lines the edit added or removed), and only the region is scanned, split and parsed
+    (docs/frontend.md, "Incremental updates"). Anything else is parsed whole, from the caches.
+    """
 
     def __init__(self, file: str = "<text>", *, fast: bool = True, one_shot: bool = False) -> None:
         self.file = file
         self.fast = fast
+        self.one_shot = one_shot
         self.lines = LineCache(fast)
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
         #: no next version to reuse line summaries for: `split` walks each line once without one
         self.split_memo: SplitMemo | None = None if one_shot else SplitMemo()
         self.stats = ParseStats()
+        self._last: _Version | None = None
 
     def parse(self, text: str, base_dir: str) -> SourceFile:
         text = normalize(text)
         lines = text.split("\n")
         before = self.lines.scanned
-        scans = self.lines.scan(lines)
-        if self.fast:
-            self.lines.unfast(lines, scans)
-        sp = split(scans, self.split_memo)
-        file = self.file
-        old = self.cache
-        new: dict[tuple[int, str], ParsedStatement] = {}
-        units: list[Unit] = []
-        diags: list[Diagnostic] = []
-        reparsed = self.lines.fresh_fast
-        stmts = sp.statements
         with gc_paused():
-            for k, st in enumerate(stmts):
-                if st.fast:
-                    fl = scans[st.line].fast
-                    units.append(Unit(fl, st.line, None, (fl.span[1], lines[st.line])))
-                    continue
-                if st.junk:
-                    tok = scans[st.line].tokens[st.index]
-                    where = Span(file, Pos(st.line, tok.col), Pos(st.line, tok.end))
-                    if tok.kind is BAD:
-                        diags.append(
-                            Diagnostic(Severity.ERROR, "E102", f"unexpected character {tok.text!r}", where)
-                        )
-                    else:
-                        diags.append(
-                            Diagnostic(
-                                Severity.ERROR,
-                                "E101",
-                                f"unexpected '{tok.text}': expected {statement_list()}",
-                                where,
-                            )
-                        )
-                    continue
-                key = statement_text(lines, scans, st)
-                ps = new.get(key) or old.get(key)
-                if ps is None:
-                    ps = parse_statement_at(scans, st, fast=self.fast)
-                    reparsed += 1
-                new[key] = ps
-                base = st.line
-                for code, msg, r in ps.diags:
-                    diags.append(
-                        Diagnostic(
-                            Severity.ERROR,
-                            code,
-                            msg,
-                            Span(file, Pos(r[0] + base, r[1]), Pos(r[2] + base, r[3])),
-                        )
-                    )
-                if ps.end_error is not None:
-                    diags.append(self._end_error(ps.end_error, k, stmts, scans, sp.tilde, lines))
-                units.append(Unit(ps.node, base, ps.damage, key))
-        if sp.open_comment is not None:
-            li, c0, c1 = sp.open_comment
+            done = self._splice(lines) if self._last is not None else None
+            if done is None:
+                done = self._whole(lines)
+            scans, recs, tilde, reparsed = done
+        self._last = None if self.one_shot else _Version(lines, scans, recs, tilde)
+        units = [r.unit for r in recs if r.unit is not None]
+        diags = [d for r in recs if r.diags for d in r.diags]
+        open_comment = open_comment_of(scans, tilde)
+        if open_comment is not None:
+            li, c0, c1 = open_comment
             diags.append(
                 Diagnostic(
                     Severity.ERROR,
                     "E104",
                     "unterminated comment: '(*' is never closed by '*)'",
-                    Span(file, Pos(li, c0), Pos(li, c1)),
+                    Span(self.file, Pos(li, c0), Pos(li, c1)),
                 )
             )
-        self.cache = new
-        self.stats.statements = len(stmts)
+        self.stats.statements = len(recs)
         self.stats.reparsed = reparsed
         self.stats.total_reparsed += reparsed
         self.stats.lines_scanned = self.lines.scanned - before
-        return SourceFile(file, base_dir, units, diags)
+        return SourceFile(self.file, base_dir, units, diags)
+
+    def _whole(self, lines: list[str]) -> _Parsed:
+        """Every line through the caches: scan, split and the statements' parses."""
+        scans = self.lines.scan(lines)
+        if self.fast:
+            self.lines.unfast(lines, scans)
+        stmts, tilde, _ = walk(scans, 0, self.split_memo)
+        self.stats.walked = len(scans)
+        reparsed = self.lines.fresh_fast
+        old, new = self.cache, {}
+        recs: list[_Rec] = []
+        for k, st in enumerate(stmts):
+            rec, parsed = self._statement(k, st, stmts, scans, lines, tilde, new, old)
+            recs.append(rec)
+            reparsed += parsed
+        self.cache = new
+        return scans, recs, tilde, reparsed
+
+    def _splice(self, lines: list[str]) -> _Parsed | None:
+        """The new version from the last one and the region between their common first and last
+        lines; None where that does not apply (the last version ended at `~`, the caches grew past
+        twice what the file needs, the comment state after the region changed)."""
+        last = self._last
+        assert last is not None
+        old_lines, old_scans, old_recs = last.lines, last.scans, last.recs
+        n_old, n_new = len(old_lines), len(lines)
+        if last.tilde is not None:
+            return None
+        if len(self.lines) > 2 * n_new + 1024 or len(self.cache) > 2 * len(old_recs) + 1024:
+            return None  # the whole parse prunes them to this version's lines and statements
+        m = min(n_old, n_new)
+        p = 0
+        while p < m and lines[p] == old_lines[p]:
+            p += 1
+        if p == n_old == n_new:
+            self.stats.walked = 0
+            return old_scans, old_recs, None, 0
+        s = 0
+        while s < m - p and lines[n_new - 1 - s] == old_lines[n_old - 1 - s]:
+            s += 1
+        delta = n_new - n_old
+        # restart at the last statement before line p that begins its line (or at the top)
+        k0 = bisect_left(old_recs, p, key=lambda r: r.stmt.line) - 1
+        while k0 >= 0 and not _begins_line(old_recs[k0].stmt, old_scans):
+            k0 -= 1
+        if k0 < 0:
+            k0, start = 0, 0
+        else:
+            start = old_recs[k0].stmt.line
+        in_comment = old_scans[start - 1].in_comment_after if start > 0 else False
+        stop = n_new - s  # the first line of the unchanged tail
+        mid = self.lines.scan_range(lines, start, stop, in_comment)
+        after = mid[-1].in_comment_after if mid else in_comment
+        if after != (old_scans[n_old - s - 1].in_comment_after if n_old - s > 0 else False):
+            return None  # the tail is read in another comment state now
+        scans = old_scans[:start] + mid + old_scans[n_old - s :]
+        if self.fast:
+            self.lines.unfast(lines, scans, start, stop)
+        walked, tilde, synced = walk(scans, start, None, sync_from=stop)
+        self.stats.walked = (synced if synced is not None else len(scans)) - start
+        tail: list[_Rec] = []
+        if synced is not None:
+            j0 = bisect_left(old_recs, synced - delta, key=lambda r: r.stmt.line)
+            if j0 >= len(old_recs) or old_recs[j0].stmt.line != synced - delta:
+                return None  # cannot happen (the tail's split is the last one's); parse it whole
+            tail = old_recs[j0:] if delta == 0 else [_moved(r, delta) for r in old_recs[j0:]]
+        reparsed = self.lines.fresh_fast
+        stmts = walked + [tail[0].stmt] if tail else walked  # the next statement, for end errors
+        recs = old_recs[:k0]
+        cache = self.cache
+        for k, st in enumerate(walked):
+            rec, parsed = self._statement(k, st, stmts, scans, lines, tilde, cache, cache)
+            recs.append(rec)
+            reparsed += parsed
+        recs.extend(tail)
+        return scans, recs, tilde, reparsed
+
+    def _statement(
+        self,
+        k: int,
+        st: Stmt,
+        stmts: list[Stmt],
+        scans: list[LineScan],
+        lines: list[str],
+        tilde: tuple[int, int] | None,
+        new: dict[tuple[int, str], ParsedStatement],
+        old: dict[tuple[int, str], ParsedStatement],
+    ) -> tuple[_Rec, int]:
+        """One statement's unit and diagnostics, its parse from the caches when it was seen before;
+        and 1 when it was parsed now."""
+        file = self.file
+        if st.fast:
+            fl = scans[st.line].fast
+            return _Rec(st, Unit(fl, st.line, None, (fl.span[1], lines[st.line])), ()), 0
+        if st.junk:
+            tok = scans[st.line].tokens[st.index]
+            where = Span(file, Pos(st.line, tok.col), Pos(st.line, tok.end))
+            if tok.kind is BAD:
+                d = Diagnostic(Severity.ERROR, "E102", f"unexpected character {tok.text!r}", where)
+            else:
+                d = Diagnostic(
+                    Severity.ERROR, "E101", f"unexpected '{tok.text}': expected {statement_list()}", where
+                )
+            return _Rec(st, None, (d,)), 0
+        key = statement_text(lines, scans, st)
+        ps = new.get(key) or old.get(key)
+        parsed = 0
+        if ps is None:
+            ps = parse_statement_at(scans, st, fast=self.fast)
+            parsed = 1
+        new[key] = ps
+        base = st.line
+        diags = [
+            Diagnostic(Severity.ERROR, code, msg, Span(file, Pos(r[0] + base, r[1]), Pos(r[2] + base, r[3])))
+            for code, msg, r in ps.diags
+        ]
+        if ps.end_error is not None:
+            diags.append(self._end_error(ps.end_error, k, stmts, scans, tilde, lines))
+        return _Rec(st, Unit(ps.node, base, ps.damage, key), tuple(diags)), parsed
 
     def forget(self) -> None:
         """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""
         self.lines = LineCache(self.fast)
         self.cache = {}
+        self._last = None
         if self.split_memo is not None:
             self.split_memo = SplitMemo()
 

@@ -105,16 +105,38 @@ class LineCache:
         self.fresh_fast = 0  # fast lines scanned by the last call
 
     def scan(self, lines: list[str]) -> list[LineScan]:
+        """Every line's scan; the cache keeps only these lines afterwards."""
+        fresh: dict[tuple[str, bool], LineScan] = {}
+        out = self._scan(lines, 0, len(lines), False, fresh)
+        self._cache = fresh
+        return out
+
+    def scan_range(self, lines: list[str], start: int, stop: int, in_comment: bool) -> list[LineScan]:
+        """The scans of lines[start:stop], the first read in comment state `in_comment`; the cache
+        keeps what it had (the lines outside the range are still in use) and grows by these."""
+        return self._scan(lines, start, stop, in_comment, self._cache)
+
+    def __len__(self) -> int:
+        """Distinct (line, comment state) scans kept, and slow rescans of fast lines kept."""
+        return len(self._cache) + len(self._slow)
+
+    def _scan(
+        self,
+        lines: list[str],
+        start: int,
+        stop: int,
+        in_comment: bool,
+        into: dict[tuple[str, bool], LineScan],
+    ) -> list[LineScan]:
         old = self._cache
-        new: dict[tuple[str, bool], LineScan] = {}
         out: list[LineScan] = []
-        in_comment = False
         fast = self.fast
         fresh_fast = 0
         states_seen: dict = {}  # shared state nodes of this scan (fdd_lang.fastpath.classic_line)
-        for line in lines:
+        for li in range(start, stop):
+            line = lines[li]
             key = (line, in_comment)
-            s = new.get(key)
+            s = into.get(key)
             if s is None:
                 s = old.get(key)
                 if s is None:
@@ -129,18 +151,23 @@ class LineCache:
                     else:
                         s = _scan_line(line, in_comment)
                     self.scanned += 1
-                new[key] = s
+                into[key] = s
             out.append(s)
             in_comment = s.in_comment_after
-        self._cache = new
         self.fresh_fast = fresh_fast
         return out
 
-    def unfast(self, lines: list[str], scans: list[LineScan]) -> None:
-        """Rescan, as tokens, fast lines whose statement goes on in the next line."""
+    def unfast(
+        self, lines: list[str], scans: list[LineScan], start: int = 0, stop: int | None = None
+    ) -> None:
+        """Rescan, as tokens, fast lines whose statement goes on in the next line. Over the whole file
+        (no `start`, `stop`) the kept rescans are pruned to its lines; over a range they are kept."""
         n = len(scans)
-        slow_old, self._slow = self._slow, {}
-        for i in range(n):
+        if start == 0 and stop is None:
+            slow_old, self._slow = self._slow, {}
+        else:
+            slow_old = self._slow
+        for i in range(start, n if stop is None else stop):
             if scans[i].fast is None:
                 continue
             j = i + 1

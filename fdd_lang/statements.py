@@ -16,8 +16,8 @@ from fdd_lang.lexer import HEADER_PREFIX, LineScan, LineTok, is_statement_start
 from fdd_lang.native import cparse
 
 __all__ = [
-    "HEADER_PREFIX", "LineSummary", "Split", "SplitMemo", "Stmt", "is_statement_start", "split",
-    "statement_text", "statement_tokens", "summarize",
+    "HEADER_PREFIX", "LineSummary", "Split", "SplitMemo", "Stmt", "is_statement_start", "open_comment_of",
+    "split", "statement_text", "statement_tokens", "summarize", "walk",
 ]
 
 
@@ -76,13 +76,34 @@ def summarize(scan: LineScan, depth: int) -> LineSummary:
 
 def split(scans: list[LineScan], memo: SplitMemo | None = None) -> Split:
     """The statements of a file. With a `memo` (kept per document) unchanged lines are not walked."""
+    stmts, tilde, _ = walk(scans, 0, memo)
+    return Split(stmts, tilde, open_comment_of(scans, tilde))
+
+
+def walk(
+    scans: list[LineScan], start: int, memo: SplitMemo | None = None, sync_from: int | None = None
+) -> tuple[list[Stmt], tuple[int, int] | None, int | None]:
+    """The statements from line `start` on, which must be the start of a file or a line whose first
+    significant token starts a statement (the split there depends on nothing before it).
+
+    With `sync_from`, the walk stops at the first line from `sync_from` on that begins with a
+    statement (a fast line, or a statement keyword as its first significant token) and returns that
+    line as the third value, its statements not included: from such a line on, the split of an
+    unchanged tail is the one an earlier split found there (DocumentParser splices it in). Otherwise
+    the third value is None. The second is the (line, col) of a terminating `~`.
+    """
     stmts: list[Stmt] = []
     depth = 0
     cur: list[int] | None = None  # [line, index, end_line, end_index, junk]
     tilde = None
+    synced = None
     summary = memo.summary if memo is not None else summarize
-    for li, scan in enumerate(scans):
+    for li in range(start, len(scans)):
+        scan = scans[li]
         if scan.fast is not None:
+            if sync_from is not None and li >= sync_from:
+                synced = li
+                break
             if cur is not None:
                 stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
                 cur = None
@@ -92,6 +113,9 @@ def split(scans: list[LineScan], memo: SplitMemo | None = None) -> Split:
         if not scan.tokens:
             continue
         pre_first, pre_last, starts, depth, col = summary(scan, depth)
+        if sync_from is not None and li >= sync_from and pre_first < 0 and starts:
+            synced = li
+            break
         if pre_first >= 0:
             if cur is None:
                 cur = [li, pre_first, li, pre_last, 1]
@@ -109,10 +133,14 @@ def split(scans: list[LineScan], memo: SplitMemo | None = None) -> Split:
         memo.rotate()
     if cur is not None:
         stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
-    open_comment = None
+    return stmts, tilde, synced
+
+
+def open_comment_of(scans: list[LineScan], tilde: tuple[int, int] | None) -> tuple[int, int, int] | None:
+    """The `(*` of a comment still open at the end of the file (none after a `~`)."""
     if tilde is None and scans and scans[-1].in_comment_after:
-        open_comment = _find_open_comment(scans)
-    return Split(stmts, tilde, open_comment)
+        return _find_open_comment(scans)
+    return None
 
 
 def _find_open_comment(scans: list[LineScan]) -> tuple[int, int, int] | None:

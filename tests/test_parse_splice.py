@@ -1,0 +1,169 @@
+"""The document parser splices an edit into the last version: what it gives equals a parse from scratch.
+
+`DocumentParser.parse` takes the statements before and after an edited region over from the last
+version (those after it moved by the lines the edit added or removed) and scans, splits and parses
+only the region. These tests edit texts that stress where the region must start and stop (comments
+over several lines, statements that go on over lines, several statements on a line, a classic
+fast line followed by its continuation, `~`) and compare every version with a fresh parser's, and
+check how much was walked.
+"""
+
+from __future__ import annotations
+
+import random
+
+import pytest
+
+from fdd_lang import compile_text
+from fdd_lang.compiler import DocumentParser, IncrementalParser
+
+FILE = "/tmp/splice.fdd"
+
+POOL = [
+    'NEW "FDDObj.ReadSphere" 0.5 t( 0 1 C1 p 1 2 3 ) ( 2 3 C1 d "FDDDis.NewWheel" 0 0 1 2 )',
+    'NEW "FDDObj.ReadSphere" 0.7 t( 0 1 C1 p 1 2 3 )',
+    '  ( 4 5 C0 p 0 0 1 )',  # goes on with the classic line above: that line is no fast line then
+    "sphere s1 radius 0.5 { track { at 0 .. 1: p (1, 2, 1) at 2 .. 3: p (1, 0, 2) } }",
+    "sphere open radius 1 {",
+    "  track { at 0: p (0, 0, 1) }",
+    "}",
+    "} sphere after_brace radius 2",
+    "key k at (0, 0, 0) key k2 at (0, 0, 5)",  # two statements on a line
+    "(* a comment",
+    "   still the comment sphere not_one radius 1",
+    "*) sphere after_comment radius 1",
+    "(* one-line comment *) light l2 at (0, 0, 9)",
+    "# a line comment",
+    "  radius 3",  # a continuation: part of the statement above
+    "@@@",
+    "stray words",
+    "~",
+    "cut 1 lamp",
+    "",
+]
+
+
+def _parsed(dp: DocumentParser, text: str):
+    src = dp.parse(text, "/tmp")
+    return [(u.line, u.key, u.damage, u.node) for u in src.units], src.diagnostics
+
+
+def _edit(rnd: random.Random, lines: list[str]) -> None:
+    op = rnd.choice(["insert", "insert", "delete", "change", "paste", "cut", "join"])
+    i = rnd.randrange(len(lines) + 1)
+    j = min(i, len(lines) - 1)
+    if op == "insert" or not lines:
+        lines.insert(i, rnd.choice(POOL))
+    elif op == "delete":
+        del lines[j]
+    elif op == "change":
+        line = lines[j]
+        k = rnd.randrange(len(line) + 1)
+        lines[j] = line[:k] + rnd.choice(["1", " ", "{", "}", "(*", "*)", "x", ""]) + line[k + 1 :]
+    elif op == "paste":
+        lines[i:i] = rnd.sample(POOL, 4)
+    elif op == "cut":
+        del lines[j : j + rnd.randrange(1, 5)]
+    elif op == "join" and j + 1 < len(lines):
+        lines[j : j + 2] = [lines[j] + " " + lines[j + 1]]
+
+
+def _start(seed: int) -> list[str]:
+    rnd = random.Random(seed)
+    lines = ["light lamp at (0, -5, 6)"]
+    for i in range(40):
+        lines.append(
+            rnd.choice(POOL[:9])
+            if rnd.random() < 0.3
+            else f'NEW "FDDObj.ReadSphere" 0.{i % 9 + 1} t( 0 1 C1 p {i} {i % 7} 1 )'
+            if i % 2
+            else f"sphere g{i} radius 0.5 {{ track {{ at 0 .. 1: p ({i}, 1, 1) }} }}"
+        )
+    return [ln for ln in lines if ln != "~"]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_each_spliced_version_equals_a_parse_from_scratch(seed: int) -> None:
+    rnd = random.Random(seed)
+    lines = _start(seed)
+    dp = DocumentParser(FILE)
+    for _ in range(120):
+        text = "\n".join(lines)
+        assert _parsed(dp, text) == _parsed(DocumentParser(FILE), text), text
+        _edit(rnd, lines)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_each_spliced_version_compiles_as_from_scratch(seed: int) -> None:
+    """Through lowering and the checks too: spans, names, diagnostics."""
+    rnd = random.Random(100 + seed)
+    lines = _start(seed)
+    ip = IncrementalParser(FILE, "/tmp")
+    for _ in range(60):
+        text = "\n".join(lines)
+        inc, ref = ip.update(text), compile_text(text, FILE, base_dir="/tmp")
+        assert (inc.scene is None) == (ref.scene is None), text
+        if ref.scene is not None:
+            assert inc.scene.to_json() == ref.scene.to_json(), text
+        assert inc.diagnostics == ref.diagnostics, text
+        _edit(rnd, lines)
+
+
+def _generated(n: int) -> list[str]:
+    return ["light lamp at (0, -5, 6)"] + [
+        f"sphere s{i} radius 0.5 {{ track {{ at 0 .. 1: p ({i}, 1, 1) }} }}" if i % 2 else
+        f'NEW "FDDObj.ReadSphere" 0.{i % 9 + 1} t( 0 1 C1 p {i} {i % 7} 1 )'
+        for i in range(n)
+    ]
+
+
+def test_an_edit_walks_only_its_region() -> None:
+    """A changed, an inserted and a deleted line in the middle of 2,000 walk a line or two; the
+    statements on either side are the last version's (the same syntax nodes)."""
+    lines = _generated(2000)
+    dp = DocumentParser(FILE)
+    dp.parse("\n".join(lines), "/tmp")
+    assert dp.stats.walked == 2001
+    lines[1000] = lines[1000].replace("0.5", "0.6")
+    before = dp.parse("\n".join(lines), "/tmp").units
+    assert dp.stats.walked <= 2 and dp.stats.reparsed == 1
+    lines.insert(700, "sphere fresh radius 1")
+    src = dp.parse("\n".join(lines), "/tmp")
+    assert dp.stats.walked <= 2 and dp.stats.reparsed == 1
+    assert src.units[1500].node is before[1499].node and src.units[1500].line == before[1499].line + 1
+    del lines[300]
+    dp.parse("\n".join(lines), "/tmp")
+    assert dp.stats.walked <= 2 and dp.stats.reparsed == 0
+    assert _parsed(dp, "\n".join(lines)) == _parsed(DocumentParser(FILE), "\n".join(lines))
+
+
+def test_an_opened_comment_or_a_tilde_parses_the_rest_again() -> None:
+    """`(*` opened in the middle changes how every later line reads; a `~` ends the scene: the
+    parser walks on to the end (or to the `~`), and closing them again splices once more."""
+    lines = _generated(200)
+    dp = DocumentParser(FILE)
+    dp.parse("\n".join(lines), "/tmp")
+    for edit, walked in (("(* open", 100), ("~", 1)):
+        lines.insert(100, edit)
+        text = "\n".join(lines)
+        assert _parsed(dp, text) == _parsed(DocumentParser(FILE), text)
+        assert dp.stats.walked >= walked
+        del lines[100]
+        text = "\n".join(lines)
+        assert _parsed(dp, text) == _parsed(DocumentParser(FILE), text)
+    lines[50] += " x"
+    dp.parse("\n".join(lines), "/tmp")
+    assert dp.stats.walked <= 2
+
+
+def test_the_caches_stay_within_twice_the_file() -> None:
+    """Each keystroke leaves a line text and a statement behind in the caches; when they hold more
+    than about twice what the file needs, one whole parse prunes them."""
+    lines = _generated(300)
+    dp = DocumentParser(FILE)
+    dp.parse("\n".join(lines), "/tmp")
+    for k in range(3000):
+        lines[150] = f"sphere edited radius {k}"
+        dp.parse("\n".join(lines), "/tmp")
+        assert len(dp.lines) <= 2 * len(lines) + 1024 + 2
+        assert len(dp.cache) <= 2 * 301 + 1024 + 2

@@ -90,16 +90,18 @@ class CheckCache:
     is computed again. A renamed copy (a classic auto name whose number changed) reuses only an
     empty result: an object check may name the object in its messages, and must not read the name
     otherwise.
-    The causality graph's cycles are reused while the graph is equal. Everything else (names,
-    cuts, settings, unused keys, picture files) is re-checked on every call: one pass, cheap.
+    An acyclic causality graph (its objects with an edge) is not searched again while it is
+    equal. Everything else (names, cuts, settings, unused keys, picture files) is re-checked on
+    every call: one pass, cheap.
     """
 
     def __init__(self) -> None:
         self.local: dict[int, _Local] = {}
         self.refs: dict[int, _Refs] = {}
         self.moved: dict[int, tuple[ir.Object, int, bool]] = {}
-        self.parents: tuple[list[str], dict[str, list[str]], list[list[str]]] | None = None
-        self.deps: tuple[list[str], dict[str, list[str]], list[list[str]]] | None = None
+        #: the last causality graphs (only the objects with an edge) while they had no cycle
+        self.parents: tuple[dict[str, list[str]], list[list[str]]] | None = None
+        self.deps: tuple[dict[str, list[str]], list[list[str]]] | None = None
 
 
 # --------------------------------------------------------------------------- helpers
@@ -160,8 +162,9 @@ class _Checker:
         self.positional = False  # set by `where`: the message being built names a position
         self.used: set[str] = set()
         self.pictures: dict[str, bool] = {}
-        #: name -> names it depends on (first declarations, defined targets), filled by `run`
-        self.deps: dict[str, list[str]] = {n: [] for n in self.first}
+        #: name -> names it depends on (first declarations, defined targets), filled by `run`; a
+        #: name that depends on none has no entry
+        self.deps: dict[str, list[str]] = {}
         self.static: dict[str, _StaticPoint | None] = {}
         self.translating: dict[str, bool] = {}
         self.duration = scene.settings.duration
@@ -187,8 +190,6 @@ class _Checker:
         return _where(span, here)
 
     def run(self) -> None:
-        self.check_names()
-        seen: set[str] = set()
         cache = self.cache
         old_local, old_refs = cache.local, cache.refs
         new_local: dict[int, _Local] = {}
@@ -196,23 +197,37 @@ class _Checker:
         keys: set[str] = set()
         out = self.out
         used = self.used
+        seen: set[str] = set()
+        moved = cache.moved
+        duration = self.duration
         for obj in self.scene.objects:
-            loc = self.local_results(obj, old_local, new_local)
-            out.extend(loc.diags)
+            # the common case inline: an object of the last version, its results reused as they are
+            i = id(obj)
+            loc = old_local.get(i)
+            if (loc is None or loc.obj is not obj or loc.duration != duration or i in new_local
+                    or loc.positional and i in moved and moved[i][1]):
+                loc = self.local_results(obj, old_local, new_local)
+            else:
+                new_local[i] = loc
+            if loc.diags:
+                out.extend(loc.diags)
             if loc.pictures:
                 self.check_pictures(obj)
             # Only a name's first declaration takes part in the graph (later ones are E211).
-            first = obj.name not in seen
-            if first:
-                seen.add(obj.name)
-                if loc.is_key:
-                    keys.add(obj.name)
+            name = obj.name
+            is_first = name not in seen  # not `first[name] is obj`: one object may be listed twice
+            if is_first:
+                seen.add(name)
+            else:
+                self.duplicate(obj)
+            if is_first and loc.is_key:
+                keys.add(name)
             if loc.names:
                 refs = self.reference_results(obj, loc.names, old_refs, new_refs)
                 out.extend(refs.diags)
                 used.update(refs.used)
-                if first:
-                    self.deps[obj.name] = refs.deps
+                if is_first and refs.deps:
+                    self.deps[name] = refs.deps
         cache.local, cache.refs, cache.moved = new_local, new_refs, {}
         param_checks.check_scene_param_tracks(self, self.scene.settings, VELOCITY_RANGE)
         self.check_cuts()
@@ -310,18 +325,13 @@ class _Checker:
 
     # ----------------------------------------------------------------- names and kinds
 
-    def check_names(self) -> None:
-        first = self.first
-        seen: set[str] = set()
-        for obj in self.scene.objects:
-            if obj.name not in seen:
-                seen.add(obj.name)
-            else:
-                orig = first[obj.name]
-                here = _site(obj.name_span, obj.span)
-                there = _site(orig.name_span, orig.span)
-                self.err("E211", f"duplicate name '{obj.name}': first declared at {self.where(there, here)}",
-                         (here,), ((there, f"'{obj.name}' first declared here"),))
+    def duplicate(self, obj: ir.Object) -> None:
+        """E211 for a later declaration of a name."""
+        orig = self.first[obj.name]
+        here = _site(obj.name_span, obj.span)
+        there = _site(orig.name_span, orig.span)
+        self.err("E211", f"duplicate name '{obj.name}': first declared at {self.where(there, here)}",
+                 (here,), ((there, f"'{obj.name}' first declared here"),))
 
     def resolve(self, ref: ir.Ref, where: Where) -> ir.Object | None:
         """The first declaration `ref` names, or None after reporting E210."""
@@ -362,17 +372,18 @@ class _Checker:
     def check_causality(self) -> None:
         """E213 for parenting cycles, E214 for cycles through positioning or aiming."""
         first = self.first
-        names = list(first)
-        parents = {n: [o.parent.name] if o.parent is not None and o.parent.name in first else []
-                   for n, o in first.items()}
+        # only objects with an edge can be on a cycle; the declaration order only decides where a
+        # cycle's report starts, so a result without cycles is reused whatever the order
+        parents = {n: [o.parent.name] for n, o in first.items()
+                   if o.parent is not None and o.parent.name in first}
         in_parent_cycle: set[str] = set()
         cache = self.cache
         hit = cache.parents
-        if hit is not None and hit[0] == names and hit[1] == parents:
-            parent_cycles = hit[2]
+        if hit is not None and not hit[1] and hit[0] == parents:
+            parent_cycles = hit[1]
         else:
-            parent_cycles = graph.find_cycles(parents, names)
-            cache.parents = (names, parents, parent_cycles)
+            parent_cycles = graph.find_cycles(parents, list(first))
+            cache.parents = (parents, parent_cycles)
         for cyc in parent_cycles:
             in_parent_cycle.update(cyc)
             closer = first[cyc[0]]
@@ -390,11 +401,11 @@ class _Checker:
             deps[n] = [e.target for e in graph.object_edges(first[n])
                        if e.relation != "child of" and e.target in first]
         got = cache.deps
-        if got is not None and got[0] == names and got[1] == deps:
-            dep_cycles = got[2]
+        if got is not None and not got[1] and got[0] == deps:
+            dep_cycles = got[1]
         else:
-            dep_cycles = graph.find_cycles(deps, names)
-            cache.deps = (names, {n: list(d) for n, d in deps.items()}, dep_cycles)
+            dep_cycles = graph.find_cycles(deps, list(first))
+            cache.deps = ({n: list(d) for n, d in deps.items()}, dep_cycles)
         for cyc in dep_cycles:
             steps = [self.edge(cyc[i], cyc[(i + 1) % len(cyc)], in_parent_cycle) for i in range(len(cyc))]
             closing = steps[0]

@@ -18,7 +18,7 @@ from fdd_lang.checks import CheckCache, check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, COMMENT, LineCache, LineScan, normalize
-from fdd_lang.lower import Lowering, SourceFile, Unit
+from fdd_lang.lower import Lowering, SourceFile, Splice, Trace, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement_at
 from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Pos, Span, shifted
@@ -43,6 +43,7 @@ class ParseStats:
     lines_scanned: int = 0  # lines tokenized in the last update
     lowered: int = 0  # object statements lowered (not reused) in the last update
     walked: int = 0  # lines the last update's split walked (the edited region when it was spliced)
+    kept: int = 0  # main-file statements whose lowering the last update took over (Lowering.spliced)
 
 
 
@@ -57,6 +58,7 @@ class _Rec(NamedTuple):
 
 
 _Parsed = tuple[list[LineScan], list["_Rec"], tuple[int, int] | None, int]  # scans, records, `~`, parsed
+_Kept = tuple[int, int, int]  # a splice's kept records: the first k, the last t (old index j0 on)
 
 
 class _Version(NamedTuple):
@@ -64,6 +66,8 @@ class _Version(NamedTuple):
     scans: list[LineScan]
     recs: list[_Rec]
     tilde: tuple[int, int] | None
+    units: list[Unit]  # the SourceFile's, which a next version's Splice refers to
+    nounit: list[int]  # indexes of the records without a unit (junk), ascending
 
 
 def _begins_line(st: Stmt, scans: list[LineScan]) -> bool:
@@ -112,13 +116,27 @@ class DocumentParser:
         text = normalize(text)
         lines = text.split("\n")
         before = self.lines.scanned
+        last = self._last
+        kept: _Kept | None = None
         with gc_paused():
-            done = self._splice(lines) if self._last is not None else None
+            done = self._splice(lines) if last is not None else None
             if done is None:
                 done = self._whole(lines)
+            else:
+                done, kept = done
             scans, recs, tilde, reparsed = done
-        self._last = None if self.one_shot else _Version(lines, scans, recs, tilde)
         units = [r.unit for r in recs if r.unit is not None]
+        splice = None
+        if kept is not None and last is not None:
+            k, t, j0 = kept
+            old = last.nounit
+            a, b = bisect_left(old, k), bisect_left(old, j0)
+            nounit = old[:a] + [i for i in range(k, len(recs) - t) if recs[i].unit is None]
+            nounit.extend([x - j0 + len(recs) - t for x in old[b:]])
+            splice = Splice(last.units, k - a, t - (len(old) - b), len(lines) - len(last.lines))
+        else:
+            nounit = [i for i, r in enumerate(recs) if r.unit is None]
+        self._last = None if self.one_shot else _Version(lines, scans, recs, tilde, units, nounit)
         diags = [d for r in recs if r.diags for d in r.diags]
         open_comment = open_comment_of(scans, tilde)
         if open_comment is not None:
@@ -135,7 +153,7 @@ class DocumentParser:
         self.stats.reparsed = reparsed
         self.stats.total_reparsed += reparsed
         self.stats.lines_scanned = self.lines.scanned - before
-        return SourceFile(self.file, base_dir, units, diags)
+        return SourceFile(self.file, base_dir, units, diags, splice)
 
     def _whole(self, lines: list[str]) -> _Parsed:
         """Every line through the caches: scan, split and the statements' parses."""
@@ -154,7 +172,7 @@ class DocumentParser:
         self.cache = new
         return scans, recs, tilde, reparsed
 
-    def _splice(self, lines: list[str]) -> _Parsed | None:
+    def _splice(self, lines: list[str]) -> tuple[_Parsed, _Kept] | None:
         """The new version from the last one and the region between their common first and last
         lines; None where that does not apply (the last version ended at `~`, the caches grew past
         twice what the file needs, the comment state after the region changed)."""
@@ -172,7 +190,7 @@ class DocumentParser:
             p += 1
         if p == n_old == n_new:
             self.stats.walked = 0
-            return old_scans, old_recs, None, 0
+            return (old_scans, old_recs, None, 0), (len(old_recs), 0, len(old_recs))
         s = 0
         while s < m - p and lines[n_new - 1 - s] == old_lines[n_old - 1 - s]:
             s += 1
@@ -197,6 +215,7 @@ class DocumentParser:
         walked, tilde, synced = walk(scans, start, None, sync_from=stop)
         self.stats.walked = (synced if synced is not None else len(scans)) - start
         tail: list[_Rec] = []
+        j0 = len(old_recs)
         if synced is not None:
             j0 = bisect_left(old_recs, synced - delta, key=lambda r: r.stmt.line)
             if j0 >= len(old_recs) or old_recs[j0].stmt.line != synced - delta:
@@ -206,12 +225,19 @@ class DocumentParser:
         stmts = walked + [tail[0].stmt] if tail else walked  # the next statement, for end errors
         recs = old_recs[:k0]
         cache = self.cache
+        head = k0  # records from the top that are the last version's own
         for k, st in enumerate(walked):
             rec, parsed = self._statement(k, st, stmts, scans, lines, tilde, cache, cache)
+            if head == k0 + k < j0:  # walked again only to find where the edit begins?
+                was = old_recs[head]
+                if (was.stmt == st and was.diags == rec.diags and (was.unit is None) == (rec.unit is None)
+                        and (rec.unit is None or was.unit.key == rec.unit.key)):
+                    rec = was
+                    head += 1
             recs.append(rec)
             reparsed += parsed
         recs.extend(tail)
-        return scans, recs, tilde, reparsed
+        return (scans, recs, tilde, reparsed), (head, len(tail), j0)
 
     def _statement(
         self,
@@ -343,6 +369,7 @@ class IncrementalParser:
         self._includes: dict[str, tuple[Hashable, DocumentParser, SourceFile]] = {}
         self.one_shot = one_shot  # compile_text: keep no caches for a next version (less peak memory)
         self._lowered: dict = {}
+        self._trace: Trace | None = None  # the main file's lowering, for splicing the next one
         self._checked = CheckCache()  # per-object check results, for the next version
         #: the parsed main file of the last update, and the included files it read (by path)
         self.source: SourceFile | None = None
@@ -379,14 +406,17 @@ class IncrementalParser:
             self.included = {}
             if self.one_shot:  # the tokens of every line go before lowering and checks add the IR
                 self.doc.forget()
-            low = Lowering(self._load, self._lowered, picture=self.project.picture)
+            low = Lowering(self._load, self._lowered, picture=self.project.picture, trace=self._trace,
+                           tracing=not self.one_shot)
             low.lower_file(src, main)
             scene = low.scene(self.file)
             self.doc.stats.lowered = low.lowered
+            self.doc.stats.kept = low.kept
             if self.one_shot:
                 checked = CheckCache()
             else:
                 self._lowered = low.new_cache
+                self._trace = low.trace
                 checked = self._checked
                 checked.moved = low.moved
             diags = list(low.diags)

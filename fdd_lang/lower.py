@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import re
+from bisect import bisect_left
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any, NamedTuple
@@ -32,11 +33,40 @@ class Unit(NamedTuple):
     key: tuple[int, str] | None = None  # the statement's cache key (start column, text)
 
 
+class Splice(NamedTuple):
+    """How a file's units relate to the last version's (compiler.DocumentParser): `units[:head]`
+    are `prev[:head]` themselves, the last `tail` units are `prev`'s last `tail` moved down by
+    `lines`, and only the units between them are new."""
+
+    prev: list[Unit]
+    head: int
+    tail: int
+    lines: int
+
+
 class SourceFile(NamedTuple):
     file: str  # the name spans carry
     base_dir: str  # where relative includes and pictures are resolved
     units: list[Unit]
     diagnostics: list[Diagnostic]  # syntax diagnostics of this file
+    splice: Splice | None = None  # the units' relation to the last version's, where known
+
+
+class Trace(NamedTuple):
+    """What lowering a main file left, unit by unit, so that the next version's lowering can take
+    over the objects of the units a Splice says are unchanged (`Lowering.spliced`)."""
+
+    units: list[Unit]
+    objs: list[int]  # len(objects) before each unit, and at the end (len(units) + 1 entries)
+    diags: list[int]  # the same for the units' diagnostics (`unit_diags`)
+    anchors: list[Anchor | None]  # the anchor each unit's objects and diagnostics count lines from
+    others: list[int]  # indexes of the units that are not object statements, ascending
+    objects: list[ir.Object]  # before auto names are made unique (Lowering.scene)
+    unit_diags: list[Diagnostic]
+    auto: list[int]  # indexes of auto-named objects, ascending
+
+
+_OBJECT_NODES = (S.ClassicNew, S.ObjectDecl, S.CurveDecl)
 
 
 Loader = Callable[[str], SourceFile]  # absolute path -> parsed file; raises OSError
@@ -48,8 +78,17 @@ class _Skip(Exception):
 
 class Lowering:
     def __init__(self, loader: Loader | None = None, cache: dict | None = None,
-                 picture: Callable[[str], str] | None = None) -> None:
+                 picture: Callable[[str], str] | None = None, *, trace: Trace | None = None,
+                 tracing: bool = False) -> None:
         self.loader = loader
+        #: the main file's Trace of the last update (for `spliced`), and whether to leave one
+        self.old_trace = trace
+        self.tracing = tracing or trace is not None
+        self.trace: Trace | None = None
+        self._entered = False
+        self._live_from: tuple[list[Anchor | None], ...] | None = None  # see `live`
+        self._live: set[int] | None = None
+        self.kept = 0  # units a splice took over without lowering or visiting them
         self.picture_check = picture  # raises SourceError for a picture outside the project (sources.py)
         #: lowered objects by (file, statement key, environment, auto index), with the line they
         #: were lowered at: reused across updates by the incremental parser, so an edit re-lowers
@@ -136,26 +175,156 @@ class Lowering:
     # ----------------------------------------------------------------- files
 
     def lower_file(self, src: SourceFile, path: str | None = None) -> None:
+        main = not self._entered
+        self._entered = True
         if path is not None:
             self.active.append(path)
             self.done.add(path)
         self.diags.extend(src.diagnostics)
-        for unit in src.units:
-            if unit.node is None:
+        if not (main and self.tracing):
+            self.lower_units(src, 0, len(src.units), None)
+        elif not (self.old_trace is not None and self.spliced(src, self.old_trace)):
+            rec = _Marks([], [], [], [], len(self.diags))
+            self.lower_units(src, 0, len(src.units), rec)
+            self.trace = rec.trace(src.units, self)
+        if path is not None:
+            self.active.pop()
+
+    def lower_units(self, src: SourceFile, i0: int, i1: int, rec: _Marks | None) -> None:
+        """Lower `src.units[i0:i1]`, recording each unit's marks in `rec` (the main file's trace)."""
+        units = src.units
+        self.file = src.file
+        self.base_dir = src.base_dir
+        for i in range(i0, i1):
+            unit = units[i]
+            if rec is not None:
+                rec.mark(i, self)
+            node = unit.node
+            if node is None:
+                if rec is not None:
+                    rec.anchors.append(None)
                 continue
-            self.file = src.file
-            self.base_dir = src.base_dir
             self.base = unit.line
             self.anchor = Anchor(unit.line)
             self.damage = unit.damage
-            node = unit.node
             t = type(node)
             if unit.key is not None and (t is S.ClassicNew or t is S.ObjectDecl or t is S.CurveDecl):
-                self.cached_object(node, unit)
+                anchor = self.cached_object(node, unit)
+                if rec is not None:
+                    rec.anchors.append(anchor)
                 continue
+            if rec is not None:
+                rec.anchors.append(self.anchor)
+                rec.others.append(i)
+                if t is S.Include:
+                    rec.include = True
             self.guarded(node)
-        if path is not None:
-            self.active.pop()
+            self.file = src.file  # an include lowered another file's units
+            self.base_dir = src.base_dir
+
+    def spliced(self, src: SourceFile, old: Trace) -> bool:
+        """Lower a main file by its Splice with the last version: the unchanged units' objects and
+        diagnostics are taken over from `old` (the moved ones' anchors set to their new lines),
+        the units that are not object statements replayed for the state they leave (settings,
+        cuts, constants), and only the new units lowered. False, having done nothing, where that
+        does not apply: no splice against `old`, a statement other than an object's among the
+        changed units (it could change what every later object means), or the cache grown past
+        twice what the file needs (the whole lowering keeps only the entries it uses)."""
+        sp = src.splice
+        units = src.units
+        n_new, n_old = len(units), len(old.units)
+        if sp is None or sp.prev is not old.units:
+            return False
+        h, t, delta = sp.head, sp.tail, sp.lines
+        if h + t > min(n_new, n_old) or len(self.old_cache) > 2 * n_new + 1024:
+            return False
+        others = old.others
+        k_head = bisect_left(others, h)
+        k_tail = bisect_left(others, n_old - t)
+        if k_head != k_tail:
+            return False
+        for u in units[h : n_new - t]:
+            if u.node is not None and (u.key is None or type(u.node) not in _OBJECT_NODES):
+                return False
+        d0 = len(self.diags)
+        # the head, as it was, and the state its other statements leave
+        oh = old.objs[h]
+        self.objects = old.objects[:oh]
+        self.diags.extend(old.unit_diags[: old.diags[h]])
+        a_head = bisect_left(old.auto, oh)
+        self.auto = old.auto[:a_head]
+        count = self.auto_count
+        for i in self.auto:
+            k = self.objects[i].kind
+            count[k] = count.get(k, 0) + 1
+        for i in others[:k_head]:
+            self.replay(src, i)
+        # the new units; no cache entry whose objects stay in this version may be taken for them
+        rec = _Marks(old.objs[:h], old.diags[:h], old.anchors[:h], others[:k_head], d0)
+        self._live_from = (old.anchors[:h], old.anchors[n_old - t :])
+        self.lower_units(src, h, n_new - t, rec)
+        ot = old.objs[n_old - t]
+        a_tail = bisect_left(old.auto, ot)
+        if t and not _same_kinds(self.objects, self.auto[a_head:], old.objects, old.auto[a_head:a_tail]):
+            # auto-named objects of a kind came or went: the tail's classic names change
+            self._live_from, self._live = (old.anchors[:h],), None
+            self.lower_units(src, n_new - t, n_new, rec)
+            self._done_splice(rec.trace(units, self))
+            self.kept = h
+            return True
+        # the tail, as it was, moved down by `delta` lines
+        base_obj = len(self.objects) - ot
+        base_diag = len(self.diags) - d0 - old.diags[n_old - t]
+        tail_objects = old.objects[ot:]
+        self.objects.extend(tail_objects)
+        self.diags.extend(old.unit_diags[old.diags[n_old - t] :])
+        self.auto.extend([i + base_obj for i in old.auto[a_tail:]])  # auto_count is not needed on
+        tail_anchors = old.anchors[n_old - t :]
+        if delta:
+            for a in tail_anchors:
+                if a is not None:
+                    a.line += delta
+            moved = self.moved
+            for o in tail_objects:
+                moved[id(o)] = (o, delta, False)
+        shift = n_new - n_old
+        for i in others[k_tail:]:
+            self.replay(src, i + shift)
+        rec.objs.extend([x + base_obj for x in old.objs[n_old - t :]])
+        rec.diags.extend([x + base_diag for x in old.diags[n_old - t :]])
+        rec.anchors.extend(tail_anchors)
+        rec.others.extend([i + shift for i in others[k_tail:]])
+        self._done_splice(Trace(units, rec.objs, rec.diags, rec.anchors, rec.others, self.objects,
+                                self.diags[d0:], self.auto))
+        self.kept = h + t
+        return True
+
+    def _done_splice(self, trace: Trace | None) -> None:
+        self.trace = trace
+        self._live_from, self._live = None, None
+        # the units taken over kept their entries in the old cache: the next version needs them all
+        self.old_cache.update(self.new_cache)
+        self.new_cache = self.old_cache
+
+    def live(self) -> set[int]:
+        """ids of the anchors a splice keeps in use (built on the first cache hit that needs it)."""
+        if self._live is None:
+            self._live = {id(a) for part in self._live_from or () for a in part if a is not None}
+        return self._live
+
+    def replay(self, src: SourceFile, i: int) -> None:
+        """Lower an unchanged statement that is not an object's again, for the state it leaves;
+        its diagnostics are the last version's, taken over already."""
+        unit = src.units[i]
+        assert unit.node is not None
+        self.file = src.file
+        self.base_dir = src.base_dir
+        self.base = unit.line
+        self.anchor = Anchor(unit.line)
+        self.damage = unit.damage
+        n = len(self.diags)
+        self.guarded(unit.node)
+        del self.diags[n:]
 
     def guarded(self, node: S.Statement) -> None:
         """Lower one statement; whatever goes wrong stays a diagnostic on that statement."""
@@ -177,7 +346,7 @@ class Lowering:
                 node.span,
             )
 
-    def cached_object(self, node: S.Statement, unit: Unit) -> None:
+    def cached_object(self, node: S.Statement, unit: Unit) -> Anchor:
         """Lower an object statement, or reuse its objects and diagnostics from the last update.
 
         The key holds no line: a statement that only moved is reused as it is, its anchor set to
@@ -197,7 +366,8 @@ class Lowering:
         else:
             key = (self.file, unit.key, self.env)
         hit = None if key in self.new_cache else self.old_cache.get(key)
-        if hit is not None and hit[3] != n and hit[1]:
+        if hit is not None and (hit[3] != n and hit[1]
+                                or self._live_from is not None and id(hit[4]) in self.live()):
             hit = None
         if hit is None:
             n_obj, n_diag = len(self.objects), len(self.diags)
@@ -205,7 +375,7 @@ class Lowering:
             self.lowered += 1
             hit = (tuple(self.objects[n_obj:]), tuple(self.diags[n_diag:]), unit.line, n, self.anchor)
         else:
-            lines = unit.line - hit[2]
+            lines = unit.line - hit[4].line  # where its anchor is now (a splice may have moved it)
             renamed = hit[3] != n
             objs = hit[0]
             if lines or renamed:
@@ -229,6 +399,7 @@ class Lowering:
                 self.objects.append(o)
             self.diags.extend(hit[1])
         self.new_cache[key] = hit
+        return hit[4]
 
     def scene(self, source: str = "") -> ir.Scene:
         objects = self.objects
@@ -882,6 +1053,40 @@ def _auto_re() -> re.Pattern:
 
 
 #: Statement type -> the lowering method for it (a header only sets the title).
+
+class _Marks:
+    """A Trace being recorded, unit by unit."""
+
+    __slots__ = ("anchors", "d0", "diags", "include", "objs", "others")
+
+    def __init__(self, objs: list[int], diags: list[int], anchors: list[Anchor | None], others: list[int],
+                 d0: int) -> None:
+        self.objs, self.diags, self.anchors, self.others = objs, diags, anchors, others
+        self.d0 = d0  # where the units' diagnostics begin in Lowering.diags
+        self.include = False
+
+    def mark(self, i: int, low: Lowering) -> None:
+        self.objs.append(len(low.objects))
+        self.diags.append(len(low.diags) - self.d0)
+
+    def trace(self, units: list[Unit], low: Lowering) -> Trace | None:
+        """The finished trace; None for a file with an include (its objects are not its units')."""
+        if self.include:
+            return None
+        self.objs.append(len(low.objects))
+        self.diags.append(len(low.diags) - self.d0)
+        return Trace(units, self.objs, self.diags, self.anchors, self.others, low.objects,
+                     low.diags[self.d0 :], low.auto)
+
+
+def _same_kinds(objects: list[ir.Object], auto: list[int], old_objects: list[ir.Object],
+                old_auto: list[int]) -> bool:
+    """Whether two runs of auto-named objects hold as many of each kind."""
+    if len(auto) != len(old_auto):
+        return False
+    return sorted(objects[i].kind for i in auto) == sorted(old_objects[i].kind for i in old_auto)
+
+
 _HANDLERS: dict[type, str] = {
     S.ClassicNew: "classic", S.ObjectDecl: "object_decl", S.CurveDecl: "curve_decl", S.Let: "let",
     S.DisDecl: "dis_decl", S.CutDecl: "cut", S.SceneBlock: "scene_block", S.Include: "include",

@@ -131,7 +131,7 @@ def test_an_edit_walks_only_its_region() -> None:
     src = dp.parse("\n".join(lines), "/tmp")
     assert dp.stats.walked <= 2 and dp.stats.reparsed == 1
     assert src.units[1500].node is before[1499].node and src.units[1500].line == before[1499].line + 1
-    del lines[300]
+    del lines[301]  # an extended sphere: no classic auto number changes
     dp.parse("\n".join(lines), "/tmp")
     assert dp.stats.walked <= 2 and dp.stats.reparsed == 0
     assert _parsed(dp, "\n".join(lines)) == _parsed(DocumentParser(FILE), "\n".join(lines))
@@ -167,3 +167,37 @@ def test_the_caches_stay_within_twice_the_file() -> None:
         dp.parse("\n".join(lines), "/tmp")
         assert len(dp.lines) <= 2 * len(lines) + 1024 + 2
         assert len(dp.cache) <= 2 * 301 + 1024 + 2
+
+
+def test_lowering_takes_the_unchanged_statements_over() -> None:
+    """A changed, inserted or deleted object line in the middle of 2,000 lowers one statement and
+    takes the rest over (`stats.kept`); a `let` among the changed lines, or a classic line that
+    renumbers the later auto names, keeps less; every version compiles as from scratch."""
+    lines = ["let r = 0.5", "scene { duration 9 }", *_generated(2000)[1:], "cut 1 lamp",
+             "light lamp at (0, 0, 9)"]
+    ip = IncrementalParser(FILE, "/tmp")
+
+    def update() -> None:
+        text = "\n".join(lines)
+        inc, ref = ip.update(text), compile_text(text, FILE, base_dir="/tmp")
+        assert inc.scene.to_json() == ref.scene.to_json()
+        assert inc.diagnostics == ref.diagnostics
+
+    update()
+    assert ip.stats.kept == 0
+    assert lines[1001].startswith("sphere s999 radius 0.5")  # one statement a line
+    lines[1001] = lines[1001].replace("0.5", "0.6")
+    update()
+    assert ip.stats.kept == len(lines) - 1 and ip.stats.lowered == 1
+    lines.insert(700, "sphere fresh radius r")
+    update()
+    assert ip.stats.kept == len(lines) - 1 and ip.stats.lowered == 1
+    del lines[301]  # an extended sphere: no classic auto number changes
+    update()
+    assert ip.stats.kept == len(lines) and ip.stats.lowered == 0
+    lines.insert(500, 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )')  # renames the later classic spheres
+    update()
+    assert ip.stats.kept == 500 and ip.stats.lowered == 1
+    lines.insert(900, "let r = 0.7")  # changes what a later `radius r` means
+    update()
+    assert ip.stats.kept == 0

@@ -265,28 +265,43 @@ class Lowering:
         self.lower_units(src, h, n_new - t, rec)
         ot = old.objs[n_old - t]
         a_tail = bisect_left(old.auto, ot)
-        if t and not _same_kinds(self.objects, self.auto[a_head:], old.objects, old.auto[a_head:a_tail]):
-            # auto-named objects of a kind came or went: the tail's classic names change
+        # auto-named objects of a kind that came or went renumber the tail's of that kind
+        renumber = _count_kinds(self.objects, self.auto[a_head:])
+        for i in old.auto[a_head:a_tail]:
+            k = old.objects[i].kind
+            renumber[k] = renumber.get(k, 0) - 1
+        renumber = {k: d for k, d in renumber.items() if d}
+        if renumber and _named_in_diags(old, n_old - t, renumber):
+            # a renumbered object's statement has a diagnostic, which may name it: lower again
             self._live_from, self._live = (old.anchors[:h],), None
             self.lower_units(src, n_new - t, n_new, rec)
             self._done_splice(rec.trace(units, self))
             self.kept = h
             return True
-        # the tail, as it was, moved down by `delta` lines
+        # the tail, as it was, moved down by `delta` lines (and renumbered)
         base_obj = len(self.objects) - ot
         base_diag = len(self.diags) - d0 - old.diags[n_old - t]
         tail_objects = old.objects[ot:]
-        self.objects.extend(tail_objects)
-        self.diags.extend(old.unit_diags[old.diags[n_old - t] :])
-        self.auto.extend([i + base_obj for i in old.auto[a_tail:]])  # auto_count is not needed on
         tail_anchors = old.anchors[n_old - t :]
+        moved = self.moved
         if delta:
             for a in tail_anchors:
                 if a is not None:
                     a.line += delta
-            moved = self.moved
             for o in tail_objects:
                 moved[id(o)] = (o, delta, False)
+        if renumber:
+            for i in old.auto[a_tail:]:
+                o = old.objects[i]
+                d = renumber.get(o.kind)
+                if d:
+                    stem, _, number = o.name.rpartition("_")  # an auto name, before `scene` makes it unique
+                    c = replaced(o, name=f"{stem}_{int(number) + d}")
+                    moved[id(c)] = (o, delta, True)
+                    tail_objects[i - ot] = c
+        self.objects.extend(tail_objects)
+        self.diags.extend(old.unit_diags[old.diags[n_old - t] :])
+        self.auto.extend([i + base_obj for i in old.auto[a_tail:]])  # auto_count is not needed on
         shift = n_new - n_old
         for i in others[k_tail:]:
             self.replay(src, i + shift)
@@ -1079,12 +1094,26 @@ class _Marks:
                      low.diags[self.d0 :], low.auto)
 
 
-def _same_kinds(objects: list[ir.Object], auto: list[int], old_objects: list[ir.Object],
-                old_auto: list[int]) -> bool:
-    """Whether two runs of auto-named objects hold as many of each kind."""
-    if len(auto) != len(old_auto):
+def _count_kinds(objects: list[ir.Object], auto: list[int]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for i in auto:
+        k = objects[i].kind
+        out[k] = out.get(k, 0) + 1
+    return out
+
+
+def _named_in_diags(old: Trace, u0: int, renumber: dict[str, int]) -> bool:
+    """Whether a unit from `u0` on that has lowering diagnostics made an auto-named object of a
+    kind in `renumber`."""
+    marks, objs, objects = old.diags, old.objs, old.objects
+    if marks[u0] == marks[-1]:
         return False
-    return sorted(objects[i].kind for i in auto) == sorted(old_objects[i].kind for i in old_auto)
+    for j in range(u0, len(old.units)):
+        if marks[j + 1] != marks[j]:
+            for o in objects[objs[j] : objs[j + 1]]:
+                if o.auto_named and o.kind in renumber:
+                    return True
+    return False
 
 
 _HANDLERS: dict[type, str] = {

@@ -171,8 +171,9 @@ def test_the_caches_stay_within_twice_the_file() -> None:
 
 def test_lowering_takes_the_unchanged_statements_over() -> None:
     """A changed, inserted or deleted object line in the middle of 2,000 lowers one statement and
-    takes the rest over (`stats.kept`); a `let` among the changed lines, or a classic line that
-    renumbers the later auto names, keeps less; every version compiles as from scratch."""
+    takes the rest over (`stats.kept`), renumbering later classic auto names where needed; a `let`
+    among the changed lines, or a renumbered statement with a diagnostic in the tail, keeps less;
+    every version compiles as from scratch."""
     lines = ["let r = 0.5", "scene { duration 9 }", *_generated(2000)[1:], "cut 1 lamp",
              "light lamp at (0, 0, 9)"]
     ip = IncrementalParser(FILE, "/tmp")
@@ -195,9 +196,14 @@ def test_lowering_takes_the_unchanged_statements_over() -> None:
     del lines[301]  # an extended sphere: no classic auto number changes
     update()
     assert ip.stats.kept == len(lines) and ip.stats.lowered == 0
-    lines.insert(500, 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )')  # renames the later classic spheres
+    lines.insert(500, 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )')  # renumbers the later classic spheres
     update()
-    assert ip.stats.kept == 500 and ip.stats.lowered == 1
+    assert ip.stats.kept == len(lines) - 1 and ip.stats.lowered == 1
+    lines.insert(1500, 'NEW "FDDObj.ReadSphere" 0.5 t( 0 1 C1 d "FDDDis.NewWheel" 0 0 )')  # E204
+    update()
+    lines.insert(600, 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )')  # the E204 may name its object:
+    update()  # the tail is lowered statement by statement (from the cache)
+    assert ip.stats.kept == 600 and ip.stats.lowered == 2
     lines.insert(900, "let r = 0.7")  # changes what a later `radius r` means
     update()
     assert ip.stats.kept == 0

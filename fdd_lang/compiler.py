@@ -21,7 +21,7 @@ from fdd_lang.lexer import BAD, COMMENT, LineCache, LineScan, normalize
 from fdd_lang.lower import Lowering, SourceFile, Splice, Trace, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement_at
 from fdd_lang.sources import Project, read_source
-from fdd_lang.span import Pos, Span, shifted
+from fdd_lang.span import Anchor, Pos, Span, shifted
 from fdd_lang.statements import SplitMemo, Stmt, open_comment_of, statement_text, walk
 
 
@@ -50,11 +50,27 @@ class ParseStats:
 
 class _Rec(NamedTuple):
     """One statement of a parsed version and what came of it: its unit (None for junk) and its
-    syntax diagnostics, kept so that the next version can take it over unchanged (DocumentParser)."""
+    syntax diagnostics, kept so that the next version can take it over unchanged (DocumentParser).
+    `stmt` and `diags` hold the lines of the version that made the record; `at` (its unit's too)
+    holds where the statement is now: a splice moves it instead of copying the record."""
 
     stmt: Stmt
     unit: Unit | None
     diags: tuple[Diagnostic, ...]
+    at: Anchor
+
+
+def _placed(rec: _Rec) -> Stmt:
+    """The record's statement at its current lines."""
+    st = rec.stmt
+    d = rec.at.line - st.line
+    return st if d == 0 else Stmt(st.line + d, st.index, st.end_line + d, st.end_index, st.junk, st.fast)
+
+
+def _diags_now(rec: _Rec) -> tuple[Diagnostic, ...]:
+    """The record's syntax diagnostics at its current lines."""
+    d = rec.at.line - rec.stmt.line
+    return rec.diags if d == 0 or not rec.diags else tuple(shifted(x, d) for x in rec.diags)
 
 
 _Parsed = tuple[list[LineScan], list["_Rec"], tuple[int, int] | None, int]  # scans, records, `~`, parsed
@@ -81,15 +97,6 @@ def _begins_line(st: Stmt, scans: list[LineScan]) -> bool:
         if tok.kind is not COMMENT:
             return i == st.index
     return False
-
-
-def _moved(rec: _Rec, lines: int) -> _Rec:
-    st, u = rec.stmt, rec.unit
-    return _Rec(
-        Stmt(st.line + lines, st.index, st.end_line + lines, st.end_index, st.junk, st.fast),
-        None if u is None else Unit(u.node, u.line + lines, u.damage, u.key),
-        tuple(shifted(d, lines) for d in rec.diags) if rec.diags else (),
-    )
 
 
 class DocumentParser:
@@ -137,7 +144,7 @@ class DocumentParser:
         else:
             nounit = [i for i, r in enumerate(recs) if r.unit is None]
         self._last = None if self.one_shot else _Version(lines, scans, recs, tilde, units, nounit)
-        diags = [d for r in recs if r.diags for d in r.diags]
+        diags = [d for r in recs if r.diags for d in _diags_now(r)]
         open_comment = open_comment_of(scans, tilde)
         if open_comment is not None:
             li, c0, c1 = open_comment
@@ -196,13 +203,13 @@ class DocumentParser:
             s += 1
         delta = n_new - n_old
         # restart at the last statement before line p that begins its line (or at the top)
-        k0 = bisect_left(old_recs, p, key=lambda r: r.stmt.line) - 1
-        while k0 >= 0 and not _begins_line(old_recs[k0].stmt, old_scans):
+        k0 = bisect_left(old_recs, p, key=lambda r: r.at.line) - 1
+        while k0 >= 0 and not _begins_line(_placed(old_recs[k0]), old_scans):
             k0 -= 1
         if k0 < 0:
             k0, start = 0, 0
         else:
-            start = old_recs[k0].stmt.line
+            start = old_recs[k0].at.line
         in_comment = old_scans[start - 1].in_comment_after if start > 0 else False
         stop = n_new - s  # the first line of the unchanged tail
         mid = self.lines.scan_range(lines, start, stop, in_comment)
@@ -217,12 +224,15 @@ class DocumentParser:
         tail: list[_Rec] = []
         j0 = len(old_recs)
         if synced is not None:
-            j0 = bisect_left(old_recs, synced - delta, key=lambda r: r.stmt.line)
-            if j0 >= len(old_recs) or old_recs[j0].stmt.line != synced - delta:
+            j0 = bisect_left(old_recs, synced - delta, key=lambda r: r.at.line)
+            if j0 >= len(old_recs) or old_recs[j0].at.line != synced - delta:
                 return None  # cannot happen (the tail's split is the last one's); parse it whole
-            tail = old_recs[j0:] if delta == 0 else [_moved(r, delta) for r in old_recs[j0:]]
+            tail = old_recs[j0:]
+            if delta:  # moved, not copied: the last version is superseded
+                for r in tail:
+                    r.at.line += delta
         reparsed = self.lines.fresh_fast
-        stmts = walked + [tail[0].stmt] if tail else walked  # the next statement, for end errors
+        stmts = walked + [_placed(tail[0])] if tail else walked  # the next statement, for end errors
         recs = old_recs[:k0]
         cache = self.cache
         head = k0  # records from the top that are the last version's own
@@ -230,7 +240,8 @@ class DocumentParser:
             rec, parsed = self._statement(k, st, stmts, scans, lines, tilde, cache, cache)
             if head == k0 + k < j0:  # walked again only to find where the edit begins?
                 was = old_recs[head]
-                if (was.stmt == st and was.diags == rec.diags and (was.unit is None) == (rec.unit is None)
+                if (_placed(was) == st and _diags_now(was) == rec.diags
+                        and (was.unit is None) == (rec.unit is None)
                         and (rec.unit is None or was.unit.key == rec.unit.key)):
                     rec = was
                     head += 1
@@ -255,7 +266,8 @@ class DocumentParser:
         file = self.file
         if st.fast:
             fl = scans[st.line].fast
-            return _Rec(st, Unit(fl, st.line, None, (fl.span[1], lines[st.line])), ()), 0
+            at = Anchor(st.line)
+            return _Rec(st, Unit(fl, at, None, (fl.span[1], lines[st.line])), (), at), 0
         if st.junk:
             tok = scans[st.line].tokens[st.index]
             where = Span(file, Pos(st.line, tok.col), Pos(st.line, tok.end))
@@ -265,7 +277,7 @@ class DocumentParser:
                 d = Diagnostic(
                     Severity.ERROR, "E101", f"unexpected '{tok.text}': expected {statement_list()}", where
                 )
-            return _Rec(st, None, (d,)), 0
+            return _Rec(st, None, (d,), Anchor(st.line)), 0
         key = statement_text(lines, scans, st)
         ps = new.get(key) or old.get(key)
         parsed = 0
@@ -280,7 +292,8 @@ class DocumentParser:
         ]
         if ps.end_error is not None:
             diags.append(self._end_error(ps.end_error, k, stmts, scans, tilde, lines))
-        return _Rec(st, Unit(ps.node, base, ps.damage, key), tuple(diags)), parsed
+        at = Anchor(base)
+        return _Rec(st, Unit(ps.node, at, ps.damage, key), tuple(diags), at), parsed
 
     def forget(self) -> None:
         """Drop the line and statement caches (a one-shot compile has no next version to reuse them)."""

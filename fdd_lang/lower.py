@@ -24,13 +24,27 @@ from fdd_lang.span import Anchor, Span, anchored, replaced, shifted
 from fdd_lang.syntax import RSpan
 
 
-class Unit(NamedTuple):
-    """A parsed statement placed in a file: its node, absolute first line and damage (see parser)."""
+class Unit:
+    """A parsed statement placed in a file: its node, first line and damage (see parser).
 
-    node: S.Statement | None
-    line: int
-    damage: tuple[int, int] | None
-    key: tuple[int, str] | None = None  # the statement's cache key (start column, text)
+    The line is read through `at`, which the document parser moves when an edit above the
+    statement adds or removes lines: the unit itself is kept (compiler.DocumentParser)."""
+
+    __slots__ = ("at", "damage", "key", "node")
+
+    def __init__(self, node: S.Statement | None, at: Anchor, damage: tuple[int, int] | None,
+                 key: tuple[int, str] | None = None) -> None:
+        self.node = node
+        self.at = at
+        self.damage = damage
+        self.key = key  # the statement's cache key (start column, text)
+
+    @property
+    def line(self) -> int:
+        return self.at.line
+
+    def __repr__(self) -> str:
+        return f"Unit(line={self.at.line}, key={self.key!r})"
 
 
 class Splice(NamedTuple):

@@ -127,10 +127,11 @@ def test_an_edit_walks_only_its_region() -> None:
     lines[1000] = lines[1000].replace("0.5", "0.6")
     before = dp.parse("\n".join(lines), "/tmp").units
     assert dp.stats.walked <= 2 and dp.stats.reparsed == 1
+    line = before[1499].line
     lines.insert(700, "sphere fresh radius 1")
     src = dp.parse("\n".join(lines), "/tmp")
     assert dp.stats.walked <= 2 and dp.stats.reparsed == 1
-    assert src.units[1500].node is before[1499].node and src.units[1500].line == before[1499].line + 1
+    assert src.units[1500] is before[1499] and src.units[1500].line == line + 1  # moved, not copied
     del lines[301]  # an extended sphere: no classic auto number changes
     dp.parse("\n".join(lines), "/tmp")
     assert dp.stats.walked <= 2 and dp.stats.reparsed == 0

@@ -115,3 +115,17 @@ async def test_pull_diagnostics(client: FddClient, tmp_path: Path):
         types.DocumentDiagnosticParams(types.TextDocumentIdentifier(uri), previous_result_id=rep.result_id)
     )
     assert again.kind == "unchanged" and again.result_id == rep.result_id
+
+
+@pytest.mark.asyncio
+async def test_an_edit_after_a_line_with_u2028_and_a_form_feed(client: FddClient, tmp_path: Path):
+    """LSP lines end only at \\n, \\r\\n or \\r: an edit after a comment holding U+2028 and a form
+    feed lands on the line the client means (fdd_lsp.textdoc; str.splitlines counts two more)."""
+    uri = _uri(tmp_path, "u2028.fdd")
+    client.open(uri, "# a\u2028b\x0cc\nsphere s radius 1\nlight lamp at (0, 0, 5)\n")
+    assert await client.diagnostics_for(uri, 1) == []
+    v = client.edit(uri, (1, 16), (1, 17), "-1")
+    diags = await client.diagnostics_for(uri, v)
+    assert [(d.code, d.range.start.line) for d in diags] == [("E404", 1)]
+    v = client.edit(uri, (1, 16), (1, 18), "2")
+    assert await client.diagnostics_for(uri, v) == []

@@ -16,6 +16,7 @@ from fdd_lsp.diagnostics import to_lsp
 from fdd_lsp.features import FEATURES
 from fdd_lsp.scheduler import Scheduler
 from fdd_lsp.settings import Settings
+from fdd_lsp.textdoc import FddProtocol
 
 __version__ = "0.1.0"
 log = logging.getLogger("fdd_lsp")
@@ -26,7 +27,8 @@ class FddServer(LanguageServer):
 
     def __init__(self) -> None:
         super().__init__(
-            "fdd-lsp", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental
+            "fdd-lsp", __version__, text_document_sync_kind=types.TextDocumentSyncKind.Incremental,
+            protocol_cls=FddProtocol,
         )
         self.documents = DocumentStore()
         self.scheduler = Scheduler(self)

@@ -302,17 +302,18 @@ class Lowering:
             for a in tail_anchors:
                 if a is not None:
                     a.line += delta
-            for o in tail_objects:
-                moved[id(o)] = (o, delta, False)
         if renumber:
             for i in old.auto[a_tail:]:
-                o = old.objects[i]
-                d = renumber.get(o.kind)
+                o = tail_objects[i - ot]
+                d = renumber.get(o.geometry.kind)
                 if d:
                     stem, _, number = o.name.rpartition("_")  # an auto name, before `scene` makes it unique
-                    c = replaced(o, name=f"{stem}_{int(number) + d}")
+                    tail_objects[i - ot] = c = replaced(o, name=f"{stem}_{int(number) + d}")
                     moved[id(c)] = (o, delta, True)
-                    tail_objects[i - ot] = c
+        if delta:
+            for o in tail_objects:
+                if id(o) not in moved:
+                    moved[id(o)] = (o, delta, False)
         self.objects.extend(tail_objects)
         self.diags.extend(old.unit_diags[old.diags[n_old - t] :])
         self.auto.extend([i + base_obj for i in old.auto[a_tail:]])  # auto_count is not needed on

@@ -22,7 +22,7 @@ from fdd_lang.lower import Lowering, SourceFile, Splice, Trace, Unit
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement_at
 from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Anchor, Pos, Span, shifted
-from fdd_lang.statements import SplitMemo, Stmt, open_comment_of, statement_text, walk
+from fdd_lang.statements import Stmt, open_comment_of, statement_text, walk
 
 
 @dataclass(frozen=True)
@@ -114,8 +114,6 @@ class DocumentParser:
         self.one_shot = one_shot
         self.lines = LineCache(fast)
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
-        #: no next version to reuse line summaries for: `split` walks each line once without one
-        self.split_memo: SplitMemo | None = None if one_shot else SplitMemo()
         self.stats = ParseStats()
         self._last: _Version | None = None
 
@@ -167,7 +165,7 @@ class DocumentParser:
         scans = self.lines.scan(lines)
         if self.fast:
             self.lines.unfast(lines, scans)
-        stmts, tilde, _ = walk(scans, 0, self.split_memo)
+        stmts, tilde, _ = walk(scans, 0)
         self.stats.walked = len(scans)
         reparsed = self.lines.fresh_fast
         old, new = self.cache, {}
@@ -219,7 +217,7 @@ class DocumentParser:
         scans = old_scans[:start] + mid + old_scans[n_old - s :]
         if self.fast:
             self.lines.unfast(lines, scans, start, stop)
-        walked, tilde, synced = walk(scans, start, None, sync_from=stop)
+        walked, tilde, synced = walk(scans, start, sync_from=stop)
         self.stats.walked = (synced if synced is not None else len(scans)) - start
         tail: list[_Rec] = []
         j0 = len(old_recs)
@@ -300,8 +298,6 @@ class DocumentParser:
         self.lines = LineCache(self.fast)
         self.cache = {}
         self._last = None
-        if self.split_memo is not None:
-            self.split_memo = SplitMemo()
 
     def _end_error(
         self, message: str, k: int, stmts: list, scans: list, tilde: tuple[int, int] | None, lines: list[str]

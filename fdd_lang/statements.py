@@ -16,7 +16,7 @@ from fdd_lang.lexer import HEADER_PREFIX, LineScan, LineTok, is_statement_start
 from fdd_lang.native import cparse
 
 __all__ = [
-    "HEADER_PREFIX", "LineSummary", "Split", "SplitMemo", "Stmt", "is_statement_start", "open_comment_of",
+    "HEADER_PREFIX", "LineSummary", "Split", "Stmt", "is_statement_start", "open_comment_of",
     "split", "statement_text", "statement_tokens", "summarize", "walk",
 ]
 
@@ -44,27 +44,6 @@ class Split(NamedTuple):
 LineSummary = tuple[int, int, tuple[tuple[int, int], ...], int, int]
 
 
-class SplitMemo:
-    """Line summaries kept between two splits of one document: a line whose scan (the lexer's
-    object, shared by every unchanged line) starts at the same depth is not walked again."""
-
-    def __init__(self) -> None:
-        self.old: dict[tuple[int, int], tuple[LineScan, LineSummary]] = {}
-        self.new: dict[tuple[int, int], tuple[LineScan, LineSummary]] = {}
-
-    def summary(self, scan: LineScan, depth: int) -> LineSummary:
-        key = (id(scan), depth)
-        hit = self.new.get(key) or self.old.get(key)
-        if hit is None or hit[0] is not scan:
-            hit = (scan, summarize(scan, depth))
-        self.new[key] = hit
-        return hit[1]
-
-    def rotate(self) -> None:
-        """After a split: keep only the summaries it used (the lines of the current version)."""
-        self.old, self.new = self.new, {}
-
-
 def summarize(scan: LineScan, depth: int) -> LineSummary:
     """What `split` needs of one tokenized line that starts at bracket depth `depth`: a walk over its
     tokens (C, fdd_lang/native/_cparse.c: this runs for every token of a file). A statement keyword or a
@@ -74,14 +53,14 @@ def summarize(scan: LineScan, depth: int) -> LineSummary:
     return cparse.summarize(scan.tokens, depth, STATEMENT_WORDS)
 
 
-def split(scans: list[LineScan], memo: SplitMemo | None = None) -> Split:
-    """The statements of a file. With a `memo` (kept per document) unchanged lines are not walked."""
-    stmts, tilde, _ = walk(scans, 0, memo)
+def split(scans: list[LineScan]) -> Split:
+    """The statements of a file."""
+    stmts, tilde, _ = walk(scans, 0)
     return Split(stmts, tilde, open_comment_of(scans, tilde))
 
 
 def walk(
-    scans: list[LineScan], start: int, memo: SplitMemo | None = None, sync_from: int | None = None
+    scans: list[LineScan], start: int, sync_from: int | None = None
 ) -> tuple[list[Stmt], tuple[int, int] | None, int | None]:
     """The statements from line `start` on, which must be the start of a file or a line whose first
     significant token starts a statement (the split there depends on nothing before it).
@@ -97,7 +76,7 @@ def walk(
     cur: list[int] | None = None  # [line, index, end_line, end_index, junk]
     tilde = None
     synced = None
-    summary = memo.summary if memo is not None else summarize
+    summary = summarize
     for li in range(start, len(scans)):
         scan = scans[li]
         if scan.fast is not None:
@@ -129,8 +108,6 @@ def walk(
         if col >= 0:
             tilde = (li, col)
             break
-    if memo is not None:
-        memo.rotate()
     if cur is not None:
         stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
     return stmts, tilde, synced

@@ -104,9 +104,9 @@ class Lowering:
         self._live: set[int] | None = None
         self.kept = 0  # units a splice took over without lowering or visiting them
         self.picture_check = picture  # raises SourceError for a picture outside the project (sources.py)
-        #: lowered objects by (file, statement key, environment, auto index), with the line they
-        #: were lowered at: reused across updates by the incremental parser, so an edit re-lowers
-        #: only the statements it touched (a moved one is shifted)
+        #: lowered objects by (file, statement key, environment, classic kind), with their auto
+        #: number and the anchor their spans count from: reused across updates by the incremental
+        #: parser, so an edit re-lowers only the statements it touched (a moved one's anchor is set)
         self.old_cache: dict = cache if cache is not None else {}
         self.new_cache: dict = {}
         #: id(copy) -> (the cached object it copies, lines it moved, renamed): for checks.CheckCache
@@ -316,7 +316,7 @@ class Lowering:
                     moved[id(o)] = (o, delta, False)
         self.objects.extend(tail_objects)
         self.diags.extend(old.unit_diags[old.diags[n_old - t] :])
-        self.auto.extend([i + base_obj for i in old.auto[a_tail:]])  # auto_count is not needed on
+        self.auto.extend([i + base_obj for i in old.auto[a_tail:]])  # (auto_count is read by no one now)
         shift = n_new - n_old
         for i in others[k_tail:]:
             self.replay(src, i + shift)
@@ -1082,8 +1082,6 @@ def _auto_re() -> re.Pattern:
     return _AUTO[1]
 
 
-#: Statement type -> the lowering method for it (a header only sets the title).
-
 class _Marks:
     """A Trace being recorded, unit by unit."""
 
@@ -1131,6 +1129,7 @@ def _named_in_diags(old: Trace, u0: int, renumber: dict[str, int]) -> bool:
     return False
 
 
+#: Statement type -> the lowering method for it (a header only sets the title).
 _HANDLERS: dict[type, str] = {
     S.ClassicNew: "classic", S.ObjectDecl: "object_decl", S.CurveDecl: "curve_decl", S.Let: "let",
     S.DisDecl: "dis_decl", S.CutDecl: "cut", S.SceneBlock: "scene_block", S.Include: "include",

@@ -11,6 +11,7 @@ check how much was walked.
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 import pytest
 
@@ -208,3 +209,27 @@ def test_lowering_takes_the_unchanged_statements_over() -> None:
     lines.insert(900, "let r = 0.7")  # changes what a later `radius r` means
     update()
     assert ip.stats.kept == 0
+
+
+CHARS = ["{", "}", "(", ")", "(*", "*)", "~", "\n", " ", '"', "#", "x", "1", ".", ":", ",", "at ", "p ",
+         "sphere ", "NEW ", "let ", "include ", "cut ", "\u00e9", "\U0001f388", "\t", "\r\n"]
+
+
+@pytest.mark.parametrize("example", sorted((Path(__file__).parent.parent / "examples").glob("*.fdd")),
+                         ids=lambda p: p.stem)
+def test_character_edits_of_an_example_compile_as_from_scratch(example: Path) -> None:
+    """Edits at any character (brackets, quotes, comment markers, `~`, line breaks, astral
+    characters), in place, each version through IncrementalParser and compile_text."""
+    rnd = random.Random(example.name)
+    text = example.read_text(encoding="utf-8")
+    ip = IncrementalParser(str(example), str(example.parent))
+    for _ in range(60):
+        i = rnd.randrange(len(text) + 1)
+        j = min(len(text), i + rnd.choice([0, 0, 1, 1, 2, 5, 40]))
+        text = text[:i] + (rnd.choice(CHARS) if rnd.random() < 0.7 else "") + text[j:]
+        inc = ip.update(text)
+        ref = compile_text(text, str(example), base_dir=str(example.parent))
+        assert (inc.scene is None) == (ref.scene is None)
+        if ref.scene is not None:
+            assert inc.scene.to_json() == ref.scene.to_json()
+        assert inc.diagnostics == ref.diagnostics

@@ -18,7 +18,7 @@ from fdd_lang.checks import CheckCache, check_scene
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.keywords import statement_list
 from fdd_lang.lexer import BAD, COMMENT, LineCache, LineScan, normalize
-from fdd_lang.lower import Lowering, SourceFile, Splice, Trace, Unit
+from fdd_lang.lower import Lowering, SourceFile, Splice, Trace, Unit, overgrown
 from fdd_lang.parser import ParsedStatement, gc_paused, parse_statement_at
 from fdd_lang.sources import Project, read_source
 from fdd_lang.span import Anchor, Pos, Span, shifted
@@ -179,15 +179,15 @@ class DocumentParser:
 
     def _splice(self, lines: list[str]) -> tuple[_Parsed, _Kept] | None:
         """The new version from the last one and the region between their common first and last
-        lines; None where that does not apply (the last version ended at `~`, the caches grew past
-        twice what the file needs, the comment state after the region changed)."""
+        lines; None where that does not apply (the last version ended at `~`, the caches are
+        `overgrown`, the comment state after the region changed)."""
         last = self._last
         assert last is not None
         old_lines, old_scans, old_recs = last.lines, last.scans, last.recs
         n_old, n_new = len(old_lines), len(lines)
         if last.tilde is not None:
             return None
-        if len(self.lines) > 2 * n_new + 1024 or len(self.cache) > 2 * len(old_recs) + 1024:
+        if overgrown(len(self.lines), n_new) or overgrown(len(self.cache), len(old_recs)):
             return None  # the whole parse prunes them to this version's lines and statements
         m = min(n_old, n_new)
         p = 0

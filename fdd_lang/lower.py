@@ -83,6 +83,16 @@ class Trace(NamedTuple):
 _OBJECT_NODES = (S.ClassicNew, S.ObjectDecl, S.CurveDecl)
 
 
+def overgrown(entries: int, used: int) -> bool:
+    """Whether a cache kept across versions (lines, statements, lowered statements) holds too much
+    the current version does not use: each keystroke can leave an entry behind, and a splice
+    prunes nothing. Then the next update goes through every line and statement, keeping only what
+    it uses. The slack, an eighth of what is used plus 1,024 (what undoing a large deletion
+    finds again), keeps the caches within about 1.125x the document's own plus that, and costs
+    one such update (about 0.1 s at 10,000 lines) every `used // 8 + 1024` edits at most."""
+    return entries > used + used // 8 + 1024
+
+
 Loader = Callable[[str], SourceFile]  # absolute path -> parsed file; raises OSError
 
 
@@ -242,15 +252,15 @@ class Lowering:
         the units that are not object statements replayed for the state they leave (settings,
         cuts, constants), and only the new units lowered. False, having done nothing, where that
         does not apply: no splice against `old`, a statement other than an object's among the
-        changed units (it could change what every later object means), or the cache grown past
-        twice what the file needs (the whole lowering keeps only the entries it uses)."""
+        changed units (it could change what every later object means), or the cache `overgrown`
+        (lowering unit by unit keeps only the entries it uses)."""
         sp = src.splice
         units = src.units
         n_new, n_old = len(units), len(old.units)
         if sp is None or sp.prev is not old.units:
             return False
         h, t, delta = sp.head, sp.tail, sp.lines
-        if h + t > min(n_new, n_old) or len(self.old_cache) > 2 * n_new + 1024:
+        if h + t > min(n_new, n_old) or overgrown(len(self.old_cache), n_new):
             return False
         others = old.others
         k_head = bisect_left(others, h)

@@ -83,6 +83,7 @@ def _start(seed: int) -> list[str]:
     return [ln for ln in lines if ln != "~"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(6))
 def test_each_spliced_version_equals_a_parse_from_scratch(seed: int) -> None:
     rnd = random.Random(seed)
@@ -94,6 +95,7 @@ def test_each_spliced_version_equals_a_parse_from_scratch(seed: int) -> None:
         _edit(rnd, lines)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(3))
 def test_each_spliced_version_compiles_as_from_scratch(seed: int) -> None:
     """Through lowering and the checks too: spans, names, diagnostics."""
@@ -158,19 +160,28 @@ def test_an_opened_comment_or_a_tilde_parses_the_rest_again() -> None:
     assert dp.stats.walked <= 2
 
 
-def test_the_caches_stay_within_twice_the_file() -> None:
-    """Each keystroke leaves a line text and a statement behind in the caches; when they hold more
-    than about twice what the file needs, one whole parse prunes them."""
-    lines = _generated(300)
-    dp = DocumentParser(FILE)
-    dp.parse("\n".join(lines), "/tmp")
-    for k in range(3000):
-        lines[150] = f"sphere edited radius {k}"
-        dp.parse("\n".join(lines), "/tmp")
-        assert len(dp.lines) <= 2 * len(lines) + 1024 + 2
-        assert len(dp.cache) <= 2 * 301 + 1024 + 2
+@pytest.mark.slow
+def test_the_caches_stay_bounded() -> None:
+    """Each keystroke leaves a line text and a statement behind in the caches, and so does the
+    lowering cache; when one holds more than an eighth beyond what the file needs (plus 1,024),
+    the next update prunes it: the caches never hold more than that plus the one edit."""
+    lines = _generated(1000)
+    ip = IncrementalParser(FILE, "/tmp")
+    ip.update("\n".join(lines))
+    n = len(lines)
+    pruned = 0
+    for k in range(2000):
+        lines[500] = f"sphere edited radius {k + 1}"
+        before = len(ip.doc.cache)
+        ip.update("\n".join(lines))
+        pruned += len(ip.doc.cache) < before
+        assert len(ip.doc.lines) <= n + n // 8 + 1024 + 2
+        assert len(ip.doc.cache) <= n + n // 8 + 1024 + 2
+        assert len(ip._lowered) <= n + n // 8 + 1024 + 2
+    assert pruned >= 1
 
 
+@pytest.mark.slow
 def test_lowering_takes_the_unchanged_statements_over() -> None:
     """A changed, inserted or deleted object line in the middle of 2,000 lowers one statement and
     takes the rest over (`stats.kept`), renumbering later classic auto names where needed; a `let`
@@ -215,6 +226,7 @@ CHARS = ["{", "}", "(", ")", "(*", "*)", "~", "\n", " ", '"', "#", "x", "1", "."
          "sphere ", "NEW ", "let ", "include ", "cut ", "\u00e9", "\U0001f388", "\t", "\r\n"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("example", sorted((Path(__file__).parent.parent / "examples").glob("*.fdd")),
                          ids=lambda p: p.stem)
 def test_character_edits_of_an_example_compile_as_from_scratch(example: Path) -> None:

@@ -130,16 +130,22 @@ class DocumentParser:
             else:
                 done, kept = done
             scans, recs, tilde, reparsed = done
-        units = [r.unit for r in recs if r.unit is not None]
         splice = None
         if kept is not None and last is not None:
+            # the kept records' units are the last version's: sliced, not collected again
             k, t, j0 = kept
             old = last.nounit
             a, b = bisect_left(old, k), bisect_left(old, j0)
+            head, tail = k - a, t - (len(old) - b)
+            units = last.units[:head]
+            units.extend([r.unit for r in recs[k : len(recs) - t] if r.unit is not None])
+            if tail:
+                units.extend(last.units[len(last.units) - tail :])
             nounit = old[:a] + [i for i in range(k, len(recs) - t) if recs[i].unit is None]
             nounit.extend([x - j0 + len(recs) - t for x in old[b:]])
-            splice = Splice(last.units, k - a, t - (len(old) - b), len(lines) - len(last.lines))
+            splice = Splice(last.units, head, tail, len(lines) - len(last.lines))
         else:
+            units = [r.unit for r in recs if r.unit is not None]
             nounit = [i for i, r in enumerate(recs) if r.unit is None]
         self._last = None if self.one_shot else _Version(lines, scans, recs, tilde, units, nounit)
         diags = [d for r in recs if r.diags for d in _diags_now(r)]

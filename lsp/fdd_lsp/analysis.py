@@ -172,11 +172,15 @@ class DocumentStore:
         doc = self._docs.get(uri)
         return doc.current if doc is not None else None
 
-    def close(self, uri: str) -> None:
+    def close(self, uri: str) -> object | None:
+        """Forget `uri`. Returns its state (the parser with its caches, the last analysis) for the
+        caller to free: done here, that would be one pause of ~90 ms at 10,000 lines
+        (Scheduler.release frees it a step at a time)."""
         with self._lock:
-            self._docs.pop(uri, None)
+            state = self._docs.pop(uri, None)
         for listener in self.on_close:
             listener(uri)
+        return state
 
     def uris(self) -> list[str]:
         return list(self._docs)

@@ -1,7 +1,8 @@
 """Analyses run off the event loop, newest version only.
 
 One worker thread runs every analysis (an `IncrementalParser` is not shared between threads), so
-the event loop keeps reading messages while a document is compiled. A document has at most one
+the event loop keeps reading messages while a document is compiled; the same thread frees what
+a closed document held, a step at a time while no analysis waits (`release`). A document has at most one
 analysis in flight; when it finishes and the editor has moved on, the next round takes the newest
 text, so a burst of edits costs one analysis per round, not one per edit, and only the newest
 version's diagnostics are published. Requests that need the analysis of the current version
@@ -13,9 +14,11 @@ from __future__ import annotations
 import asyncio
 import logging
 from concurrent.futures import ThreadPoolExecutor
-from typing import TYPE_CHECKING, Protocol
+from functools import partial
+from typing import TYPE_CHECKING, Any, Protocol
 
 from fdd_lsp.analysis import Analysis, DocumentStore, uri_to_path
+from fdd_lsp.release import Releaser
 
 if TYPE_CHECKING:
     from pygls.workspace import Workspace
@@ -50,6 +53,12 @@ class Scheduler:
         self.tasks: dict[str, asyncio.Task] = {}
         self.forced: set[str] = set()  # documents whose includes changed: analyse even if unchanged
         self.rounds = 0  # analyses run (for tests and the benchmark)
+        self.releaser = Releaser()  # what closed documents left, freed a step at a time
+        self._releasing: asyncio.Task | None = None
+        self._last_analysis = 0.0  # loop time when the last analysis ended
+        self.release_quiet = 0.05  # seconds without analyses before a release step
+        self.release_patience = 2.0  # seconds after which steps go on between analyses
+        self.release_pause = 0.0005  # seconds between two steps (the GIL free for the event loop)
 
     def schedule(self, uri: str, force: bool = False) -> asyncio.Task:
         if force:
@@ -57,15 +66,18 @@ class Scheduler:
         task = self.tasks.get(uri)
         if task is None or task.done():
             task = asyncio.get_running_loop().create_task(self._run(uri))
-            task.add_done_callback(self._done)
+            task.add_done_callback(partial(self._done, uri))
             self.tasks[uri] = task
         return task
 
-    def _done(self, task: asyncio.Task) -> None:
+    def _done(self, uri: str, task: asyncio.Task) -> None:
         if task.cancelled():
             return
         exc = task.exception()
-        if exc is not None and not isinstance(exc, DocumentClosed):  # closed mid-analysis: nothing to say
+        if isinstance(exc, DocumentClosed):  # closed mid-analysis: nothing to say, nothing to keep
+            if self.tasks.get(uri) is task:
+                del self.tasks[uri]
+        elif exc is not None:
             self.server.log_error("analysis failed", exc)
 
     async def _run(self, uri: str) -> Analysis:
@@ -84,6 +96,7 @@ class Scheduler:
                 self.executor, self.server.documents.update, uri, text, version, limit, force
             )
             self.rounds += 1
+            self._last_analysis = loop.time()
             doc = ws.text_documents.get(uri)
             if doc is None:
                 raise DocumentClosed(uri)
@@ -114,6 +127,38 @@ class Scheduler:
         if task is not None and task.done():
             del self.tasks[uri]
         self.forced.discard(uri)
+
+    def release(self, box: list[Any]) -> None:
+        """Free what `box` holds (a closed document's state) a step of about 2 ms at a time on the
+        analysis thread, while no analysis is in flight or waiting (fdd_lsp.release): dropped at
+        once it would hold up the next analysis by up to 90 ms. The caller must hold no other
+        reference to it: the box is emptied."""
+        self.releaser.add(box)
+        if self._releasing is None or self._releasing.done():
+            self._releasing = asyncio.get_running_loop().create_task(self._release())
+
+    def busy(self) -> bool:
+        return any(not t.done() for t in self.tasks.values())
+
+    async def _release(self) -> None:
+        """Steps while the analyses are quiet (none for `release_quiet` s); once something has
+        waited `release_patience` s, one step every `release_quiet` s even while they are not
+        (the analyses lose about 4 %), so that a server that is never quiet frees it too. After
+        each step the event loop gets the GIL (a step holds it throughout)."""
+        loop = asyncio.get_running_loop()
+        since = loop.time()
+        r = self.releaser
+        while r.pending:
+            quiet = not self.busy() and loop.time() - self._last_analysis >= self.release_quiet
+            overdue = loop.time() - since >= self.release_patience
+            if quiet or overdue:
+                try:
+                    more = await loop.run_in_executor(self.executor, r.step)
+                except RuntimeError:  # the executor is shut down (the server is exiting)
+                    return
+                if not more:
+                    break
+            await asyncio.sleep(self.release_pause if quiet else self.release_quiet)
 
     def changed_path(self, path: str) -> None:
         """A file changed (in the editor or on disk): re-check every open document that includes it."""

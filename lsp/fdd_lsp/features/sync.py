@@ -37,9 +37,10 @@ def register(server: FddServer) -> None:
         uri = params.text_document.uri
         path = uri_to_path(uri)
         ls.documents.open_texts.pop(path, None)
-        ls.documents.close(uri)
+        box = [ls.documents.close(uri)]  # held by the box alone
         ls.scheduler.forget(uri)
         ls.published.pop(uri, None)
+        ls.scheduler.release(box)  # last: every other holder has let go
         ls.text_document_publish_diagnostics(types.PublishDiagnosticsParams(uri=uri, diagnostics=[]))
         ls.scheduler.changed_path(path)  # its includers now read the file from the disk
 

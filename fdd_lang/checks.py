@@ -204,11 +204,16 @@ class _Checker:
             # the common case inline: an object of the last version, its results reused as they are
             i = id(obj)
             loc = old_local.get(i)
-            if (loc is None or loc.obj is not obj or loc.duration != duration or i in new_local
-                    or loc.positional and i in moved and moved[i][1]):
-                loc = self.local_results(obj, old_local, new_local)
-            else:
+            if loc is not None and loc.obj is obj and loc.duration == duration and i not in new_local \
+                    and not (loc.positional and i in moved and moved[i][1]):
                 new_local[i] = loc
+            elif loc is None and (m := moved.get(i)) is not None and m[2] and i not in new_local \
+                    and (src := old_local.get(id(m[0]))) is not None and src.obj is m[0] \
+                    and not src.diags and not src.positional and src.duration == duration:
+                # a renamed copy (a classic auto name renumbered) of an object without findings
+                loc = new_local[i] = _Local(obj, duration, [], False, src.names, src.is_key, src.pictures)
+            else:
+                loc = self.local_results(obj, old_local, new_local)
             if loc.diags:
                 out.extend(loc.diags)
             if loc.pictures:

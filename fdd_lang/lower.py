@@ -20,7 +20,7 @@ from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
-from fdd_lang.span import Anchor, Span, anchored, replaced, shifted
+from fdd_lang.span import Anchor, Span, anchored, renamer, shifted
 from fdd_lang.syntax import RSpan
 
 
@@ -313,12 +313,13 @@ class Lowering:
                 if a is not None:
                     a.line += delta
         if renumber:
+            rename = renamer(ir.Object)
             for i in old.auto[a_tail:]:
                 o = tail_objects[i - ot]
                 d = renumber.get(o.geometry.kind)
                 if d:
                     stem, _, number = o.name.rpartition("_")  # an auto name, before `scene` makes it unique
-                    tail_objects[i - ot] = c = replaced(o, name=f"{stem}_{int(number) + d}")
+                    tail_objects[i - ot] = c = rename(o, f"{stem}_{int(number) + d}")
                     moved[id(c)] = (o, delta, True)
         if delta:
             for o in tail_objects:
@@ -427,7 +428,7 @@ class Lowering:
                     if renamed and o.auto_named:
                         i = taken[o.kind] = taken.get(o.kind, 0) + 1
                         prefix = kinds.by_name(o.kind).prefix
-                        c = replaced(c, name=f"{prefix}_{self.auto_count.get(o.kind, 0) + i}")
+                        c = renamer(ir.Object)(c, f"{prefix}_{self.auto_count.get(o.kind, 0) + i}")
                     self.moved[id(c)] = (o, lines, renamed)
                     copies.append(c)
                 objs = tuple(copies)

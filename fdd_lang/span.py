@@ -287,29 +287,27 @@ def _dataclass_shift(cls: type) -> _Shift | None:
     return env["shift"]
 
 
-_COPIERS: dict[type, Callable[[Any, dict], Any]] = {}
+_RENAMERS: dict[type, Callable[[Any, str], Any]] = {}
 
 
-def replaced(value: Any, **changes: Any) -> Any:
-    """`dataclasses.replace` for a frozen slotted IR dataclass, without running `__init__` again.
-
-    What the incremental compiler does to a reused classic object whose auto name changed (a
-    classic line was inserted above it): one new object per later object, so it must cost no more
-    than its slots. The fields given must exist (a misspelt one raises TypeError, as `replace` does).
-    """
-    cls = value.__class__
-    f = _COPIERS.get(cls)
+def renamer(cls: type) -> Callable[[Any, str], Any]:
+    """A copy of a frozen slotted IR dataclass with another `name`, without running `__init__`
+    again (about half the cost of `dataclasses.replace`): what renumbering a classic scene's
+    auto names does to every object below an inserted classic line (lower.Lowering.spliced),
+    so it must cost no more than its slots."""
+    f = _RENAMERS.get(cls)
     if f is None:
         if "__slots__" not in cls.__dict__ or not is_dataclass(cls):
-            raise TypeError(f"replaced: {cls.__name__} is not a slotted dataclass")
+            raise TypeError(f"renamer: {cls.__name__} is not a slotted dataclass")
         names = [fl.name for fl in fields(cls)]
-        env: dict[str, Any] = {"new": object.__new__, "cls": cls, "names": frozenset(names)}
-        body = ["def copy(o, ch):", "    if not names.issuperset(ch):",
-                "        raise TypeError(f'unknown field(s) {sorted(set(ch) - names)}')", "    c = new(cls)"]
-        for name in names:
-            env[f"_s_{name}"] = cls.__dict__[name].__set__
-            body.append(f"    _s_{name}(c, ch[{name!r}] if {name!r} in ch else o.{name})")
+        if "name" not in names:
+            raise TypeError(f"renamer: {cls.__name__} has no field `name`")
+        env: dict[str, Any] = {"new": object.__new__, "cls": cls}
+        body = ["def rename(o, name):", "    c = new(cls)"]
+        for n in names:
+            env[f"_s_{n}"] = cls.__dict__[n].__set__
+            body.append(f"    _s_{n}(c, {'name' if n == 'name' else 'o.' + n})")
         body.append("    return c")
         exec("\n".join(body) + "\n", env)  # noqa: S102
-        f = _COPIERS[cls] = env["copy"]
-    return f(value, changes)
+        f = _RENAMERS[cls] = env["rename"]
+    return f

@@ -257,11 +257,12 @@ def test_a_moved_statement_keeps_its_objects_and_its_spans_follow(tmp_path: Path
     assert plain.to_json() == compile_text("\n".join(lines), file, base_dir=str(tmp_path)).scene.to_json()
 
 
-def test_anchored_spans_equal_plain_ones_and_replaced_copies_slots() -> None:
+def test_anchored_spans_equal_plain_ones_and_renamer_copies_slots() -> None:
     """An AnchoredSpan is equal to, and hashes like, the plain Span of its place, before and after
-    its anchor moves; `replaced` copies an IR object with one field changed, refusing unknown ones."""
+    its anchor moves; `renamer` copies an IR object with another name, every other slot shared,
+    and refuses a class it cannot copy so."""
     from fdd_lang import ir
-    from fdd_lang.span import Anchor, AnchoredSpan, Pos, Span, replaced, shifted
+    from fdd_lang.span import Anchor, AnchoredSpan, Pos, Span, renamer, shifted
 
     anchor = Anchor(10)
     a = AnchoredSpan("f.fdd", anchor, 1, 2, 1, 7)
@@ -271,10 +272,14 @@ def test_anchored_spans_equal_plain_ones_and_replaced_copies_slots() -> None:
     anchor.line = 20
     assert a.start == Pos(21, 2) and a.plain() == Span("f.fdd", Pos(21, 2), Pos(21, 7))
     o = ir.Object("ball", ir.Sphere(1.0), span=a)
-    c = replaced(o, name="ball2")
-    assert c.name == "ball2" and c.span is a and c.geometry is o.geometry and o.name == "ball"
-    with pytest.raises(TypeError, match="unknown field"):
-        replaced(o, nmae="x")
+    c = renamer(ir.Object)(o, "ball2")
+    assert type(c) is ir.Object and c.name == "ball2" and o.name == "ball"
+    assert all(getattr(c, f) is getattr(o, f) for f in ir.Object.__slots__ if f != "name")
+    assert c == ir.Object("ball2", ir.Sphere(1.0), span=a)
+    with pytest.raises(TypeError, match="no field `name`"):
+        renamer(Pos)
+    with pytest.raises(TypeError, match="not a slotted dataclass"):
+        renamer(dict)
 
 
 def test_anchored_builds_the_same_span_as_the_constructor() -> None:

@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import asyncio
 import importlib
 import logging
 import sys
+import threading
 import traceback
+from typing import BinaryIO
 
 from lsprotocol import types
 from pygls.lsp.server import LanguageServer
+from pygls.server import StdoutWriter, run_async
 
 from fdd_lsp.analysis import Analysis, DocumentStore
 from fdd_lsp.diagnostics import to_lsp
@@ -17,6 +21,7 @@ from fdd_lsp.features import FEATURES
 from fdd_lsp.scheduler import Scheduler
 from fdd_lsp.settings import Settings
 from fdd_lsp.textdoc import FddProtocol
+from fdd_lsp.transport import PipeReader
 
 __version__ = "0.1.0"
 log = logging.getLogger("fdd_lsp")
@@ -48,6 +53,20 @@ class FddServer(LanguageServer):
         text = "".join(traceback.format_exception(exc))
         log.error("%s: %s", what, text)
         self.window_log_message(types.LogMessageParams(types.MessageType.Error, f"fdd-lsp: {what}: {text}"))
+
+    def start_io(self, stdin: BinaryIO | None = None, stdout: BinaryIO | None = None) -> None:
+        """pygls's stdio server, reading stdin in the event loop (fdd_lsp.transport)."""
+        self._stop_event = threading.Event()
+        self.protocol.set_writer(StdoutWriter(stdout or sys.stdout.buffer))
+        try:
+            asyncio.run(run_async(stop_event=self._stop_event, reader=PipeReader(stdin or sys.stdin.buffer),
+                                  protocol=self.protocol, logger=log, error_handler=self.report_server_error))
+        except BrokenPipeError:
+            log.error("the connection to the client is lost: shutting down")
+        except (KeyboardInterrupt, SystemExit):
+            pass
+        finally:
+            self.shutdown()
 
     def report_server_error(self, error: Exception, source) -> None:
         """Every failure of a handler is logged to the client (window/logMessage); a request also

@@ -1,0 +1,53 @@
+"""Reading the client's messages from stdin inside the event loop.
+
+pygls's stdio reader hands every read to a thread: the header line, the blank line and the body,
+three round trips through the thread pool per message, about 1.2 ms from the client's write to
+the handler on the development machine (a third of what a keystroke costs at 2,000 lines).
+`PipeReader` reads through asyncio's pipe transport instead, in the loop; where stdin cannot be
+watched so (a regular file), it reads as pygls does.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import BinaryIO
+
+from pygls.server import StdinAsyncReader
+
+
+class PipeReader:
+    """pygls's `AsyncReader` (readline, readexactly; b"" at the end of the input) over a pipe."""
+
+    LIMIT = 1 << 20  # the longest header line accepted (asyncio's default is 64 KiB)
+
+    def __init__(self, stdin: BinaryIO) -> None:
+        self.stdin = stdin
+        self._stream: asyncio.StreamReader | StdinAsyncReader | None = None
+
+    async def _open(self) -> asyncio.StreamReader | StdinAsyncReader:
+        if self._stream is None:
+            loop = asyncio.get_running_loop()
+            stream = asyncio.StreamReader(limit=self.LIMIT)
+            try:
+                await loop.connect_read_pipe(lambda: asyncio.StreamReaderProtocol(stream), self.stdin)
+            except ValueError:  # not a pipe, socket or character device
+                self._stream = StdinAsyncReader(self.stdin)
+            else:
+                self._stream = stream
+        return self._stream
+
+    async def readline(self) -> bytes:
+        stream = await self._open()
+        try:
+            return await stream.readline()
+        except ValueError:  # a header line over LIMIT: not a language client; end the session
+            return b""
+
+    async def readexactly(self, n: int) -> bytes:
+        stream = await self._open()
+        if isinstance(stream, StdinAsyncReader):
+            return await stream.readexactly(n)
+        try:
+            return await stream.readexactly(n)
+        except asyncio.IncompleteReadError as e:  # the input ended inside a body
+            return e.partial

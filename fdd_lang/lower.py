@@ -13,6 +13,7 @@ import re
 from bisect import bisect_left
 from collections.abc import Callable
 from dataclasses import replace
+from itertools import repeat
 from typing import Any, NamedTuple
 
 from fdd_lang import ir, kinds
@@ -313,14 +314,7 @@ class Lowering:
                 if a is not None:
                     a.line += delta
         if renumber:
-            rename = renamer(ir.Object)
-            for i in old.auto[a_tail:]:
-                o = tail_objects[i - ot]
-                d = renumber.get(o.geometry.kind)
-                if d:
-                    stem, _, number = o.name.rpartition("_")  # an auto name, before `scene` makes it unique
-                    tail_objects[i - ot] = c = rename(o, f"{stem}_{int(number) + d}")
-                    moved[id(c)] = (o, delta, True)
+            _renumber(tail_objects, [i - ot for i in old.auto[a_tail:]], renumber, delta, moved)
         if delta:
             for o in tail_objects:
                 if id(o) not in moved:
@@ -1116,6 +1110,31 @@ class _Marks:
         self.diags.append(len(low.diags) - self.d0)
         return Trace(units, self.objs, self.diags, self.anchors, self.others, low.objects,
                      low.diags[self.d0 :], low.auto)
+
+
+def _renumber(objects: list[ir.Object], auto: list[int], renumber: dict[str, int], delta: int,
+              moved: dict[int, tuple[ir.Object, int, bool]]) -> None:
+    """Rename in place the auto-named `objects[j]` (j in `auto`) of each kind in `renumber`, their
+    numbers moved by its count, and record each copy in `moved`. Before `Lowering.scene` makes
+    them unique, the n-th auto-named object of a kind is named PREFIX_n (lowering counts them in
+    order, and every splice keeps that), so a kind's objects below an edit have consecutive
+    numbers: their new names are made in one go, not parsed one by one."""
+    rename = renamer(ir.Object)
+    by_kind: dict[str, list[int]] = {}
+    for j in auto:
+        k = objects[j].geometry.kind
+        if k in renumber:
+            by_kind.setdefault(k, []).append(j)
+    for k, js in by_kind.items():
+        olds = [objects[j] for j in js]
+        stem, _, number = olds[0].name.rpartition("_")
+        start = int(number) + renumber[k]
+        if olds[-1].name != f"{stem}_{int(number) + len(js) - 1}":
+            raise AssertionError(f"auto names of kind {k} are not consecutive")  # lowering's invariant
+        copies = list(map(rename, olds, [f"{stem}_{n}" for n in range(start, start + len(js))]))
+        for j, c in zip(js, copies, strict=True):
+            objects[j] = c
+        moved.update(zip(map(id, copies), zip(olds, repeat(delta), repeat(True)), strict=True))
 
 
 def _count_kinds(objects: list[ir.Object], auto: list[int]) -> dict[str, int]:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from fdd_lang import graph, ir, kinds, param_checks
 from fdd_lang.diagnostics import Diagnostic, Related, error, warning
+from fdd_lang.native import cparse
 from fdd_lang.span import NO_SPAN, Span, shift_span
 
 __all__ = ["VELOCITY_RANGE", "CheckCache", "check_scene"]
@@ -64,6 +65,9 @@ class _Local:
     pictures: bool  # has picture surface states: their files are looked up on every check
 
 
+_LOCAL_OBJ = _Local.__dict__["obj"]  # the slot an entry for a renamed copy differs in (cparse.replaced)
+
+
 @dataclass(slots=True)
 class _Refs:
     """What the reference checks found for one object, and the declarations its names resolved to."""
@@ -99,6 +103,7 @@ class CheckCache:
         self.local: dict[int, _Local] = {}
         self.refs: dict[int, _Refs] = {}
         self.moved: dict[int, tuple[ir.Object, int, bool]] = {}
+        self.checked = 0  # objects whose object checks ran (not reused) in the last call
         #: the last causality graphs (only the objects with an edge) while they had no cycle
         self.parents: tuple[dict[str, list[str]], list[list[str]]] | None = None
         self.deps: tuple[dict[str, list[str]], list[list[str]]] | None = None
@@ -200,6 +205,10 @@ class _Checker:
         seen: set[str] = set()
         moved = cache.moved
         duration = self.duration
+        cache.checked = 0
+        renamed_ids: list[int] = []
+        renamed_objs: list[ir.Object] = []
+        renamed_from: list[_Local] = []
         for obj in self.scene.objects:
             # the common case inline: an object of the last version, its results reused as they are
             i = id(obj)
@@ -210,8 +219,12 @@ class _Checker:
             elif loc is None and (m := moved.get(i)) is not None and m[2] and i not in new_local \
                     and (src := old_local.get(id(m[0]))) is not None and src.obj is m[0] \
                     and not src.diags and not src.positional and src.duration == duration:
-                # a renamed copy (a classic auto name renumbered) of an object without findings
-                loc = new_local[i] = _Local(obj, duration, [], False, src.names, src.is_key, src.pictures)
+                # a renamed copy (a classic auto name renumbered) of an object without findings:
+                # its entry is the original's for `obj` (made below, all at once)
+                loc = src
+                renamed_ids.append(i)
+                renamed_objs.append(obj)
+                renamed_from.append(src)
             else:
                 loc = self.local_results(obj, old_local, new_local)
             if loc.diags:
@@ -233,6 +246,9 @@ class _Checker:
                 used.update(refs.used)
                 if is_first and refs.deps:
                     self.deps[name] = refs.deps
+        if renamed_ids:
+            copies = cparse.replaced(renamed_from, renamed_objs, _LOCAL_OBJ)
+            new_local.update(zip(renamed_ids, copies, strict=True))
         cache.local, cache.refs, cache.moved = new_local, new_refs, {}
         param_checks.check_scene_param_tracks(self, self.scene.settings, VELOCITY_RANGE)
         self.check_cuts()
@@ -263,6 +279,7 @@ class _Checker:
                 return loc
         n = len(self.out)
         self.positional = False
+        self.cache.checked += 1
         self.object_checks(obj)
         diags = self.out[n:]
         del self.out[n:]

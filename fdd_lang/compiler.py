@@ -44,6 +44,7 @@ class ParseStats:
     lowered: int = 0  # object statements lowered (not reused) in the last update
     walked: int = 0  # lines the last update's split walked (the edited region when it was spliced)
     kept: int = 0  # main-file statements whose lowering the last update took over (Lowering.spliced)
+    checked: int = 0  # objects whose object checks ran (not reused) in the last update
 
 
 
@@ -436,6 +437,7 @@ class IncrementalParser:
                 checked.moved = low.moved
             diags = list(low.diags)
             diags.extend(check_scene(scene, checked))
+            self.doc.stats.checked = checked.checked
             return CompileResult(scene, _sorted(diags))
 
 

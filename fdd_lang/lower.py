@@ -20,8 +20,9 @@ from fdd_lang import ir, kinds
 from fdd_lang import syntax as S
 from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
+from fdd_lang.native import cparse
 from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
-from fdd_lang.span import Anchor, Span, anchored, renamer, shifted
+from fdd_lang.span import Anchor, Span, anchored, shifted
 from fdd_lang.syntax import RSpan
 
 
@@ -82,6 +83,9 @@ class Trace(NamedTuple):
 
 
 _OBJECT_NODES = (S.ClassicNew, S.ObjectDecl, S.CurveDecl)
+#: the slot a renamed copy of an object differs in: `cparse.replaced` copies the rest as they are,
+#: 0.1 us an object against ~1 us in Python (what `dataclasses.replace(o, name=...)` makes)
+_NAME = ir.Object.__dict__["name"]
 
 
 def overgrown(entries: int, used: int) -> bool:
@@ -422,7 +426,7 @@ class Lowering:
                     if renamed and o.auto_named:
                         i = taken[o.kind] = taken.get(o.kind, 0) + 1
                         prefix = kinds.by_name(o.kind).prefix
-                        c = renamer(ir.Object)(c, f"{prefix}_{self.auto_count.get(o.kind, 0) + i}")
+                        c = cparse.replaced([c], [f"{prefix}_{self.auto_count.get(o.kind, 0) + i}"], _NAME)[0]
                     self.moved[id(c)] = (o, lines, renamed)
                     copies.append(c)
                 objs = tuple(copies)
@@ -1119,7 +1123,6 @@ def _renumber(objects: list[ir.Object], auto: list[int], renumber: dict[str, int
     them unique, the n-th auto-named object of a kind is named PREFIX_n (lowering counts them in
     order, and every splice keeps that), so a kind's objects below an edit have consecutive
     numbers: their new names are made in one go, not parsed one by one."""
-    rename = renamer(ir.Object)
     by_kind: dict[str, list[int]] = {}
     for j in auto:
         k = objects[j].geometry.kind
@@ -1131,7 +1134,7 @@ def _renumber(objects: list[ir.Object], auto: list[int], renumber: dict[str, int
         start = int(number) + renumber[k]
         if olds[-1].name != f"{stem}_{int(number) + len(js) - 1}":
             raise AssertionError(f"auto names of kind {k} are not consecutive")  # lowering's invariant
-        copies = list(map(rename, olds, [f"{stem}_{n}" for n in range(start, start + len(js))]))
+        copies = cparse.replaced(olds, [f"{stem}_{n}" for n in range(start, start + len(js))], _NAME)
         for j, c in zip(js, copies, strict=True):
             objects[j] = c
         moved.update(zip(map(id, copies), zip(olds, repeat(delta), repeat(True)), strict=True))

@@ -285,29 +285,3 @@ def _dataclass_shift(cls: type) -> _Shift | None:
     body.append("    return c")
     exec("\n".join(body) + "\n", env)  # noqa: S102
     return env["shift"]
-
-
-_RENAMERS: dict[type, Callable[[Any, str], Any]] = {}
-
-
-def renamer(cls: type) -> Callable[[Any, str], Any]:
-    """A copy of a frozen slotted IR dataclass with another `name`, without running `__init__`
-    again (about half the cost of `dataclasses.replace`): what renumbering a classic scene's
-    auto names does to every object below an inserted classic line (lower.Lowering.spliced),
-    so it must cost no more than its slots."""
-    f = _RENAMERS.get(cls)
-    if f is None:
-        if "__slots__" not in cls.__dict__ or not is_dataclass(cls):
-            raise TypeError(f"renamer: {cls.__name__} is not a slotted dataclass")
-        names = [fl.name for fl in fields(cls)]
-        if "name" not in names:
-            raise TypeError(f"renamer: {cls.__name__} has no field `name`")
-        env: dict[str, Any] = {"new": object.__new__, "cls": cls}
-        body = ["def rename(o, name):", "    c = new(cls)"]
-        for n in names:
-            env[f"_s_{n}"] = cls.__dict__[n].__set__
-            body.append(f"    _s_{n}(c, {'name' if n == 'name' else 'o.' + n})")
-        body.append("    return c")
-        exec("\n".join(body) + "\n", env)  # noqa: S102
-        f = _RENAMERS[cls] = env["rename"]
-    return f

@@ -257,12 +257,13 @@ def test_a_moved_statement_keeps_its_objects_and_its_spans_follow(tmp_path: Path
     assert plain.to_json() == compile_text("\n".join(lines), file, base_dir=str(tmp_path)).scene.to_json()
 
 
-def test_anchored_spans_equal_plain_ones_and_renamer_copies_slots() -> None:
+def test_anchored_spans_equal_plain_ones_and_renamed_copies_share_slots() -> None:
     """An AnchoredSpan is equal to, and hashes like, the plain Span of its place, before and after
-    its anchor moves; `renamer` copies an IR object with another name, every other slot shared,
-    and refuses a class it cannot copy so."""
+    its anchor moves; `cparse.replaced` copies IR objects with other names, every other slot
+    shared, and refuses what it cannot copy so."""
     from fdd_lang import ir
-    from fdd_lang.span import Anchor, AnchoredSpan, Pos, Span, renamer, shifted
+    from fdd_lang.native import cparse
+    from fdd_lang.span import Anchor, AnchoredSpan, Pos, Span, shifted
 
     anchor = Anchor(10)
     a = AnchoredSpan("f.fdd", anchor, 1, 2, 1, 7)
@@ -272,14 +273,24 @@ def test_anchored_spans_equal_plain_ones_and_renamer_copies_slots() -> None:
     anchor.line = 20
     assert a.start == Pos(21, 2) and a.plain() == Span("f.fdd", Pos(21, 2), Pos(21, 7))
     o = ir.Object("ball", ir.Sphere(1.0), span=a)
-    c = renamer(ir.Object)(o, "ball2")
-    assert type(c) is ir.Object and c.name == "ball2" and o.name == "ball"
+    name = ir.Object.__dict__["name"]
+    p = ir.Object("pin", ir.Sphere(2.0), parent=ir.Ref("ball", a), span=a)
+    c, d = cparse.replaced([o, p], ["ball2", "pin2"], name)
+    assert type(c) is ir.Object and c.name == "ball2" and o.name == "ball" and d.name == "pin2"
     assert all(getattr(c, f) is getattr(o, f) for f in ir.Object.__slots__ if f != "name")
-    assert c == ir.Object("ball2", ir.Sphere(1.0), span=a)
-    with pytest.raises(TypeError, match="no field `name`"):
-        renamer(Pos)
-    with pytest.raises(TypeError, match="not a slotted dataclass"):
-        renamer(dict)
+    assert all(getattr(d, f) is getattr(p, f) for f in ir.Object.__slots__ if f != "name")
+    made = ir.Object("ball2", ir.Sphere(1.0), span=a)
+    assert c == made and hash(c) == hash(made)
+    del o, p  # the copies hold their own references
+    assert c.geometry == ir.Sphere(1.0) and d.parent == ir.Ref("ball", a)
+    with pytest.raises(ValueError, match="as many values"):
+        cparse.replaced([c], [], name)
+    with pytest.raises(TypeError, match="a Pos among"):
+        cparse.replaced([c, Pos(0, 0)], ["x", "y"], name)
+    with pytest.raises(TypeError, match="member descriptor"):
+        cparse.replaced([c], ["x"], "name")
+    with pytest.raises(TypeError, match="not a slotted class"):
+        cparse.replaced([], [], type("Loose", (), {"__slots__": ("name", "__dict__")}).__dict__["name"])
 
 
 def test_anchored_builds_the_same_span_as_the_constructor() -> None:

@@ -245,3 +245,31 @@ def test_character_edits_of_an_example_compile_as_from_scratch(example: Path) ->
         if ref.scene is not None:
             assert inc.scene.to_json() == ref.scene.to_json()
         assert inc.diagnostics == ref.diagnostics
+
+
+def test_renumbered_objects_keep_their_check_results() -> None:
+    """An inserted or deleted classic line renames every classic object below it (`sphere_21`
+    becomes `sphere_22`); their object checks are not run again (`stats.checked`), in that update
+    nor in the next one, and every version checks as from scratch."""
+    lines = [f'NEW "FDDObj.ReadSphere" 0.{i % 9 + 1} t( 0 1 C1 p {i} 0 1 ) ( 2 3 C0 p 1 {i} 2 )'
+             for i in range(40)] + ["light lamp at (0, 0, 9)"]
+    ip = IncrementalParser(FILE, "/tmp")
+
+    def update() -> int:
+        text = "\n".join(lines)
+        inc, ref = ip.update(text), compile_text(text, FILE, base_dir="/tmp")
+        assert inc.scene.to_json() == ref.scene.to_json()
+        assert inc.diagnostics == ref.diagnostics
+        return ip.stats.checked
+
+    assert update() == 41
+    lines.insert(3, 'NEW "FDDObj.ReadSphere" 2 t( 0 1 C1 p 5 5 5 )')
+    assert update() == 1  # the new sphere; 37 renamed ones reuse theirs
+    assert [o.name for o in ip.update("\n".join(lines)).scene.objects][3:5] == ["sphere_4", "sphere_5"]
+    lines[30] = lines[30].replace("C0 p 1", "C0 p 7")
+    assert update() == 1  # the changed one: the renamed copies' entries were kept
+    del lines[3]
+    assert update() == 0
+    assert "C0 p 7" in lines[29]
+    lines[29] = lines[29].replace("C0 p 7", "C0 p 8")
+    assert update() == 1

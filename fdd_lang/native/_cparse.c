@@ -1042,6 +1042,63 @@ static PyTypeObject TableType = {
     .tp_new = table_new,
 };
 
+/* ------------------------------------------------------------------ copies with one slot replaced
+ * replaced(objects, values, field) -> [copy, ...]: each object of `objects` (all of the class
+ * that owns the member descriptor `field`, a slotted class without __dict__) copied slot by slot,
+ * its `field` slot set to the matching value. What lowering does to every classic object below an
+ * inserted line (its auto name's number moves: lower._renumber), and the checks to the cache entry
+ * of each; in Python each copy stored its slots through their descriptors, ~1 us an object. No
+ * __init__ runs: for a dataclass whose fields are all plain init fields and that has no
+ * __post_init__ (the IR's object, the checks' entry), the copy is the one `dataclasses.replace`
+ * makes.
+ */
+static PyObject *replaced(PyObject *self, PyObject *args) {
+    PyObject *objs, *values, *field;
+    if (!PyArg_ParseTuple(args, "O!O!O:replaced", &PyList_Type, &objs, &PyList_Type, &values, &field)) return NULL;
+    if (!PyObject_TypeCheck(field, &PyMemberDescr_Type)) {
+        PyErr_SetString(PyExc_TypeError, "replaced: field must be a slot's member descriptor");
+        return NULL;
+    }
+    PyMemberDef *fm = ((PyMemberDescrObject *)field)->d_member;
+    PyTypeObject *tp = ((PyMemberDescrObject *)field)->d_common.d_type;
+    if (tp->tp_dictoffset != 0 || tp->tp_members == NULL || tp->tp_base != &PyBaseObject_Type ||
+        fm->type != T_OBJECT_EX) {
+        PyErr_Format(PyExc_TypeError, "replaced: %s is not a slotted class of object fields", tp->tp_name);
+        return NULL;
+    }
+    Py_ssize_t n = PyList_GET_SIZE(objs);
+    if (PyList_GET_SIZE(values) != n) {
+        PyErr_SetString(PyExc_ValueError, "replaced: as many values as objects");
+        return NULL;
+    }
+    PyObject *out = PyList_New(n);
+    if (out == NULL) return NULL;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *o = PyList_GET_ITEM(objs, i);
+        if (Py_TYPE(o) != tp) {
+            PyErr_Format(PyExc_TypeError, "replaced: a %s among the %s objects", Py_TYPE(o)->tp_name, tp->tp_name);
+            Py_DECREF(out);
+            return NULL;
+        }
+        PyObject *c = tp->tp_alloc(tp, 0); /* every slot NULL: safe for the collector meanwhile */
+        if (c == NULL) {
+            Py_DECREF(out);
+            return NULL;
+        }
+        for (PyMemberDef *m = tp->tp_members; m->name != NULL; m++) {
+            if (m->type != T_OBJECT_EX || m->offset == tp->tp_weaklistoffset) continue;
+            PyObject *v = *(PyObject **)((char *)o + m->offset);
+            Py_XINCREF(v);
+            *(PyObject **)((char *)c + m->offset) = v;
+        }
+        PyObject *value = PyList_GET_ITEM(values, i);
+        Py_INCREF(value);
+        Py_XSETREF(*(PyObject **)((char *)c + fm->offset), value);
+        PyList_SET_ITEM(out, i, c);
+    }
+    return out;
+}
+
 static PyMethodDef methods[] = {
     {"configure", configure, METH_VARARGS,
      "configure(Token, header_prefix, miss): the parser's token class and constants"},
@@ -1053,6 +1110,8 @@ static PyMethodDef methods[] = {
     {"summarize", summarize, METH_VARARGS, "summarize(tokens, depth, statement_words) -> LineSummary"},
     {"convert", convert, METH_VARARGS,
      "convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted)"},
+    {"replaced", replaced, METH_VARARGS,
+     "replaced(objects, values, field) -> copies of the slotted objects, `field` set to each value"},
     {NULL, NULL, 0, NULL},
 };
 

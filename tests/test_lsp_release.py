@@ -1,11 +1,14 @@
 """A closed document's state is freed a step at a time (fdd_lsp.release): all of it in the end,
-nothing that something else still holds, and never one large piece at once."""
+nothing that something else still holds, and never one large piece at once; that and the
+collector's rare full collection wait for the analyses to be quiet (Scheduler._housekeep)."""
 
 from __future__ import annotations
 
 import asyncio
 import gc
+import sys
 import weakref
+from types import SimpleNamespace
 
 from fdd_lsp.analysis import DocumentStore
 from fdd_lsp.release import Releaser
@@ -76,7 +79,7 @@ def _closed_state() -> tuple[list, weakref.ref]:
 
 
 def _scheduler(patience: float) -> Scheduler:
-    sched = Scheduler(None)  # type: ignore[arg-type]  # the release half needs no server
+    sched = Scheduler(SimpleNamespace(documents=DocumentStore()))  # type: ignore[arg-type]  # no server needed
     sched.releaser = Releaser(budget=0.0005)
     sched.release_quiet, sched.release_patience = 0.01, patience
     return sched
@@ -93,8 +96,8 @@ def test_a_closed_document_is_freed_while_no_analysis_runs() -> None:
         await asyncio.sleep(0.2)
         assert sched.releaser.steps == 0 and watch() is not None  # it waits for the analysis
         busy.set_result(None)
-        assert sched._releasing is not None
-        await asyncio.wait_for(sched._releasing, 60)
+        assert sched._tidying is not None
+        await asyncio.wait_for(sched._tidying, 60)
         gc.collect()
         assert watch() is None and not sched.releaser.pending
         assert sched.releaser.steps > 1000  # taken apart, not dropped whole
@@ -108,9 +111,61 @@ def test_a_server_that_is_never_quiet_frees_it_too() -> None:
         sched = _scheduler(patience=0.05)
         sched.tasks["file:///other.fdd"] = asyncio.get_running_loop().create_future()  # type: ignore[assignment]
         sched.release(box)
-        assert sched._releasing is not None
-        await asyncio.wait_for(sched._releasing, 120)
+        assert sched._tidying is not None
+        await asyncio.wait_for(sched._tidying, 120)
         gc.collect()
         assert watch() is None
+
+    asyncio.run(go())
+
+
+def test_the_collector_marks_a_full_collection_due_and_leaves_it_to_the_scheduler() -> None:
+    store = DocumentStore()
+    col = store.collector
+    col.slack = 1000
+    col.after_analysis()
+    grown = [[i] for i in range(2 * sys.getallocatedblocks())]  # the heap more than doubled
+    col.after_analysis()
+    assert col.due and col.full_collections == 0  # not in the analysis: a keystroke would wait
+    col.collect()
+    assert not col.due and col.full_collections == 1 and col.base is not None and col.base > len(grown)
+
+
+def _due_scheduler(quiet: float, patience: float) -> Scheduler:
+    sched = _scheduler(patience=60.0)
+    col = sched.server.documents.collector
+    col.base, col.slack = 1, 0
+    col.after_analysis()
+    assert col.due
+    sched.collect_quiet, sched.collect_patience = quiet, patience
+    return sched
+
+
+def test_a_due_collection_runs_once_the_analyses_are_quiet() -> None:
+    async def go() -> None:
+        sched = _due_scheduler(quiet=0.05, patience=60.0)
+        busy = asyncio.get_running_loop().create_future()
+        sched.tasks["file:///other.fdd"] = busy  # type: ignore[assignment]
+        sched._tidy()
+        await asyncio.sleep(0.3)
+        col = sched.server.documents.collector
+        assert col.due and col.full_collections == 0
+        busy.set_result(None)
+        sched._last_analysis = asyncio.get_running_loop().time()
+        assert sched._tidying is not None
+        await asyncio.wait_for(sched._tidying, 30)
+        assert not col.due and col.full_collections == 1
+
+    asyncio.run(go())
+
+
+def test_a_due_collection_runs_after_its_patience_whatever_the_editor_does() -> None:
+    async def go() -> None:
+        sched = _due_scheduler(quiet=60.0, patience=0.1)
+        sched.tasks["file:///other.fdd"] = asyncio.get_running_loop().create_future()  # type: ignore[assignment]
+        sched._tidy()
+        assert sched._tidying is not None
+        await asyncio.wait_for(sched._tidying, 30)
+        assert sched.server.documents.collector.full_collections == 1
 
     asyncio.run(go())

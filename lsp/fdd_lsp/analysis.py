@@ -12,6 +12,7 @@ import gc
 import os
 import sys
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -87,7 +88,10 @@ class Collector:
     thousand new long-lived objects). Frozen objects are still freed by reference counting (the
     IR and the caches hold no cycles); only cyclic garbage made before a freeze stays, so when the
     interpreter's allocated blocks have grown to twice what they were after the last full
-    collection (plus `slack`), one full collection runs and the rest is frozen again: memory
+    collection (plus `slack`), a full collection is `due`: the scheduler runs it (`collect`) on
+    the analysis thread once no analysis has run for a second, or after half a minute whatever
+    the editor does (it walks every live object: 0.2-0.5 s with two 2,000-line documents, a
+    pause no keystroke should wait for). The rest is frozen again after it, and memory
     stays within about twice the live set. (`sys.getallocatedblocks` walks the arenas, well under
     a millisecond; `gc.get_freeze_count` would walk every frozen object, 40 ms for one document.)
     """
@@ -96,15 +100,26 @@ class Collector:
         self.slack = slack
         self.base: int | None = None  # allocated blocks after the last full collection
         self.full_collections = 0
+        self.due_since: float | None = None  # time.monotonic() when a full collection became due
+
+    @property
+    def due(self) -> bool:
+        return self.due_since is not None
 
     def after_analysis(self) -> None:
         if self.base is None:
             self.base = sys.getallocatedblocks()
-        elif sys.getallocatedblocks() > 2 * self.base + self.slack:
-            gc.unfreeze()
-            gc.collect()
-            self.full_collections += 1
-            self.base = sys.getallocatedblocks()
+        elif self.due_since is None and sys.getallocatedblocks() > 2 * self.base + self.slack:
+            self.due_since = time.monotonic()
+        freeze_until_exit()  # handed back at exit (no nanobind leak reports)
+
+    def collect(self) -> None:
+        """The full collection that is due (on the analysis thread: never beside an analysis)."""
+        gc.unfreeze()
+        gc.collect()
+        self.full_collections += 1
+        self.base = sys.getallocatedblocks()
+        self.due_since = None
         freeze_until_exit()  # handed back at exit (no nanobind leak reports)
 
 

@@ -2,7 +2,8 @@
 
 One worker thread runs every analysis (an `IncrementalParser` is not shared between threads), so
 the event loop keeps reading messages while a document is compiled; the same thread frees what
-a closed document held, a step at a time while no analysis waits (`release`). A document has at most one
+a closed document held, a step at a time, and runs the cycle collector's rare full collection,
+while no analysis waits (`_housekeep`). A document has at most one
 analysis in flight; when it finishes and the editor has moved on, the next round takes the newest
 text, so a burst of edits costs one analysis per round, not one per edit, and only the newest
 version's diagnostics are published. Requests that need the analysis of the current version
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import time
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 from typing import TYPE_CHECKING, Any, Protocol
@@ -54,11 +56,13 @@ class Scheduler:
         self.forced: set[str] = set()  # documents whose includes changed: analyse even if unchanged
         self.rounds = 0  # analyses run (for tests and the benchmark)
         self.releaser = Releaser()  # what closed documents left, freed a step at a time
-        self._releasing: asyncio.Task | None = None
+        self._tidying: asyncio.Task | None = None  # see `_housekeep`
         self._last_analysis = 0.0  # loop time when the last analysis ended
         self.release_quiet = 0.05  # seconds without analyses before a release step
         self.release_patience = 2.0  # seconds after which steps go on between analyses
         self.release_pause = 0.0005  # seconds between two steps (the GIL free for the event loop)
+        self.collect_quiet = 1.0  # seconds without analyses before a due full collection
+        self.collect_patience = 30.0  # seconds after which a due collection runs anyway
 
     def schedule(self, uri: str, force: bool = False) -> asyncio.Task:
         if force:
@@ -97,6 +101,7 @@ class Scheduler:
             )
             self.rounds += 1
             self._last_analysis = loop.time()
+            self._tidy()  # the analysis may have made a full collection due
             doc = ws.text_documents.get(uri)
             if doc is None:
                 raise DocumentClosed(uri)
@@ -134,31 +139,50 @@ class Scheduler:
         once it would hold up the next analysis by up to 90 ms. The caller must hold no other
         reference to it: the box is emptied."""
         self.releaser.add(box)
-        if self._releasing is None or self._releasing.done():
-            self._releasing = asyncio.get_running_loop().create_task(self._release())
+        self._tidy()
 
     def busy(self) -> bool:
         return any(not t.done() for t in self.tasks.values())
 
-    async def _release(self) -> None:
-        """Steps while the analyses are quiet (none for `release_quiet` s); once something has
+    def _tidy(self) -> None:
+        """Start the housekeeping task if it has work (a release, a due collection) and is not running."""
+        if not (self.releaser.pending or self.server.documents.collector.due):
+            return
+        if self._tidying is None or self._tidying.done():
+            self._tidying = asyncio.get_running_loop().create_task(self._housekeep())
+
+    async def _housekeep(self) -> None:
+        """What may not hold up an analysis, on the analysis thread while the analyses are quiet.
+
+        Release steps run once no analysis has run for `release_quiet` s; once a release has
         waited `release_patience` s, one step every `release_quiet` s even while they are not
         (the analyses lose about 4 %), so that a server that is never quiet frees it too. After
-        each step the event loop gets the GIL (a step holds it throughout)."""
+        each step the event loop gets the GIL (a step holds it throughout). Then a due full
+        collection (analysis.Collector) runs once no analysis has run for `collect_quiet` s, or
+        when it has been due for `collect_patience` s."""
         loop = asyncio.get_running_loop()
+        r, collector = self.releaser, self.server.documents.collector
         since = loop.time()
-        r = self.releaser
-        while r.pending:
-            quiet = not self.busy() and loop.time() - self._last_analysis >= self.release_quiet
-            overdue = loop.time() - since >= self.release_patience
-            if quiet or overdue:
-                try:
-                    more = await loop.run_in_executor(self.executor, r.step)
-                except RuntimeError:  # the executor is shut down (the server is exiting)
-                    return
-                if not more:
-                    break
-            await asyncio.sleep(self.release_pause if quiet else self.release_quiet)
+        while True:
+            idle = 0.0 if self.busy() else loop.time() - self._last_analysis
+            if r.pending:
+                quiet = idle >= self.release_quiet
+                if quiet or loop.time() - since >= self.release_patience:
+                    try:
+                        await loop.run_in_executor(self.executor, r.step)
+                    except RuntimeError:  # the executor is shut down (the server is exiting)
+                        return
+                await asyncio.sleep(self.release_pause if quiet else self.release_quiet)
+            elif (due := collector.due_since) is not None:
+                if idle >= self.collect_quiet or time.monotonic() - due >= self.collect_patience:
+                    try:
+                        await loop.run_in_executor(self.executor, collector.collect)
+                    except RuntimeError:
+                        return
+                else:
+                    await asyncio.sleep(self.release_quiet)
+            else:
+                return
 
     def changed_path(self, path: str) -> None:
         """A file changed (in the editor or on disk): re-check every open document that includes it."""

@@ -6,7 +6,8 @@ scenes (classic and extended, ~45 tokens a line, states with displacements) and 
   changed   one number of a line in the middle changed
   inserted  one new line inserted in the middle
   deleted   that line deleted again
-  pasted    a 200-line block inserted in the middle (and deleted again, not timed)
+  pasted    a 200-line block of new lines (other ones each round: nothing of it is in a cache)
+            inserted in the middle (and deleted again, not timed)
 and a cold open (a fresh document: `didOpen` -> diagnostics), interleaved with the edits; the
 edit/cold-open ratio is the machine-independent form of the target. Also: completion latency,
 the server's own parser time for the same edits (in this process: what the server adds), and
@@ -167,7 +168,7 @@ async def latency(client: Client, tmp: Path, kind: str, n: int, rounds: int) -> 
             times["changed"].append(await doc.change(mid + 3 * k + r, r * 3 + k))
             times["inserted"].append(await doc.insert(mid + k, make(n + 10 * r + k)))
             times["deleted"].append(await doc.delete(mid + k))
-        block = [make(n + 1000 + j) for j in range(PASTE)]
+        block = [make(n + 1000 + PASTE * r + j) for j in range(PASTE)]
         times["pasted"].append(await doc.paste(mid, block))
         await doc.delete(mid, PASTE)
     print(f"-- {kind}, {n} lines ({len(lines[1])} characters a line): first open {first_cold * 1000:.0f} ms")

@@ -181,6 +181,14 @@ def test_the_caches_stay_bounded() -> None:
     assert pruned >= 1
 
 
+def _update_as_from_scratch(ip: IncrementalParser, lines: list[str]) -> None:
+    """Update `ip` to `lines`; the scene and diagnostics must be those of a compile from scratch."""
+    text = "\n".join(lines)
+    inc, ref = ip.update(text), compile_text(text, FILE, base_dir="/tmp")
+    assert inc.scene.to_json() == ref.scene.to_json()
+    assert inc.diagnostics == ref.diagnostics
+
+
 @pytest.mark.slow
 def test_lowering_takes_the_unchanged_statements_over() -> None:
     """A changed, inserted or deleted object line in the middle of 2,000 lowers one statement and
@@ -192,10 +200,7 @@ def test_lowering_takes_the_unchanged_statements_over() -> None:
     ip = IncrementalParser(FILE, "/tmp")
 
     def update() -> None:
-        text = "\n".join(lines)
-        inc, ref = ip.update(text), compile_text(text, FILE, base_dir="/tmp")
-        assert inc.scene.to_json() == ref.scene.to_json()
-        assert inc.diagnostics == ref.diagnostics
+        _update_as_from_scratch(ip, lines)
 
     update()
     assert ip.stats.kept == 0
@@ -256,10 +261,7 @@ def test_renumbered_objects_keep_their_check_results() -> None:
     ip = IncrementalParser(FILE, "/tmp")
 
     def update() -> int:
-        text = "\n".join(lines)
-        inc, ref = ip.update(text), compile_text(text, FILE, base_dir="/tmp")
-        assert inc.scene.to_json() == ref.scene.to_json()
-        assert inc.diagnostics == ref.diagnostics
+        _update_as_from_scratch(ip, lines)
         return ip.stats.checked
 
     assert update() == 41

@@ -58,6 +58,7 @@ class Scheduler:
         self.releaser = Releaser()  # what closed documents left, freed a step at a time
         self._tidying: asyncio.Task | None = None  # see `_housekeep`
         self._last_analysis = 0.0  # loop time when the last analysis ended
+        self._release_since = 0.0  # loop time when the release now pending began
         self.release_quiet = 0.05  # seconds without analyses before a release step
         self.release_patience = 2.0  # seconds after which steps go on between analyses
         self.release_pause = 0.0005  # seconds between two steps (the GIL free for the event loop)
@@ -138,6 +139,8 @@ class Scheduler:
         analysis thread, while no analysis is in flight or waiting (fdd_lsp.release): dropped at
         once it would hold up the next analysis by up to 90 ms. The caller must hold no other
         reference to it: the box is emptied."""
+        if not self.releaser.pending:
+            self._release_since = asyncio.get_running_loop().time()
         self.releaser.add(box)
         self._tidy()
 
@@ -162,12 +165,11 @@ class Scheduler:
         when it has been due for `collect_patience` s."""
         loop = asyncio.get_running_loop()
         r, collector = self.releaser, self.server.documents.collector
-        since = loop.time()
         while True:
             idle = 0.0 if self.busy() else loop.time() - self._last_analysis
             if r.pending:
                 quiet = idle >= self.release_quiet
-                if quiet or loop.time() - since >= self.release_patience:
+                if quiet or loop.time() - self._release_since >= self.release_patience:
                     try:
                         await loop.run_in_executor(self.executor, r.step)
                     except RuntimeError:  # the executor is shut down (the server is exiting)

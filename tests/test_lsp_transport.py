@@ -1,5 +1,6 @@
 """The server reads stdin in its event loop (fdd_lsp.transport): whole messages from a pipe as
-they come, the end of the input as pygls's reader reports it, and a regular file as pygls reads it."""
+they come, the end of the input as pygls's reader reports it, and a regular file or a terminal as
+pygls reads it (a terminal is stdout's open file too: it must stay blocking)."""
 
 from __future__ import annotations
 
@@ -71,3 +72,22 @@ def test_a_regular_file_is_read_as_pygls_reads_it() -> None:
             return got
 
         assert asyncio.run(go()) == [b"Content-Length: 17\r\n", b"\r\n", b'{"jsonrpc":"2.0"}'] * 2
+
+
+def test_a_terminal_stays_blocking_and_is_read_as_pygls_reads_it() -> None:
+    controller, terminal = os.openpty()
+    try:
+        os.write(controller, MESSAGE.replace(b"\r\n", b"\n") + b"\n")
+
+        async def go() -> bytes:
+            with os.fdopen(os.dup(terminal), "rb", buffering=0) as stdin:
+                reader = PipeReader(stdin)
+                line = await reader.readline()
+                assert not isinstance(reader._stream, asyncio.StreamReader)
+                assert os.get_blocking(terminal)  # stdout, were it this terminal, still blocks
+                return line
+
+        assert asyncio.run(go()).startswith(b"Content-Length: 17")
+    finally:
+        os.close(controller)
+        os.close(terminal)

@@ -12,6 +12,7 @@ import random
 from pathlib import Path
 
 import pytest
+from line_edits import random_edit
 
 from fdd_lang import compile_text
 from fdd_lang.compiler import CompileResult, IncrementalParser
@@ -76,37 +77,21 @@ def _generated(seed: int) -> list[str]:
     return out
 
 
+def _change(rnd: random.Random, line: str) -> str:
+    """A digit changed (the statement keeps its shape), else a space appended."""
+    digits = [k for k, c in enumerate(line) if c.isdigit()]
+    if not digits:
+        return line + " "
+    k = rnd.choice(digits)
+    return line[:k] + str(rnd.randrange(10)) + line[k + 1 :]
+
+
+EDITS = ["insert", "insert", "delete", "change", "duplicate", "swap", "top", "block", "join"]
+
+
 def _edit(rnd: random.Random, lines: list[str], pool: list[str]) -> None:
     """One random edit of `lines`, in place."""
-    op = rnd.choice(["insert", "insert", "delete", "change", "duplicate", "swap", "top", "block", "join"])
-    i = rnd.randrange(len(lines) + 1)
-    j = min(i, len(lines) - 1)
-    if op == "insert" or not lines:
-        lines.insert(i, rnd.choice(pool))
-    elif op == "delete":
-        del lines[j]
-    elif op == "change":
-        line = lines[j]
-        digits = [k for k, c in enumerate(line) if c.isdigit()]
-        if digits:
-            k = rnd.choice(digits)
-            lines[j] = line[:k] + str(rnd.randrange(10)) + line[k + 1 :]
-        else:
-            lines[j] = line + " "
-    elif op == "duplicate":
-        lines.insert(i, lines[j])
-    elif op == "swap" and j + 1 < len(lines):
-        lines[j], lines[j + 1] = lines[j + 1], lines[j]
-    elif op == "top":
-        lines.insert(0, rnd.choice(["", "(* moved *)", 'NEW "FDDObj.ReadSphere" 1 t( 0 1 C1 p 0 0 0 )']))
-    elif op == "block":  # move a block of lines elsewhere
-        k = min(len(lines), j + rnd.randrange(1, 6))
-        block = lines[j:k]
-        del lines[j:k]
-        at = rnd.randrange(len(lines) + 1)
-        lines[at:at] = block
-    elif op == "join" and j + 1 < len(lines):
-        lines[j : j + 2] = [lines[j] + " " + lines[j + 1]]
+    random_edit(rnd, lines, pool, EDITS, _change)
 
 
 def _same(inc: CompileResult, ref: CompileResult, text: str) -> None:

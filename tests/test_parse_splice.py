@@ -14,6 +14,7 @@ import random
 from pathlib import Path
 
 import pytest
+from line_edits import random_edit
 
 from fdd_lang import compile_text
 from fdd_lang.compiler import DocumentParser, IncrementalParser
@@ -49,24 +50,13 @@ def _parsed(dp: DocumentParser, text: str):
     return [(u.line, u.key, u.damage, u.node) for u in src.units], src.diagnostics
 
 
+def _change(rnd: random.Random, line: str) -> str:
+    k = rnd.randrange(len(line) + 1)
+    return line[:k] + rnd.choice(["1", " ", "{", "}", "(*", "*)", "x", ""]) + line[k + 1 :]
+
+
 def _edit(rnd: random.Random, lines: list[str]) -> None:
-    op = rnd.choice(["insert", "insert", "delete", "change", "paste", "cut", "join"])
-    i = rnd.randrange(len(lines) + 1)
-    j = min(i, len(lines) - 1)
-    if op == "insert" or not lines:
-        lines.insert(i, rnd.choice(POOL))
-    elif op == "delete":
-        del lines[j]
-    elif op == "change":
-        line = lines[j]
-        k = rnd.randrange(len(line) + 1)
-        lines[j] = line[:k] + rnd.choice(["1", " ", "{", "}", "(*", "*)", "x", ""]) + line[k + 1 :]
-    elif op == "paste":
-        lines[i:i] = rnd.sample(POOL, 4)
-    elif op == "cut":
-        del lines[j : j + rnd.randrange(1, 5)]
-    elif op == "join" and j + 1 < len(lines):
-        lines[j : j + 2] = [lines[j] + " " + lines[j + 1]]
+    random_edit(rnd, lines, POOL, ["insert", "insert", "delete", "change", "paste", "cut", "join"], _change)
 
 
 def _start(seed: int) -> list[str]:

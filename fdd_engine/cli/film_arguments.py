@@ -7,12 +7,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fdd_engine.cli import UsageError
 from fdd_engine.cli.common import check_output_file, check_output_folder, parse_frames
 from fdd_engine.film.output import OutputError, resolve_pattern
-from fdd_engine.film.render_film import FilmError, RenderOne, check_scheduler_address, render_film
+
+if TYPE_CHECKING:  # imported by run_film: one image needs none of the film's process pools
+    from fdd_engine.film.render_film import RenderOne
 
 __all__ = ["PREVIEW_EXTS", "add_film_arguments", "parse_frames", "run_film"]
 
@@ -72,6 +74,7 @@ def run_film(args: argparse.Namespace, scene: Any, render_one: RenderOne, *,
              size: tuple[int, int] | None = None) -> int:
     """Render the film `args` asks for with `render_one`; 0 on success. Bad options raise the CLI's
     UsageError (exit 2); errors from render_one (RenderError, EvalError) propagate to the caller."""
+    from fdd_engine.film.render_film import FilmError, check_scheduler_address, render_film
     from fdd_engine.time import frame_times
 
     start, end, n = parse_frames(args.frames)

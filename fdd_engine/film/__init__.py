@@ -11,20 +11,22 @@ from typing import TYPE_CHECKING, Any
 from fdd_engine.film.jobs import render_scene_frame, scene_renderer
 from fdd_engine.film.output import OutputError, frame_is_complete, frame_paths, resolve_pattern
 from fdd_engine.film.progress import Progress
-from fdd_engine.film.render_film import FilmError, render_film
 
 if TYPE_CHECKING:
     from fdd_engine.film.packing import collect_frames, pack, unpack
     from fdd_engine.film.preview import PreviewError, contact_sheet, nxny, write_contact_sheet, write_gif
+    from fdd_engine.film.render_film import FilmError, render_film
     from fdd_engine.film.store import METHODS, FilmFormatError, FilmInfo, iter_frames, read_info, write_film
 
-# Imported on first use: a render worker needs only render_film and jobs. (The `fddc render` film
+# Imported on first use: a render worker needs only render_film and jobs, and one image (`fddc render`
+# without --frames) not even render_film and its process pools. (The `fddc render` film
 # options live in fdd_engine.cli.film_arguments: the CLI sits above this package.)
 # No submodule is named like one of the names it exports: importing a submodule binds its name in
 # this package, which would then shadow the function (`pack` was once both).
 _LAZY = {
     "packing": ("collect_frames", "pack", "unpack"),
     "preview": ("PreviewError", "contact_sheet", "nxny", "write_contact_sheet", "write_gif"),
+    "render_film": ("FilmError", "render_film"),
     "store": ("METHODS", "FilmFormatError", "FilmInfo", "iter_frames", "read_info", "write_film"),
 }
 _WHERE = {name: module for module, names in _LAZY.items() for name in names}

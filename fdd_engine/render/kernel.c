@@ -181,10 +181,10 @@ static inline void surface(Scene *sc, int64_t k, int64_t aux, double px, double 
     double nx = m[0] * pf[0] + m[1] * pf[4] + m[2] * pf[8];
     double ny = m[0] * pf[1] + m[1] * pf[5] + m[2] * pf[9];
     double nz = m[0] * pf[2] + m[1] * pf[6] + m[2] * pf[10];
-    double norm = pmax(sqrt(nx * nx + ny * ny + nz * nz), 1e-300);
-    n[0] = nx / norm;
-    n[1] = ny / norm;
-    n[2] = nz / norm;
+    double inv = 1.0 / pmax(sqrt(nx * nx + ny * ny + nz * nz), 1e-300);
+    n[0] = nx * inv;
+    n[1] = ny * inv;
+    n[2] = nz * inv;
 }
 
 /* --------------------------------------------------------------------------- hierarchy queries */
@@ -345,10 +345,15 @@ static inline uint32_t hash_u32(uint32_t x) { /* lowbias32 (unsigned 32-bit arit
     return x;
 }
 
-/* The jitter in (0, 1) of sample k of pixel (ix, iy) on one axis; salt is phong.salt(axis, seed). */
+/* The jitter in (0, 1) of sample k of pixel (ix, iy) on one axis; salt is phong.salt(axis, seed). The
+ * key is formed mod 2³² (the low 32 bits of the 64-bit products the kernel first used, the same
+ * numbers), and h converts through int32 (h − 2³¹ is exact), so that a loop over k vectorises (SSE2
+ * converts signed int32 only). */
 static inline double uniform(int64_t ix, int64_t iy, int64_t k, uint64_t salt) {
-    uint64_t key = ((uint64_t)iy * 0x9E3779B1u) ^ ((uint64_t)ix * 0x85EBCA77u) ^ ((uint64_t)k * 0xC2B2AE3Du) ^ salt;
-    return ((double)hash_u32(hash_u32((uint32_t)key)) + 0.5) * 0x1p-32; /* = / 2³², exactly */
+    uint32_t key = ((uint32_t)iy * 0x9E3779B1u) ^ ((uint32_t)ix * 0x85EBCA77u) ^ ((uint32_t)k * 0xC2B2AE3Du) ^
+                   (uint32_t)salt;
+    uint32_t h = hash_u32(hash_u32(key));
+    return ((double)(int32_t)(h ^ 0x80000000u) + 2147483648.5) * 0x1p-32; /* (h + 0.5) / 2³², exactly */
 }
 
 /* --------------------------------------------------------------------------- shading (phong.py) */
@@ -414,7 +419,7 @@ static void shade(Scene *sc, int64_t *stack, int64_t *last, double t, int64_t k,
         double tx = qx - px, ty = qy - py, tz = qz - pz;
         double dist2 = tx * tx + ty * ty + tz * tz;
         double dist = sqrt(pmax(dist2, 1e-300));
-        double ldx = tx / dist, ldy = ty / dist, ldz = tz / dist;
+        double id = 1.0 / dist, ldx = tx * id, ldy = ty * id, ldz = tz * id;
         double ndl = nx * ldx + ny * ldy + nz * ldz;
         if (ndl <= 0.0 && back_adds_nothing) continue;
         double f = sc->falloff == FALLOFF_NONE ? 1.0 : 1.0 / pmax(dist2, 1e-12);
@@ -480,10 +485,11 @@ typedef struct {
 } Job;
 
 /* One thread's scratch: a pixel's candidate list, the last blocker per light, the walk's stack, and a
- * pixel's sample rays and hits. */
+ * pixel's samples: their strata (k mod nx, k div nx, the same for every pixel), jitters, ray
+ * directions (one array per axis, so that the loops over them vectorise) and hits. */
 typedef struct {
     int64_t *cand, *last, *stack, *hit_k, *hit_aux;
-    double *ray, *hit_t;
+    double *st_x, *st_y, *u_x, *u_y, *ray_x, *ray_y, *ray_z, *hit_t;
 } Scratch;
 
 static int scratch_init(Scratch *s, const Job *job) {
@@ -493,9 +499,18 @@ static int scratch_init(Scratch *s, const Job *job) {
     s->stack = malloc(sizeof(int64_t) * STACK);
     s->hit_k = malloc(sizeof(int64_t) * spp);
     s->hit_aux = malloc(sizeof(int64_t) * spp);
-    s->ray = malloc(sizeof(double) * 3 * spp);
-    s->hit_t = malloc(sizeof(double) * spp);
-    return s->cand && s->last && s->stack && s->hit_k && s->hit_aux && s->ray && s->hit_t;
+    double **rows[] = {&s->st_x, &s->st_y, &s->u_x, &s->u_y, &s->ray_x, &s->ray_y, &s->ray_z, &s->hit_t};
+    int ok = s->cand && s->last && s->stack && s->hit_k && s->hit_aux;
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
+        *rows[i] = malloc(sizeof(double) * spp);
+        ok = ok && *rows[i];
+    }
+    if (!ok) return 0;
+    for (int64_t k = 0; k < spp; k++) {
+        s->st_x[k] = (double)(k % job->nx);
+        s->st_y[k] = (double)(k / job->nx);
+    }
+    return 1;
 }
 
 static void scratch_free(Scratch *s) {
@@ -504,13 +519,59 @@ static void scratch_free(Scratch *s) {
     free(s->stack);
     free(s->hit_k);
     free(s->hit_aux);
-    free(s->ray);
-    free(s->hit_t);
+    double *rows[] = {s->st_x, s->st_y, s->u_x, s->u_y, s->ray_x, s->ray_y, s->ray_z, s->hit_t};
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) free(rows[i]);
 }
 
 /* The half-angle of a pixel's cone of sample rays, doubled for safety: sin θ <= δ / distance for a
  * view-plane offset δ (at most half the pixel diagonal), and the plane is >= distance away. */
 static inline double cone_alpha(const double *cam) { return 2.0 * (0.5 * sqrt(2.0) / cam[13]) / cam[12] + 1e-6; }
+
+/* What the sample directions of a render share: the camera (CAM_COLS) and the strata's reciprocals,
+ * as values (the loops below then read no memory that they write). */
+typedef struct {
+    double b[9], dist, inv_scale, hw, hh, inv_nx, inv_ny;
+} SampleView;
+
+static inline SampleView sample_view(const double *cam, int64_t nx, int64_t ny) {
+    SampleView v;
+    for (int i = 0; i < 9; i++) v.b[i] = cam[3 + i];
+    v.dist = cam[12];
+    v.inv_scale = 1.0 / cam[13];
+    v.hw = cam[14];
+    v.hh = cam[15];
+    v.inv_nx = 1.0 / (double)nx;
+    v.inv_ny = 1.0 / (double)ny;
+    return v;
+}
+
+/* The jitters of pixel (ix, iy)'s samples k = 0..spp-1 on one axis (uniform), in one loop that
+ * vectorises. */
+static inline void jitters(int64_t ix, int64_t iy, int64_t spp, uint64_t salt, double *restrict u) {
+    for (int64_t k = 0; k < spp; k++) u[k] = uniform(ix, iy, k, salt);
+}
+
+/* The unit world directions (rx, ry, rz) of pixel (ix, iy)'s samples: sample k at (st_x + u_x) / nx,
+ * (st_y + u_y) / ny inside the pixel, through the view plane at the camera's distance. One loop that
+ * vectorises (the arrays are distinct: restrict). */
+static inline void directions(const SampleView *v, int64_t ix, int64_t iy, int64_t spp,
+                              const double *restrict st_x, const double *restrict st_y,
+                              const double *restrict u_x, const double *restrict u_y, double *restrict rx,
+                              double *restrict ry, double *restrict rz) {
+    const double b0 = v->b[0], b1 = v->b[1], b2 = v->b[2], b3 = v->b[3], b4 = v->b[4], b5 = v->b[5], b6 = v->b[6],
+                 b7 = v->b[7], b8 = v->b[8], dist = v->dist, inv_scale = v->inv_scale, hw = v->hw, hh = v->hh,
+                 inv_nx = v->inv_nx, inv_ny = v->inv_ny;
+    for (int64_t k = 0; k < spp; k++) {
+        double fx = (st_x[k] + u_x[k]) * inv_nx, fy = (st_y[k] + u_y[k]) * inv_ny;
+        double y = (hw - ((double)ix + fx)) * inv_scale;
+        double z = (hh - ((double)iy + fy)) * inv_scale;
+        double inv = 1.0 / sqrt(dist * dist + y * y + z * z);
+        double cx = dist * inv, cy = y * inv, cz = z * inv;
+        rx[k] = cx * b0 + cy * b1 + cz * b2;
+        ry[k] = cx * b3 + cy * b4 + cz * b5;
+        rz[k] = cx * b6 + cy * b7 + cz * b8;
+    }
+}
 
 /* Fill image row `row` with the box-filter mean of spp samples per pixel. reference: no per-pixel
  * candidate lists, no hierarchy, no culling, every shading term. */
@@ -522,6 +583,7 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
     double ex = cam[0], ey = cam[1], ez = cam[2];
     double dist = cam[12], scale = cam[13], hw = cam[14], hh = cam[15];
     double alpha = cone_alpha(cam);
+    SampleView view = sample_view(cam, nx, ny);
     for (int64_t i = 0; i < sc->n_light; i++) s->last[i] = -1;
     float *out = job->image + row * width * 3;
     for (int64_t col = 0; col < width; col++) {
@@ -548,45 +610,30 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
                 continue;
             }
         }
-        /* a pixel's samples go through three short loops (directions, hits, shading): independent
-         * iterations of a short loop overlap in the CPU. The stratum (k mod nx, k div nx) is counted. */
-        int64_t sx = 0, sy = 0;
-        for (int64_t k = 0; k < spp; k++) {
-            double fx, fy;
-            if (spp == 1) {
-                fx = fy = 0.5;
-            } else {
-                fx = ((double)sx + uniform(col, row, k, job->salt_x)) / (double)nx;
-                fy = ((double)sy + uniform(col, row, k, job->salt_y)) / (double)ny;
-                if (++sx == nx) {
-                    sx = 0;
-                    sy++;
-                }
-            }
-            double y = (hw - ((double)col + fx)) / scale;
-            double z = (hh - ((double)row + fy)) / scale;
-            double norm = sqrt(dist * dist + y * y + z * z);
-            double cx = dist / norm, cy = y / norm, cz = z / norm;
-            s->ray[k * 3] = cx * cam[3] + cy * cam[4] + cz * cam[5];
-            s->ray[k * 3 + 1] = cx * cam[6] + cy * cam[7] + cz * cam[8];
-            s->ray[k * 3 + 2] = cx * cam[9] + cy * cam[10] + cz * cam[11];
+        /* a pixel's samples go through short loops (jitters, directions, hits, shading): the first two
+         * vectorise, and independent iterations of the others overlap in the CPU */
+        double *rx = s->ray_x, *ry = s->ray_y, *rz = s->ray_z;
+        if (spp == 1) { /* the pixel centre */
+            s->u_x[0] = s->u_y[0] = 0.5;
+        } else {
+            jitters(col, row, spp, job->salt_x, s->u_x);
+            jitters(col, row, spp, job->salt_y, s->u_y);
         }
+        directions(&view, col, row, spp, s->st_x, s->st_y, s->u_x, s->u_y, rx, ry, rz);
         for (int64_t k = 0; k < spp; k++) {
-            const double *d = s->ray + k * 3;
             if (listed || reference)
-                s->hit_t[k] = closest_listed(sc, listed ? s->cand : NULL, ncand, ex, ey, ez, d[0], d[1], d[2],
+                s->hit_t[k] = closest_listed(sc, listed ? s->cand : NULL, ncand, ex, ey, ez, rx[k], ry[k], rz[k],
                                              reference, &s->hit_k[k], &s->hit_aux[k]);
             else
-                s->hit_t[k] = walk(sc, s->stack, ex, ey, ez, d[0], d[1], d[2], INFINITY, 0, -1, -1, &s->hit_k[k],
-                                   &s->hit_aux[k]);
+                s->hit_t[k] = walk(sc, s->stack, ex, ey, ez, rx[k], ry[k], rz[k], INFINITY, 0, -1, -1,
+                                   &s->hit_k[k], &s->hit_aux[k]);
         }
         double sr = 0.0, sg = 0.0, sb = 0.0;
         for (int64_t k = 0; k < spp; k++) {
             double c[3];
-            const double *d = s->ray + k * 3;
             if (s->hit_k[k] >= 0) {
-                shade(sc, s->stack, s->last, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez, d[0], d[1], d[2],
-                      reference, c);
+                shade(sc, s->stack, s->last, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez, rx[k], ry[k],
+                      rz[k], reference, c);
             } else {
                 c[0] = bg[0];
                 c[1] = bg[1];

@@ -38,7 +38,7 @@ def test_every_primitive_is_in_one_leaf_inside_every_sphere_above_it() -> None:
     assert empty_i.tolist() == [[0, 0, -1, -1]] and empty_order.size == 0
 
 
-def crowd(n: int, seed: int = 0):
+def crowd(n: int, seed: int = 0, lights: tuple[tuple[float, float, float], ...] = ((-3, -4, 6), (3, -4, 4))):
     """n spheres of mixed sizes, overlapping, over a plane, with a cylinder and a path among them."""
     rng = np.random.default_rng(seed)
     objs = [hm.state("floor", ir.Plane(10, 10)),
@@ -49,8 +49,8 @@ def crowd(n: int, seed: int = 0):
         r = float(rng.uniform(0.05, 0.5))
         surf = ir.SurfaceState(0, 0, diffuse=tuple(rng.uniform(0.1, 0.9, 3)), specular=(0.3, 0.3, 0.3))
         objs.append(hm.state(f"s{i}", ir.Sphere(r), position=(x, y, r * rng.uniform(0.5, 2.0)), surface=surf))
-    objs += [hm.state("l1", ir.Light((1, 1, 1), 0.8), position=(-3, -4, 6)),
-             hm.state("l2", ir.Light((0.6, 0.6, 1), 0.4), position=(3, -4, 4))]
+    colours = [((1, 1, 1), 0.8), ((0.6, 0.6, 1), 0.4), ((1, 0.8, 0.6), 0.5)]
+    objs += [hm.state(f"l{i + 1}", ir.Light(*colours[i % 3]), position=at) for i, at in enumerate(lights)]
     return hm.frame(objs, hm.camera_state((-7, -5, 5), (0, 0, 0), distance=1.5))
 
 
@@ -63,3 +63,15 @@ def test_fast_variant_through_the_hierarchy_gives_the_reference_image(spp: int) 
     assert np.mean(d > 1e-4) < 0.002, f"{np.mean(d > 1e-4):.3%} of pixels differ"
     unshadowed = render_phong(f, 96, 72, PhongOptions(spp=spp, shadows=False))
     assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.05  # the shadow rays matter here
+
+
+def test_shadow_candidates_of_a_pixel_give_the_reference_image_with_lights_among_the_objects() -> None:
+    """Lights close to the floor and among the spheres: many pixels' hits lie near a light (no
+    shadow list, kernel.c: shadow_lists), the others get wide cones that meet many spheres."""
+    f = crowd(300, seed=3, lights=((0.3, 0.2, 0.25), (-1.5, 1.0, 0.6), (3, -4, 4)))
+    fast = render_phong(f, 96, 72, PhongOptions(spp=4))
+    ref = render_phong(f, 96, 72, PhongOptions(spp=4, variant="reference"))
+    d = np.abs(fast - ref).max(axis=2)
+    assert np.mean(d > 1e-4) < 0.002, f"{np.mean(d > 1e-4):.3%} of pixels differ"
+    unshadowed = render_phong(f, 96, 72, PhongOptions(spp=4, shadows=False))
+    assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.05

@@ -265,13 +265,21 @@ static inline double walk(Scene *sc, int64_t *stack, double ox, double oy, doubl
     return best;
 }
 
+/* The primitives that can block a shadow ray of one pixel (shadow_lists): for light li, the n[li]
+ * primitives at list + li * stride, or n[li] < 0: no list (every primitive may). */
+typedef struct {
+    const int64_t *list, *n;
+    int64_t stride;
+} Blockers;
+
 /* A shadow ray to light li: something strictly between TMIN and tmax. The answer does not depend on
  * the order of the tests, so the fast variant tries the primitive that blocked light li last time
- * (last[li]) first, then the others through the hierarchy, and `skip` (a convex primitive the ray
- * leaves, which it cannot meet again) not at all; the reference variant takes every primitive's
- * closest hit in order. */
-static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, int64_t li, int64_t skip, double ox,
-                           double oy, double oz, double dx, double dy, double dz, double tmax, int reference) {
+ * (last[li]) first, then the others, those of the pixel's list where it has one (bl, may be NULL)
+ * or else through the hierarchy, and `skip` (a convex primitive the ray leaves, which it cannot
+ * meet again) not at all; the reference variant takes every primitive's closest hit in order. */
+static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, const Blockers *bl, int64_t li, int64_t skip,
+                           double ox, double oy, double oz, double dx, double dy, double dz, double tmax,
+                           int reference) {
     int64_t a, k;
     double dd = dx * dx + dy * dy + dz * dz;
     if (reference) {
@@ -283,6 +291,18 @@ static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, int64_t li,
     if (first >= 0 && first != skip &&
         hit_prim(sc, first, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 1, 0, 0, &a) < tmax)
         return 1;
+    if (bl && bl->n[li] >= 0) {
+        const int64_t *list = bl->list + li * bl->stride;
+        for (int64_t j = 0; j < bl->n[li]; j++) {
+            k = list[j];
+            if (k == skip || k == first) continue;
+            if (hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 1, 0, 0, &a) < tmax) {
+                last[li] = k;
+                return 1;
+            }
+        }
+        return 0;
+    }
     walk(sc, stack, ox, oy, oz, dx, dy, dz, tmax, 1, skip, first, &k, &a);
     if (k >= 0) {
         last[li] = k;
@@ -329,6 +349,79 @@ static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, 
         top += 2;
     }
     return n;
+}
+
+/* The primitives whose culling sphere meets the cone from q around the sphere (c, R) (q outside it),
+ * into cand; how many (any order: a shadow query's answer does not depend on it). */
+static inline int64_t cone_from(Scene *sc, int64_t *cand, int64_t *stack, double qx, double qy, double qz,
+                                double cx, double cy, double cz, double R) {
+    double vx = cx - qx, vy = cy - qy, vz = cz - qz, D = sqrt(vx * vx + vy * vy + vz * vz);
+    double ax = vx / D, ay = vy / D, az = vz / D, sin_b = R / D, cos_b = sqrt(1.0 - sin_b * sin_b);
+    int64_t n = 0;
+    int top = 0;
+    stack[0] = 0;
+    while (top >= 0) {
+        int64_t m = stack[top--];
+        const double *nf = sc->node_f + m * 4;
+        const int64_t *ni = sc->node_i + m * 4;
+        double row[EYE_COLS];
+        eye_sphere(nf, qx, qy, qz, cos_b, sin_b, row);
+        if (!eye_meets_cone(row, nf[3], ax, ay, az)) continue;
+        int64_t count = ni[1];
+        if (count > 0 || ni[2] < 0) {
+            for (int64_t j = ni[0]; j < ni[0] + count; j++) {
+                int64_t k = sc->order[j];
+                const double *pf = sc->pf + k * PF_COLS;
+                eye_sphere(pf + PF_CX, qx, qy, qz, cos_b, sin_b, row);
+                if (eye_meets_cone(row, pf[PF_CR2], ax, ay, az)) cand[n++] = k;
+            }
+            continue;
+        }
+        if (top + 2 >= STACK) {
+            report(sc, ERR_STACK);
+            break;
+        }
+        stack[top + 1] = ni[3];
+        stack[top + 2] = ni[2];
+        top += 2;
+    }
+    return n;
+}
+
+/* A pixel's shadow candidates (Blockers): every shadow ray of the pixel starts within a sphere S
+ * around its hits p = e + t·d (the points shade computes), grown by the largest offset shade gives
+ * an origin, SHADOW_EPS·(1 + max |p_i|), and a relative 1e-9 for round-off; it runs from there to
+ * the light q, so it lies in the cone from q around S, and only a primitive whose culling sphere
+ * meets that cone can block it. A light inside S gets no list (n = -1). */
+static void shadow_lists(Scene *sc, int64_t *stack, int64_t spp, const int64_t *hit_k, const double *hit_t,
+                         const double *rx, const double *ry, const double *rz, double ex, double ey, double ez,
+                         int64_t *list, int64_t *n) {
+    double sx = 0.0, sy = 0.0, sz = 0.0, big = 0.0;
+    int64_t hits = 0;
+    for (int64_t k = 0; k < spp; k++) {
+        if (hit_k[k] < 0) continue;
+        double px = ex + hit_t[k] * rx[k], py = ey + hit_t[k] * ry[k], pz = ez + hit_t[k] * rz[k];
+        sx += px;
+        sy += py;
+        sz += pz;
+        big = pmax(big, pmax(pmax(fabs(px), fabs(py)), fabs(pz)));
+        hits++;
+    }
+    for (int64_t li = 0; li < sc->n_light; li++) n[li] = -1;
+    if (hits == 0 || !isfinite(sx + sy + sz)) return;
+    double cx = sx / (double)hits, cy = sy / (double)hits, cz = sz / (double)hits, r2 = 0.0;
+    for (int64_t k = 0; k < spp; k++) {
+        if (hit_k[k] < 0) continue;
+        double px = ex + hit_t[k] * rx[k] - cx, py = ey + hit_t[k] * ry[k] - cy, pz = ez + hit_t[k] * rz[k] - cz;
+        r2 = pmax(r2, px * px + py * py + pz * pz);
+    }
+    double R = (sqrt(r2) + SHADOW_EPS * (1.0 + big)) * (1.0 + 1e-9);
+    for (int64_t li = 0; li < sc->n_light; li++) {
+        const double *q = sc->lights + li * 6;
+        double vx = cx - q[0], vy = cy - q[1], vz = cz - q[2];
+        if (vx * vx + vy * vy + vz * vz <= 4.0 * R * R) continue; /* close to S: the cone is too wide */
+        n[li] = cone_from(sc, list + li * sc->n_prim, stack, q[0], q[1], q[2], cx, cy, cz, R);
+    }
 }
 
 /* --------------------------------------------------------------------------- sampling */
@@ -385,8 +478,8 @@ static inline int needs_spec(const double *sf) {
 /* The Phong colour of one unit ray whose closest hit (t, primitive k >= 0, aux) is known. The
  * reference variant evaluates every term of every light; the fast one skips terms that are exactly
  * zero (and the shadow rays they would need). */
-static void shade(Scene *sc, int64_t *stack, int64_t *last, double t, int64_t k, int64_t aux, double ox,
-                  double oy, double oz, double dx, double dy, double dz, int reference, double out[3]) {
+static void shade(Scene *sc, int64_t *stack, int64_t *last, const Blockers *bl, double t, int64_t k, int64_t aux,
+                  double ox, double oy, double oz, double dx, double dy, double dz, int reference, double out[3]) {
     double px = ox + t * dx, py = oy + t * dy, pz = oz + t * dz;
     double n[3], l[3], u, v;
     surface(sc, k, aux, px, py, pz, n, l, &u, &v);
@@ -430,7 +523,7 @@ static void shade(Scene *sc, int64_t *stack, int64_t *last, double t, int64_t k,
             double sx = px + so * nx, sy = py + so * ny, sz = pz + so * nz;
             /* a ray leaving a convex primitive toward the light's side cannot meet it again */
             int64_t skip = (convex && ndl > 0.0 && !reference) ? k : -1;
-            if (occluded(sc, stack, last, li, skip, sx, sy, sz, qx - sx, qy - sy, qz - sz, SHADOW_TMAX,
+            if (occluded(sc, stack, last, bl, li, skip, sx, sy, sz, qx - sx, qy - sy, qz - sz, SHADOW_TMAX,
                          reference)) {
                 if (dark_adds_nothing) continue;
                 rr = rg = rb = 0.0;
@@ -484,23 +577,26 @@ typedef struct {
     int64_t next_row; /* the next row a thread takes (atomic) */
 } Job;
 
-/* One thread's scratch: a pixel's candidate list, the last blocker per light, the walk's stack, and a
- * pixel's samples: their strata (k mod nx, k div nx, the same for every pixel), jitters, ray
- * directions (one array per axis, so that the loops over them vectorise) and hits. */
+/* One thread's scratch: a pixel's candidate list, its shadow candidates per light (Blockers), the
+ * last blocker per light, the walk's stack, and a pixel's samples: their strata (k mod nx, k div
+ * nx, the same for every pixel), jitters, ray directions (one array per axis, so that the loops
+ * over them vectorise) and hits. */
 typedef struct {
-    int64_t *cand, *last, *stack, *hit_k, *hit_aux;
+    int64_t *cand, *blockers, *n_blockers, *last, *stack, *hit_k, *hit_aux;
     double *st_x, *st_y, *u_x, *u_y, *ray_x, *ray_y, *ray_z, *hit_t;
 } Scratch;
 
 static int scratch_init(Scratch *s, const Job *job) {
     int64_t n = job->sc->n_prim > 0 ? job->sc->n_prim : 1, spp = job->spp;
     s->cand = malloc(sizeof(int64_t) * n);
+    s->blockers = malloc(sizeof(int64_t) * (size_t)n * (size_t)(job->sc->n_light + 1));
+    s->n_blockers = malloc(sizeof(int64_t) * (job->sc->n_light + 1));
     s->last = malloc(sizeof(int64_t) * (job->sc->n_light + 1));
     s->stack = malloc(sizeof(int64_t) * STACK);
     s->hit_k = malloc(sizeof(int64_t) * spp);
     s->hit_aux = malloc(sizeof(int64_t) * spp);
     double **rows[] = {&s->st_x, &s->st_y, &s->u_x, &s->u_y, &s->ray_x, &s->ray_y, &s->ray_z, &s->hit_t};
-    int ok = s->cand && s->last && s->stack && s->hit_k && s->hit_aux;
+    int ok = s->cand && s->blockers && s->n_blockers && s->last && s->stack && s->hit_k && s->hit_aux;
     for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
         *rows[i] = malloc(sizeof(double) * spp);
         ok = ok && *rows[i];
@@ -515,6 +611,8 @@ static int scratch_init(Scratch *s, const Job *job) {
 
 static void scratch_free(Scratch *s) {
     free(s->cand);
+    free(s->blockers);
+    free(s->n_blockers);
     free(s->last);
     free(s->stack);
     free(s->hit_k);
@@ -628,11 +726,16 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
                 s->hit_t[k] = walk(sc, s->stack, ex, ey, ez, rx[k], ry[k], rz[k], INFINITY, 0, -1, -1,
                                    &s->hit_k[k], &s->hit_aux[k]);
         }
+        /* several samples share the pixel's shadow candidates too */
+        Blockers bl = {s->blockers, s->n_blockers, sc->n_prim};
+        int lists = listed && sc->shadows && sc->n_light > 0;
+        if (lists)
+            shadow_lists(sc, s->stack, spp, s->hit_k, s->hit_t, rx, ry, rz, ex, ey, ez, s->blockers, s->n_blockers);
         double sr = 0.0, sg = 0.0, sb = 0.0;
         for (int64_t k = 0; k < spp; k++) {
             double c[3];
             if (s->hit_k[k] >= 0) {
-                shade(sc, s->stack, s->last, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez, rx[k], ry[k],
+                shade(sc, s->stack, s->last, lists ? &bl : NULL, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez, rx[k], ry[k],
                       rz[k], reference, c);
             } else {
                 c[0] = bg[0];

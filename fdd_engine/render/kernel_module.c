@@ -323,7 +323,7 @@ static PyObject *py_occluded(PyObject *self, PyObject *args) {
     int blocked = 0;
     if (ok) {
         int64_t stack[STACK];
-        blocked = occluded(&sc, stack, pl, li, skip, ox, oy, oz, dx, dy, dz, tmax, reference);
+        blocked = occluded(&sc, stack, pl, NULL, li, skip, ox, oy, oz, dx, dy, dz, tmax, reference);
         if (sc.error) ok = kernel_error(sc.error) != NULL;
     }
     views_release(&v);

@@ -55,3 +55,6 @@ def test_dask_chunks_keep_every_job_once_in_order(n: int, workers: int) -> None:
     assert all(1 <= len(c) <= render_film_module.DASK_CHUNK for c in chunks)
     # enough tasks that every worker gets several, unless there are fewer frames than that
     assert len(chunks) >= min(n, workers * render_film_module.DASK_TASKS_PER_WORKER)
+    # shrinking towards the end, to single frames, so that the workers finish together
+    sizes = [len(c) for c in chunks]
+    assert sizes == sorted(sizes, reverse=True) and sizes[-1] == 1

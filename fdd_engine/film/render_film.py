@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fdd_engine.film.allocator import keep_freed_memory
 from fdd_engine.film.output import (
     atomic_write_bytes,
     encode_frame,
@@ -65,20 +66,30 @@ def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: 
     costs the scheduler, the client and the worker's event loop one round trip instead of several.
     The frames render on this thread alone (one renderer thread, restored afterwards): Dask runs one
     task per worker thread, so a renderer with a thread per core in each would oversubscribe the
-    cores, as Dask's nanny already prevents for OpenMP, MKL and OpenBLAS."""
-    with render_threads(1):
+    cores, as Dask's nanny already prevents for OpenMP, MKL and OpenBLAS. The nanny also fixes
+    glibc's allocator thresholds, which makes every frame fault in fresh pages: keep_freed_memory
+    lifts that for the task."""
+    with render_threads(1), keep_freed_memory():
         return [render_job(scene, t, render_one, ext) for t in times]
 
 
-#: A Dask task renders at most this many frames; fewer when there are too few frames to give every
-#: worker DASK_TASKS_PER_WORKER tasks (so that the film's end is still shared out evenly).
+#: A Dask task renders at most this many frames; fewer towards the film's end (_chunks).
 DASK_CHUNK = 4
-DASK_TASKS_PER_WORKER = 8
+DASK_TASKS_PER_WORKER = 4
 
 
 def _chunks(jobs: list[tuple[int, float]], workers: int) -> list[list[tuple[int, float]]]:
-    size = max(1, min(DASK_CHUNK, len(jobs) // max(1, workers * DASK_TASKS_PER_WORKER)))
-    return [jobs[k:k + size] for k in range(0, len(jobs), size)]
+    """Consecutive jobs in tasks that shrink towards the end (guided self-scheduling): a task takes
+    at most 1/(DASK_TASKS_PER_WORKER · workers) of the jobs still left, and at most DASK_CHUNK, so
+    that the workers that finish first have single frames left to share while the last long task
+    ends, rather than one waiting for another's four-frame task."""
+    out: list[list[tuple[int, float]]] = []
+    k, share = 0, max(1, workers) * DASK_TASKS_PER_WORKER
+    while k < len(jobs):
+        size = max(1, min(DASK_CHUNK, -(-(len(jobs) - k) // share)))
+        out.append(jobs[k:k + size])
+        k += size
+    return out
 
 
 # Per-process state of a pool worker, set once by the initializer so the scene is pickled once per

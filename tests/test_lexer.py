@@ -161,7 +161,8 @@ def test_a_module_older_than_its_source_is_refused(tmp_path):
 
 
 def test_without_the_module_the_import_says_what_to_run(tmp_path):
-    """No fallback: a tree whose C module is not built stops at the import, naming `make setup`."""
+    """No fallback: a tree whose C module is not built stops at the import of the compiler (`import
+    fdd_lang` alone loads only the IR, fdd_lang/__init__.py), naming `make setup`."""
     code = (
         "import sys, importlib.abc\n"
         "class Block(importlib.abc.MetaPathFinder):\n"
@@ -169,7 +170,7 @@ def test_without_the_module_the_import_says_what_to_run(tmp_path):
         "        if name == 'fdd_lang.native._cparse':\n"
         "            raise ImportError('blocked for the test')\n"
         "sys.meta_path.insert(0, Block())\n"
-        "import fdd_lang\n"
+        "from fdd_lang import compile_text\n"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "make setup" in r.stderr and "blocked for the test" in r.stderr

@@ -74,7 +74,7 @@ def render_jobs(scene: Any, times: Sequence[float], render_one: RenderOne, ext: 
 
 
 #: A Dask task renders at most this many frames; fewer towards the film's end (_chunks).
-DASK_CHUNK = 4
+DASK_CHUNK = 8
 DASK_TASKS_PER_WORKER = 4
 
 

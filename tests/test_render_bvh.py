@@ -66,8 +66,8 @@ def test_fast_variant_through_the_hierarchy_gives_the_reference_image(spp: int) 
 
 
 def test_shadow_candidates_of_a_pixel_give_the_reference_image_with_lights_among_the_objects() -> None:
-    """Lights close to the floor and among the spheres: many pixels' hits lie near a light (no
-    shadow list, kernel.c: shadow_lists), the others get wide cones that meet many spheres."""
+    """Lights close to the floor and among the spheres: many pixels' hits lie near a light or around
+    it (kernel.c: shadow_lists' capsules, short or holding the light), others far from it."""
     f = crowd(300, seed=3, lights=((0.3, 0.2, 0.25), (-1.5, 1.0, 0.6), (3, -4, 4)))
     fast = render_phong(f, 96, 72, PhongOptions(spp=4))
     ref = render_phong(f, 96, 72, PhongOptions(spp=4, variant="reference"))

@@ -351,12 +351,26 @@ static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, 
     return n;
 }
 
-/* The primitives whose culling sphere meets the cone from q around the sphere (c, R) (q outside it),
- * into cand; how many (any order: a shadow query's answer does not depend on it). */
-static inline int64_t cone_from(Scene *sc, int64_t *cand, int64_t *stack, double qx, double qy, double qz,
-                                double cx, double cy, double cz, double R) {
-    double vx = cx - qx, vy = cy - qy, vz = cz - qz, D = sqrt(vx * vx + vy * vy + vz * vz);
-    double ax = vx / D, ay = vy / D, az = vz / D, sin_b = R / D, cos_b = sqrt(1.0 - sin_b * sin_b);
+/* The sphere (c, r) comes within r + R of the segment from q to s: (q − c) + λ(s − q), λ in [0, 1],
+ * nearest to c (qs = s − q, qs2 = |qs|² > 0). */
+static inline int near_segment(const double *c, double r, double qx, double qy, double qz, double sx, double sy,
+                               double sz, double qs2, double R) {
+    double wx = c[0] - qx, wy = c[1] - qy, wz = c[2] - qz;
+    double lam = pmin(pmax((wx * sx + wy * sy + wz * sz) / qs2, 0.0), 1.0);
+    double ex = wx - lam * sx, ey = wy - lam * sy, ez = wz - lam * sz, reach = r + R;
+    return ex * ex + ey * ey + ez * ez <= reach * reach;
+}
+
+/* The primitives whose culling sphere comes within R of the segment from q to c, into cand; how
+ * many (any order: a shadow query's answer does not depend on it). Every segment from q to a point
+ * of the sphere (c, R) lies in that capsule: its point at fraction λ is within λR of the axis. */
+static inline int64_t capsule_from(Scene *sc, int64_t *cand, int64_t *stack, double qx, double qy, double qz,
+                                   double cx, double cy, double cz, double R) {
+    double sx = cx - qx, sy = cy - qy, sz = cz - qz, qs2 = sx * sx + sy * sy + sz * sz;
+    if (!(qs2 > 0.0)) { /* the light at the centre: a capsule of length 0, a sphere of radius R */
+        sx = sy = sz = 0.0;
+        qs2 = 1.0;
+    }
     int64_t n = 0;
     int top = 0;
     stack[0] = 0;
@@ -364,16 +378,13 @@ static inline int64_t cone_from(Scene *sc, int64_t *cand, int64_t *stack, double
         int64_t m = stack[top--];
         const double *nf = sc->node_f + m * 4;
         const int64_t *ni = sc->node_i + m * 4;
-        double row[EYE_COLS];
-        eye_sphere(nf, qx, qy, qz, cos_b, sin_b, row);
-        if (!eye_meets_cone(row, nf[3], ax, ay, az)) continue;
+        if (!near_segment(nf, sqrt(nf[3]), qx, qy, qz, sx, sy, sz, qs2, R)) continue;
         int64_t count = ni[1];
         if (count > 0 || ni[2] < 0) {
             for (int64_t j = ni[0]; j < ni[0] + count; j++) {
                 int64_t k = sc->order[j];
                 const double *pf = sc->pf + k * PF_COLS;
-                eye_sphere(pf + PF_CX, qx, qy, qz, cos_b, sin_b, row);
-                if (eye_meets_cone(row, pf[PF_CR2], ax, ay, az)) cand[n++] = k;
+                if (near_segment(pf + PF_CX, sqrt(pf[PF_CR2]), qx, qy, qz, sx, sy, sz, qs2, R)) cand[n++] = k;
             }
             continue;
         }
@@ -391,8 +402,8 @@ static inline int64_t cone_from(Scene *sc, int64_t *cand, int64_t *stack, double
 /* A pixel's shadow candidates (Blockers): every shadow ray of the pixel starts within a sphere S
  * around its hits p = e + t·d (the points shade computes), grown by the largest offset shade gives
  * an origin, SHADOW_EPS·(1 + max |p_i|), and a relative 1e-9 for round-off; it runs from there to
- * the light q, so it lies in the cone from q around S, and only a primitive whose culling sphere
- * meets that cone can block it. A light inside S gets no list (n = -1). */
+ * the light q, so it lies in the capsule of S's radius around the segment from q to S's centre,
+ * and only a primitive whose culling sphere meets that capsule can block it. */
 static void shadow_lists(Scene *sc, int64_t *stack, int64_t spp, const int64_t *hit_k, const double *hit_t,
                          const double *rx, const double *ry, const double *rz, double ex, double ey, double ez,
                          int64_t *list, int64_t *n) {
@@ -418,9 +429,7 @@ static void shadow_lists(Scene *sc, int64_t *stack, int64_t spp, const int64_t *
     double R = (sqrt(r2) + SHADOW_EPS * (1.0 + big)) * (1.0 + 1e-9);
     for (int64_t li = 0; li < sc->n_light; li++) {
         const double *q = sc->lights + li * 6;
-        double vx = cx - q[0], vy = cy - q[1], vz = cz - q[2];
-        if (vx * vx + vy * vy + vz * vz <= 4.0 * R * R) continue; /* close to S: the cone is too wide */
-        n[li] = cone_from(sc, list + li * sc->n_prim, stack, q[0], q[1], q[2], cx, cy, cz, R);
+        n[li] = capsule_from(sc, list + li * sc->n_prim, stack, q[0], q[1], q[2], cx, cy, cz, R);
     }
 }
 
@@ -690,8 +699,8 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
         if (listed) {
             double y = (hw - ((double)col + 0.5)) / scale;
             double z = (hh - ((double)row + 0.5)) / scale;
-            double norm = sqrt(dist * dist + y * y + z * z);
-            double cx = dist / norm, cy = y / norm, cz = z / norm;
+            double inv = 1.0 / sqrt(dist * dist + y * y + z * z); /* the cone's axis (its margin: cone_alpha) */
+            double cx = dist * inv, cy = y * inv, cz = z * inv;
             ncand = cone_candidates(sc, s->cand, s->stack, cx * cam[3] + cy * cam[4] + cz * cam[5],
                                     cx * cam[6] + cy * cam[7] + cz * cam[8],
                                     cx * cam[9] + cy * cam[10] + cz * cam[11]);

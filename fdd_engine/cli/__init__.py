@@ -11,9 +11,12 @@ help of `_COMMANDS`, which tests/test_cli_startup.py keeps equal to what the mod
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
 import os
 import sys
+import threading
+from typing import NoReturn
 
 # numpy's OpenBLAS starts a thread per core when numpy is imported, and those threads spin: ~0.1 of
 # the ~0.35 CPU-s of `fddc`'s start-up on a 2-core machine. fddc's matrices are 4x4 (and stacks of
@@ -93,5 +96,33 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+def run() -> NoReturn:
+    """The `fddc` program (console script and `python -m fdd_engine.cli`): main(), then out without
+    the interpreter's teardown, which frees every object one by one (a 10,000-object scene's IR and
+    caches, numpy, OpenImageIO: 30-50 ms, 5 % of a 640x480 render). What teardown is for is done
+    first: the output streams flushed and the atexit handlers run (temporary folders, pools,
+    logging). Where another non-daemon thread still runs, or a stream cannot be flushed, the exit
+    is the ordinary one."""
+    code = main()
+    streams = (sys.stdout, sys.stderr)
+    others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
+    try:
+        for stream in streams:
+            if stream is not None:
+                stream.flush()
+    except (OSError, ValueError):
+        sys.exit(code)
+    if others:
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    try:
+        for stream in streams:
+            if stream is not None:
+                stream.flush()
+    except (OSError, ValueError):
+        sys.exit(code)
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

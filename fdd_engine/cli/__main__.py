@@ -1,5 +1,3 @@
-import sys
+from fdd_engine.cli import run
 
-from fdd_engine.cli import main
-
-sys.exit(main())
+run()

@@ -11,8 +11,11 @@ from pathlib import Path
 SCENE = "sphere ball radius 1\ncamera cam distance 2 { track { at 0: p (-5, 0, 1) l ball target } }\n"
 
 
-def _run(code: str, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120)
+def _check(prelude: str, scene: Path) -> subprocess.CompletedProcess[str]:
+    """`fddc check scene` through fdd_engine.cli.run, in a child that first runs `prelude`."""
+    code = prelude + "from fdd_engine.cli import run\nsys.argv = ['fddc', 'check', sys.argv[1]]\nrun()\n"
+    argv = [sys.executable, "-c", code, str(scene)]
+    return subprocess.run(argv, capture_output=True, text=True, timeout=120)
 
 
 def test_atexit_handlers_run_and_the_exit_code_stands(tmp_path: Path) -> None:
@@ -20,14 +23,10 @@ def test_atexit_handlers_run_and_the_exit_code_stands(tmp_path: Path) -> None:
     good.write_text(SCENE)
     bad = tmp_path / "bad.fdd"
     bad.write_text("sphere ball radius\n")
-    code = ("import atexit, sys\n"
-            "atexit.register(lambda: print('handler ran', flush=True))\n"
-            "from fdd_engine.cli import run\n"
-            "sys.argv = ['fddc', 'check', sys.argv[1]]\n"
-            "run()\n")
-    ok = _run(code, str(good))
+    prelude = "import atexit, sys\natexit.register(lambda: print('handler ran', flush=True))\n"
+    ok = _check(prelude, good)
     assert ok.returncode == 0 and "handler ran" in ok.stdout, ok
-    failed = _run(code, str(bad))
+    failed = _check(prelude, bad)
     assert failed.returncode == 1 and "handler ran" in failed.stdout
     assert "bad.fdd:1" in failed.stdout + failed.stderr
 
@@ -35,15 +34,12 @@ def test_atexit_handlers_run_and_the_exit_code_stands(tmp_path: Path) -> None:
 def test_a_thread_still_running_is_waited_for(tmp_path: Path) -> None:
     scene = tmp_path / "s.fdd"
     scene.write_text(SCENE)
-    code = ("import sys, threading, time\n"
-            "def late():\n"
-            "    time.sleep(0.3)\n"
-            "    print('late line', flush=True)\n"
-            "threading.Thread(target=late).start()\n"
-            "from fdd_engine.cli import run\n"
-            "sys.argv = ['fddc', 'check', sys.argv[1]]\n"
-            "run()\n")
-    r = _run(code, str(scene))
+    prelude = ("import sys, threading, time\n"
+               "def late():\n"
+               "    time.sleep(0.3)\n"
+               "    print('late line', flush=True)\n"
+               "threading.Thread(target=late).start()\n")
+    r = _check(prelude, scene)
     assert r.returncode == 0 and "late line" in r.stdout, r
 
 

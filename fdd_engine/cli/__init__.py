@@ -104,24 +104,24 @@ def run() -> NoReturn:
     logging). Where another non-daemon thread still runs, or a stream cannot be flushed, the exit
     is the ordinary one."""
     code = main()
-    streams = (sys.stdout, sys.stderr)
     others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
-    try:
-        for stream in streams:
-            if stream is not None:
-                stream.flush()
-    except (OSError, ValueError):
-        sys.exit(code)
-    if others:
+    if others or not _flushed():
         sys.exit(code)
     atexit._run_exitfuncs()
+    if not _flushed():  # what the handlers printed
+        sys.exit(code)
+    os._exit(code)
+
+
+def _flushed() -> bool:
+    """stdout and stderr flushed (False: one of them could not be)."""
     try:
-        for stream in streams:
+        for stream in (sys.stdout, sys.stderr):
             if stream is not None:
                 stream.flush()
     except (OSError, ValueError):
-        sys.exit(code)
-    os._exit(code)
+        return False
+    return True
 
 
 if __name__ == "__main__":

@@ -210,59 +210,133 @@ static inline double closest_listed(Scene *sc, const int64_t *cand, int64_t ncan
     return best;
 }
 
-/* The one walk of the hierarchy: a subtree whose sphere the ray misses holds no hit. shadow = 0: the
- * closest hit from the eye, t < tmax, ties to the lower primitive index as in a loop over every
- * primitive (o the eye: the spheres seen from it are Scene.eye_node); shadow = 1: the first blocker met, t < tmax, primitives `skip` and `first` left out (the
- * caller tried or ruled them out). t, *prim (-1: none), *aux. */
-static inline double walk(Scene *sc, int64_t *stack, double ox, double oy, double oz, double dx, double dy,
-                          double dz, double tmax, int shadow, int64_t skip, int64_t first, int64_t *prim,
-                          int64_t *aux) {
-    double best = tmax, dd = dx * dx + dy * dy + dz * dz;
-    *prim = -1;
-    *aux = 0;
+/* The sphere (c, r) comes within r + R of the segment from q to s: (q − c) + λ(s − q), λ in [0, 1],
+ * nearest to c (qs = s − q, qs2 = |qs|² > 0). */
+static inline int near_segment(const double *c, double r, double qx, double qy, double qz, double sx, double sy,
+                               double sz, double qs2, double R) {
+    double wx = c[0] - qx, wy = c[1] - qy, wz = c[2] - qz;
+    double lam = pmin(pmax((wx * sx + wy * sy + wz * sz) / qs2, 0.0), 1.0);
+    double ex = wx - lam * sx, ey = wy - lam * sy, ez = wz - lam * sz, reach = r + R;
+    return ex * ex + ey * ey + ez * ez <= reach * reach;
+}
+
+/* What a walk of the hierarchy looks for: the closest hit of a ray from the eye, any blocker of a
+ * shadow ray, the primitives whose culling sphere meets a pixel's cone from the eye, or those within
+ * a capsule around a segment. Each has its node test (a subtree whose sphere fails it holds nothing
+ * the query wants) and its leaf step (node_meets, leaf_step: the one switch on the kind). */
+enum { Q_CLOSEST, Q_ANY, Q_CONE, Q_CAPSULE };
+
+typedef struct {
+    int kind;
+    double ox, oy, oz, dx, dy, dz, dd, tmax; /* Q_CLOSEST (o the eye), Q_ANY: the ray, t < tmax */
+    int64_t skip, first;                     /* Q_ANY: primitives the caller tried or ruled out */
+    double ax, ay, az;                       /* Q_CONE: the cone's axis (half-angle: the render's) */
+    double qx, qy, qz, sx, sy, sz, qs2, R;   /* Q_CAPSULE: from q along s (|s|² = qs2), radius R */
+    double best;                             /* Q_CLOSEST, Q_ANY: the hit found ... */
+    int64_t prim, aux;                       /* ... on this primitive (-1: none) */
+    int64_t *cand, n;                        /* Q_CONE (ascending), Q_CAPSULE (any order): the list */
+} Query;
+
+static inline __attribute__((always_inline)) int node_meets(Scene *sc, int64_t m, const Query *q) {
+    const double *nf = sc->node_f + m * 4;
+    const double *e = sc->eye_node + m * EYE_COLS;
+    switch (q->kind) {
+    case Q_CLOSEST: return sphere_meets_ray_rel(e[0], e[1], e[2], e[3], nf[3], q->dx, q->dy, q->dz, q->dd);
+    case Q_ANY: return sphere_meets_ray(nf[0], nf[1], nf[2], nf[3], q->ox, q->oy, q->oz, q->dx, q->dy, q->dz, q->dd);
+    case Q_CONE: return eye_meets_cone(e, nf[3], q->ax, q->ay, q->az);
+    case Q_CAPSULE: return near_segment(nf, sqrt(nf[3]), q->qx, q->qy, q->qz, q->sx, q->sy, q->sz, q->qs2, q->R);
+    }
+    report(sc, ERR_KIND); /* a query of no kind above: reported, and the walk finds nothing */
+    return 0;
+}
+
+/* Primitive k of a leaf the walk reached: 1 when the query has its answer (stop). */
+static inline __attribute__((always_inline)) int leaf_step(Scene *sc, int64_t k, Query *q) {
+    int64_t a;
+    switch (q->kind) {
+    case Q_CLOSEST: {
+        double t = hit_prim(sc, k, q->ox, q->oy, q->oz, q->dx, q->dy, q->dz, q->dd, TMIN, q->tmax, 0, 1, 0, &a);
+        if (t < q->best || (t == q->best && q->prim >= 0 && k < q->prim)) {
+            q->best = t;
+            q->prim = k;
+            q->aux = a;
+        }
+        return 0;
+    }
+    case Q_ANY: {
+        if (k == q->skip || k == q->first) return 0;
+        double t = hit_prim(sc, k, q->ox, q->oy, q->oz, q->dx, q->dy, q->dz, q->dd, TMIN, q->tmax, 1, 0, 0, &a);
+        if (t < q->tmax) {
+            q->best = t;
+            q->prim = k;
+            q->aux = a;
+            return 1;
+        }
+        return 0;
+    }
+    case Q_CONE: {
+        const double *pf = sc->pf + k * PF_COLS;
+        if (eye_meets_cone(sc->eye_prim + k * EYE_COLS, pf[PF_CR2], q->ax, q->ay, q->az)) {
+            int64_t i = q->n++; /* insertion into the ascending list */
+            while (i > 0 && q->cand[i - 1] > k) {
+                q->cand[i] = q->cand[i - 1];
+                i--;
+            }
+            q->cand[i] = k;
+        }
+        return 0;
+    }
+    case Q_CAPSULE: {
+        const double *pf = sc->pf + k * PF_COLS;
+        if (near_segment(pf + PF_CX, sqrt(pf[PF_CR2]), q->qx, q->qy, q->qz, q->sx, q->sy, q->sz, q->qs2, q->R))
+            q->cand[q->n++] = k;
+        return 0;
+    }
+    }
+    report(sc, ERR_KIND);
+    return 1;
+}
+
+/* The one walk of the hierarchy, depth first, left before right, for any query. Inlined into each
+ * query's function (always_inline, walk too), so that the kind is a constant there and each switch
+ * folds away: a walk through a kind decided at run time cost 15 % of a 4K render, 12 % at spp 1. */
+static inline __attribute__((always_inline)) void traverse(Scene *sc, int64_t *stack, Query *q) {
     int top = 0;
     stack[0] = 0;
     while (top >= 0) {
         int64_t m = stack[top--];
-        const double *nf = sc->node_f + m * 4;
         const int64_t *ni = sc->node_i + m * 4;
-        if (shadow ? !sphere_meets_ray(nf[0], nf[1], nf[2], nf[3], ox, oy, oz, dx, dy, dz, dd)
-                   : !sphere_meets_ray_rel(sc->eye_node[m * EYE_COLS], sc->eye_node[m * EYE_COLS + 1],
-                                           sc->eye_node[m * EYE_COLS + 2], sc->eye_node[m * EYE_COLS + 3], nf[3],
-                                           dx, dy, dz, dd))
-            continue;
+        if (!node_meets(sc, m, q)) continue;
         int64_t count = ni[1];
         if (count > 0 || ni[2] < 0) {
-            for (int64_t j = ni[0]; j < ni[0] + count; j++) {
-                int64_t k = sc->order[j], a;
-                if (shadow) {
-                    if (k == skip || k == first) continue;
-                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 1, 0, 0, &a);
-                    if (t < tmax) {
-                        *prim = k;
-                        *aux = a;
-                        return t;
-                    }
-                } else {
-                    double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 0, 1, 0, &a);
-                    if (t < best || (t == best && *prim >= 0 && k < *prim)) {
-                        best = t;
-                        *prim = k;
-                        *aux = a;
-                    }
-                }
-            }
+            for (int64_t j = ni[0]; j < ni[0] + count; j++)
+                if (leaf_step(sc, sc->order[j], q)) return;
             continue;
         }
         if (top + 2 >= STACK) {
             report(sc, ERR_STACK);
-            break;
+            return;
         }
         stack[top + 1] = ni[3];
         stack[top + 2] = ni[2];
         top += 2;
     }
-    return best;
+}
+
+/* shadow = 0: the closest hit from the eye o, t < tmax, ties to the lower primitive index as in a
+ * loop over every primitive (the spheres seen from o are Scene.eye_node); shadow = 1: the first
+ * blocker met, t < tmax, primitives `skip` and `first` left out. t, *prim (-1: none), *aux. */
+static inline __attribute__((always_inline)) double walk(Scene *sc, int64_t *stack, double ox, double oy,
+                                                          double oz, double dx, double dy, double dz, double tmax,
+                                                          int shadow, int64_t skip, int64_t first, int64_t *prim,
+                                                          int64_t *aux) {
+    Query q = {.kind = shadow ? Q_ANY : Q_CLOSEST, .ox = ox, .oy = oy, .oz = oz, .dx = dx, .dy = dy, .dz = dz,
+               .dd = dx * dx + dy * dy + dz * dz, .tmax = tmax, .skip = skip, .first = first, .best = tmax,
+               .prim = -1, .aux = 0};
+    traverse(sc, stack, &q);
+    *prim = q.prim;
+    *aux = q.aux;
+    return q.prim >= 0 ? q.best : tmax;
 }
 
 /* The primitives that can block a shadow ray of one pixel (shadow_lists): for light li, the n[li]
@@ -315,50 +389,9 @@ static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, const Block
  * every primitive gives: the only ones a sample ray of the pixel can hit); how many. The cone is
  * the eye's, its half-angle the render's (spheres and thresholds: Scene.eye_node, eye_prim). */
 static inline int64_t cone_candidates(Scene *sc, int64_t *cand, int64_t *stack, double ax, double ay, double az) {
-    int64_t n = 0;
-    int top = 0;
-    stack[0] = 0;
-    while (top >= 0) {
-        int64_t m = stack[top--];
-        const double *nf = sc->node_f + m * 4;
-        const int64_t *ni = sc->node_i + m * 4;
-        if (!eye_meets_cone(sc->eye_node + m * EYE_COLS, nf[3], ax, ay, az)) continue;
-        int64_t count = ni[1];
-        if (count > 0 || ni[2] < 0) {
-            for (int64_t j = ni[0]; j < ni[0] + count; j++) {
-                int64_t k = sc->order[j];
-                const double *pf = sc->pf + k * PF_COLS;
-                if (eye_meets_cone(sc->eye_prim + k * EYE_COLS, pf[PF_CR2], ax, ay, az)) {
-                    int64_t i = n; /* insertion into the ascending list */
-                    while (i > 0 && cand[i - 1] > k) {
-                        cand[i] = cand[i - 1];
-                        i--;
-                    }
-                    cand[i] = k;
-                    n++;
-                }
-            }
-            continue;
-        }
-        if (top + 2 >= STACK) {
-            report(sc, ERR_STACK);
-            break;
-        }
-        stack[top + 1] = ni[3];
-        stack[top + 2] = ni[2];
-        top += 2;
-    }
-    return n;
-}
-
-/* The sphere (c, r) comes within r + R of the segment from q to s: (q − c) + λ(s − q), λ in [0, 1],
- * nearest to c (qs = s − q, qs2 = |qs|² > 0). */
-static inline int near_segment(const double *c, double r, double qx, double qy, double qz, double sx, double sy,
-                               double sz, double qs2, double R) {
-    double wx = c[0] - qx, wy = c[1] - qy, wz = c[2] - qz;
-    double lam = pmin(pmax((wx * sx + wy * sy + wz * sz) / qs2, 0.0), 1.0);
-    double ex = wx - lam * sx, ey = wy - lam * sy, ez = wz - lam * sz, reach = r + R;
-    return ex * ex + ey * ey + ez * ez <= reach * reach;
+    Query q = {.kind = Q_CONE, .ax = ax, .ay = ay, .az = az, .cand = cand, .n = 0};
+    traverse(sc, stack, &q);
+    return q.n;
 }
 
 /* The primitives whose culling sphere comes within R of the segment from q to c, into cand; how
@@ -366,37 +399,15 @@ static inline int near_segment(const double *c, double r, double qx, double qy, 
  * of the sphere (c, R) lies in that capsule: its point at fraction λ is within λR of the axis. */
 static inline int64_t capsule_from(Scene *sc, int64_t *cand, int64_t *stack, double qx, double qy, double qz,
                                    double cx, double cy, double cz, double R) {
-    double sx = cx - qx, sy = cy - qy, sz = cz - qz, qs2 = sx * sx + sy * sy + sz * sz;
-    if (!(qs2 > 0.0)) { /* the light at the centre: a capsule of length 0, a sphere of radius R */
-        sx = sy = sz = 0.0;
-        qs2 = 1.0;
+    Query q = {.kind = Q_CAPSULE, .qx = qx, .qy = qy, .qz = qz, .sx = cx - qx, .sy = cy - qy, .sz = cz - qz,
+               .R = R, .cand = cand, .n = 0};
+    q.qs2 = q.sx * q.sx + q.sy * q.sy + q.sz * q.sz;
+    if (!(q.qs2 > 0.0)) { /* the light at the centre: a capsule of length 0, a sphere of radius R */
+        q.sx = q.sy = q.sz = 0.0;
+        q.qs2 = 1.0;
     }
-    int64_t n = 0;
-    int top = 0;
-    stack[0] = 0;
-    while (top >= 0) {
-        int64_t m = stack[top--];
-        const double *nf = sc->node_f + m * 4;
-        const int64_t *ni = sc->node_i + m * 4;
-        if (!near_segment(nf, sqrt(nf[3]), qx, qy, qz, sx, sy, sz, qs2, R)) continue;
-        int64_t count = ni[1];
-        if (count > 0 || ni[2] < 0) {
-            for (int64_t j = ni[0]; j < ni[0] + count; j++) {
-                int64_t k = sc->order[j];
-                const double *pf = sc->pf + k * PF_COLS;
-                if (near_segment(pf + PF_CX, sqrt(pf[PF_CR2]), qx, qy, qz, sx, sy, sz, qs2, R)) cand[n++] = k;
-            }
-            continue;
-        }
-        if (top + 2 >= STACK) {
-            report(sc, ERR_STACK);
-            break;
-        }
-        stack[top + 1] = ni[3];
-        stack[top + 2] = ni[2];
-        top += 2;
-    }
-    return n;
+    traverse(sc, stack, &q);
+    return q.n;
 }
 
 /* A pixel's shadow candidates (Blockers): every shadow ray of the pixel starts within a sphere S
@@ -744,8 +755,8 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
         for (int64_t k = 0; k < spp; k++) {
             double c[3];
             if (s->hit_k[k] >= 0) {
-                shade(sc, s->stack, s->last, lists ? &bl : NULL, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez, rx[k], ry[k],
-                      rz[k], reference, c);
+                shade(sc, s->stack, s->last, lists ? &bl : NULL, s->hit_t[k], s->hit_k[k], s->hit_aux[k], ex, ey, ez,
+                      rx[k], ry[k], rz[k], reference, c);
             } else {
                 c[0] = bg[0];
                 c[1] = bg[1];

@@ -189,25 +189,32 @@ static inline void surface(Scene *sc, int64_t k, int64_t aux, double px, double 
 
 /* --------------------------------------------------------------------------- hierarchy queries */
 
-/* Closest hit of one ray from the eye over the candidates cand[:ncand] (ascending, so the first
- * primitive wins a tie; cand NULL: every primitive): t, *prim (-1: none), *aux. */
-static inline double closest_listed(Scene *sc, const int64_t *cand, int64_t ncand, double ox, double oy,
-                                    double oz, double dx, double dy, double dz, int reference, int64_t *prim,
-                                    int64_t *aux) {
-    double best = INFINITY;
-    *prim = -1;
-    *aux = 0;
-    double dd = dx * dx + dy * dy + dz * dz;
+/* The closest hits of a pixel's sample rays from the eye over the candidates cand[:ncand]
+ * (ascending; cand NULL: every primitive), taken candidate by candidate so that a candidate's data
+ * and kind stay the same through the inner loop; a strictly closer hit replaces, so the first
+ * primitive wins a tie: best (inf: none), prim (-1: none), aux per sample. */
+static inline void closest_of_pixel(Scene *sc, const int64_t *cand, int64_t ncand, int64_t spp, double ox, double oy,
+                                    double oz, const double *restrict rx, const double *restrict ry,
+                                    const double *restrict rz, int reference, double *restrict best,
+                                    int64_t *restrict prim, int64_t *restrict aux) {
+    for (int64_t s = 0; s < spp; s++) {
+        best[s] = INFINITY;
+        prim[s] = -1;
+        aux[s] = 0;
+    }
     for (int64_t j = 0; j < ncand; j++) {
-        int64_t k = cand ? cand[j] : j, a;
-        double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, INFINITY, 0, 1, reference, &a);
-        if (t < best) {
-            best = t;
-            *prim = k;
-            *aux = a;
+        int64_t k = cand ? cand[j] : j;
+        for (int64_t s = 0; s < spp; s++) {
+            int64_t a;
+            double dx = rx[s], dy = ry[s], dz = rz[s], dd = dx * dx + dy * dy + dz * dz;
+            double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, INFINITY, 0, 1, reference, &a);
+            if (t < best[s]) {
+                best[s] = t;
+                prim[s] = k;
+                aux[s] = a;
+            }
         }
     }
-    return best;
 }
 
 /* The sphere (c, r) comes within r + R of the segment from q to s: (q − c) + λ(s − q), λ in [0, 1],
@@ -738,14 +745,13 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
             jitters(col, row, spp, job->salt_y, s->u_y);
         }
         directions(&view, col, row, spp, s->st_x, s->st_y, s->u_x, s->u_y, rx, ry, rz);
-        for (int64_t k = 0; k < spp; k++) {
-            if (listed || reference)
-                s->hit_t[k] = closest_listed(sc, listed ? s->cand : NULL, ncand, ex, ey, ez, rx[k], ry[k], rz[k],
-                                             reference, &s->hit_k[k], &s->hit_aux[k]);
-            else
+        if (listed || reference)
+            closest_of_pixel(sc, listed ? s->cand : NULL, ncand, spp, ex, ey, ez, rx, ry, rz, reference, s->hit_t,
+                             s->hit_k, s->hit_aux);
+        else
+            for (int64_t k = 0; k < spp; k++)
                 s->hit_t[k] = walk(sc, s->stack, ex, ey, ez, rx[k], ry[k], rz[k], INFINITY, 0, -1, -1,
                                    &s->hit_k[k], &s->hit_aux[k]);
-        }
         /* several samples share the pixel's shadow candidates too */
         Blockers bl = {s->blockers, s->n_blockers, sc->n_prim};
         int lists = listed && sc->shadows && sc->n_light > 0;

@@ -75,3 +75,20 @@ def test_shadow_candidates_of_a_pixel_give_the_reference_image_with_lights_among
     assert np.mean(d > 1e-4) < 0.002, f"{np.mean(d > 1e-4):.3%} of pixels differ"
     unshadowed = render_phong(f, 96, 72, PhongOptions(spp=4, shadows=False))
     assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.05
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e50, 1e76])
+def test_shadow_candidates_hold_at_any_scale_that_casts_shadows(scale: float) -> None:
+    """Hits, offsets and capsules at huge coordinates: the fast variant's shadows stay the reference's.
+    (Above ~1e77 the shadow rays' own tests overflow in both variants: docs/render.md, "Bad input".)"""
+    objs = [hm.state("floor", ir.Plane(10 * scale, 10 * scale)),
+            hm.state("ball", ir.Sphere(scale), position=(0, 0, scale)),
+            hm.state("l1", ir.Light((1, 1, 1), 0.8), position=(-3 * scale, -4 * scale, 6 * scale))]
+    f = hm.frame(objs, hm.camera_state((-7 * scale, -5 * scale, 5 * scale), (0, 0, 0), distance=1.5))
+    with np.errstate(all="ignore"):
+        fast = render_phong(f, 96, 72, PhongOptions(spp=4))
+        ref = render_phong(f, 96, 72, PhongOptions(spp=4, variant="reference"))
+        unshadowed = render_phong(f, 96, 72, PhongOptions(spp=4, shadows=False))
+    assert np.isfinite(fast).all()
+    assert np.mean(np.abs(fast - ref).max(axis=2) > 1e-4) < 0.002
+    assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.003  # the ball's shadow is there

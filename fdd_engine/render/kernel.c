@@ -218,13 +218,14 @@ static inline void closest_of_pixel(Scene *sc, const int64_t *cand, int64_t ncan
 }
 
 /* The sphere (c, r) comes within r + R of the segment from q to s: (q − c) + λ(s − q), λ in [0, 1],
- * nearest to c (qs = s − q, qs2 = |qs|² > 0). */
+ * nearest to c (qs = s − q, qs2 = |qs|² > 0). A NaN (coordinates whose squares overflow) counts as
+ * near: a primitive is only ever left out of a list when it certainly cannot block. */
 static inline int near_segment(const double *c, double r, double qx, double qy, double qz, double sx, double sy,
                                double sz, double qs2, double R) {
     double wx = c[0] - qx, wy = c[1] - qy, wz = c[2] - qz;
     double lam = pmin(pmax((wx * sx + wy * sy + wz * sz) / qs2, 0.0), 1.0);
     double ex = wx - lam * sx, ey = wy - lam * sy, ez = wz - lam * sz, reach = r + R;
-    return ex * ex + ey * ey + ez * ez <= reach * reach;
+    return !(ex * ex + ey * ey + ez * ez > reach * reach);
 }
 
 /* What a walk of the hierarchy looks for: the closest hit of a ray from the eye, any blocker of a

@@ -4,6 +4,9 @@ contents, and the fast variant's answers through it exactly the reference loops'
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -77,10 +80,10 @@ def test_shadow_candidates_of_a_pixel_give_the_reference_image_with_lights_among
     assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.05
 
 
-@pytest.mark.parametrize("scale", [1.0, 1e50, 1e76])
-def test_shadow_candidates_hold_at_any_scale_that_casts_shadows(scale: float) -> None:
-    """Hits, offsets and capsules at huge coordinates: the fast variant's shadows stay the reference's.
-    (Above ~1e77 the shadow rays' own tests overflow in both variants: docs/render.md, "Bad input".)"""
+@pytest.mark.parametrize("scale", [1.0, 1e50, 1e74])
+def test_shadow_candidates_hold_at_any_scale_the_renderer_takes(scale: float) -> None:
+    """Hits, offsets and capsules at huge coordinates: the fast variant's shadows stay the reference's,
+    up to the largest scene packed.MAX_REACH lets through (docs/render.md, "Limits of scale")."""
     objs = [hm.state("floor", ir.Plane(10 * scale, 10 * scale)),
             hm.state("ball", ir.Sphere(scale), position=(0, 0, scale)),
             hm.state("l1", ir.Light((1, 1, 1), 0.8), position=(-3 * scale, -4 * scale, 6 * scale))]
@@ -92,3 +95,20 @@ def test_shadow_candidates_hold_at_any_scale_that_casts_shadows(scale: float) ->
     assert np.isfinite(fast).all()
     assert np.mean(np.abs(fast - ref).max(axis=2) > 1e-4) < 0.002
     assert np.mean(np.abs(unshadowed - fast).max(axis=2) > 0.05) > 0.003  # the ball's shadow is there
+
+
+def test_a_scene_beyond_the_reach_of_the_shadow_tests_is_refused_by_name(tmp_path: Path) -> None:
+    """Beyond ~1e77 the shadow tests overflow and shadows would vanish without a word: fddc render
+    refuses such a scene (exit 1), naming the object or the light, and writes nothing."""
+    cam = "camera c distance 1 { track { at 0: p (-5, 0, 1) } }\n"
+    cases = (("light lamp at (0, 0, 1e80)\nsphere s radius 1\n", "a light lies 1e+80"),
+             ("light lamp at (0, 0, 10)\nsphere s radius 1 at (1e80, 0, 0)\n", "object 's' reaches 1e+80"))
+    for text, says in cases:
+        scene = tmp_path / "far.fdd"
+        scene.write_text(text + cam)
+        out = tmp_path / "far.png"
+        fddc = Path(sys.executable).with_name("fddc")
+        r = subprocess.run([str(fddc), "render", str(scene), "-o", str(out), "--size", "32x24"],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 1 and says in r.stderr and "Traceback" not in r.stderr, r.stderr
+        assert not out.exists()

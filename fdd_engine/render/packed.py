@@ -175,6 +175,30 @@ def _camera_row(view: View) -> Array:
                      view.width / 2.0, view.height / 2.0], dtype=np.float64)
 
 
+#: The farthest from the origin that an object's culling sphere, a light or the eye may lie: the
+#: kernel's shadow tests multiply two squared lengths (|c - o|² · |d|²), which overflow a double
+#: beyond ~1e77, and the shadows would silently vanish (docs/render.md, "Limits of scale").
+MAX_REACH = 1e75
+
+
+def _check_reach(frame: FrameState, prims: list[Primitive], prim_f: NDArray[np.float64],
+                 light_rows: NDArray[np.float64], cam: NDArray[np.float64]) -> None:
+    """RenderError naming what lies beyond MAX_REACH."""
+    limit = f"the renderer takes positions and sizes up to {MAX_REACH:.0e}"
+    reach = np.max(np.abs(prim_f[:, PF_CX:PF_CX + 3]), axis=1) + np.sqrt(prim_f[:, PF_CR2])
+    far = np.flatnonzero(reach > MAX_REACH)
+    if far.size:
+        k = int(far[0])
+        name = prims[k].state.obj.name
+        raise RenderError(f"object '{name}' reaches {reach[k]:.3g} from the origin: {limit}")
+    light = float(np.max(np.abs(light_rows[:, :3]), initial=0.0))
+    if light > MAX_REACH:
+        raise RenderError(f"a light lies {light:.3g} from the origin: {limit}")
+    eye = float(np.max(np.abs(cam[:3])))
+    if eye > MAX_REACH:
+        raise RenderError(f"camera '{frame.camera.obj.name}' lies {eye:.3g} from the origin: {limit}")
+
+
 def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: PictureCache, falloff: str,
             background: tuple[float, float, float]) -> PackedScene:
     """Pack a frame for the kernels; RenderError for what they cannot draw. Python visits each
@@ -260,6 +284,7 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
         raise RenderError(f"object '{name}': its transform or size is not finite")
     if not np.all(np.isfinite(light_rows)):
         raise RenderError("a light's position, colour or intensity is not finite")
+    _check_reach(frame, prims, prim_f, light_rows, cam)
     node_f, node_i, order = bvh.build(prim_f[:, PF_CX:PF_CX + 3], prim_f[:, PF_CR2])
     return PackedScene(
         prim_i=np.ascontiguousarray(prim_i), prim_f=np.ascontiguousarray(prim_f), node_f=node_f,

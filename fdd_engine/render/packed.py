@@ -176,8 +176,9 @@ def _camera_row(view: View) -> Array:
 
 
 #: The farthest from the origin that an object's culling sphere, a light or the eye may lie: the
-#: kernel's shadow tests multiply two squared lengths (|c - o|² · |d|²), which overflow a double
-#: beyond ~1e77, and the shadows would silently vanish (docs/render.md, "Limits of scale").
+#: kernel's shadow tests multiply two squared lengths (|c - o|² · |d|², the shapes' quadratics with
+#: a direction as long as the way to the light), which overflow a double beyond ~1e77, and the
+#: shadows would silently vanish (docs/render.md, "Limits of scale").
 MAX_REACH = 1e75
 
 

@@ -82,7 +82,7 @@ def _chunks(jobs: list[tuple[int, float]], workers: int) -> list[list[tuple[int,
     """Consecutive jobs in tasks that shrink towards the end (guided self-scheduling): a task takes
     at most 1/(DASK_TASKS_PER_WORKER · workers) of the jobs still left, and at most DASK_CHUNK, so
     that the workers that finish first have single frames left to share while the last long task
-    ends, rather than one waiting for another's four-frame task."""
+    ends, rather than one waiting out another's task of DASK_CHUNK frames."""
     out: list[list[tuple[int, float]]] = []
     k, share = 0, max(1, workers) * DASK_TASKS_PER_WORKER
     while k < len(jobs):

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import functools
 import os
 from collections.abc import Iterator
 
@@ -33,7 +34,9 @@ TASK_MMAP_THRESHOLD = 64 * 1024 * 1024
 TASK_TRIM_THRESHOLD = 256 * 1024 * 1024
 
 
+@functools.cache
 def _glibc() -> ctypes.CDLL | None:
+    """The C library where it is glibc (looked up once a process, not once a task)."""
     try:
         os.confstr("CS_GNU_LIBC_VERSION")
     except (ValueError, OSError):  # not glibc

@@ -206,6 +206,7 @@ static inline void closest_of_pixel(Scene *sc, const int64_t *cand, int64_t ncan
         int64_t k = cand ? cand[j] : j;
         for (int64_t s = 0; s < spp; s++) {
             int64_t a;
+            /* |d|² again for each candidate: cheaper than storing it once a ray and loading it back */
             double dx = rx[s], dy = ry[s], dz = rz[s], dd = dx * dx + dy * dy + dz * dz;
             double t = hit_prim(sc, k, ox, oy, oz, dx, dy, dz, dd, TMIN, INFINITY, 0, 1, reference, &a);
             if (t < best[s]) {
@@ -348,10 +349,9 @@ static inline __attribute__((always_inline)) double walk(Scene *sc, int64_t *sta
 }
 
 /* The primitives that can block a shadow ray of one pixel (shadow_lists): for light li, the n[li]
- * primitives at list + li * stride, or n[li] < 0: no list (every primitive may). */
+ * primitives at list + li · n_prim, or n[li] < 0: no list (every primitive may). */
 typedef struct {
     const int64_t *list, *n;
-    int64_t stride;
 } Blockers;
 
 /* A shadow ray to light li: something strictly between TMIN and tmax. The answer does not depend on
@@ -374,7 +374,7 @@ static inline int occluded(Scene *sc, int64_t *stack, int64_t *last, const Block
         hit_prim(sc, first, ox, oy, oz, dx, dy, dz, dd, TMIN, tmax, 1, 0, 0, &a) < tmax)
         return 1;
     if (bl && bl->n[li] >= 0) {
-        const int64_t *list = bl->list + li * bl->stride;
+        const int64_t *list = bl->list + li * sc->n_prim;
         for (int64_t j = 0; j < bl->n[li]; j++) {
             k = list[j];
             if (k == skip || k == first) continue;
@@ -754,7 +754,7 @@ static void render_row(const Job *job, Scratch *s, int64_t row) {
                 s->hit_t[k] = walk(sc, s->stack, ex, ey, ez, rx[k], ry[k], rz[k], INFINITY, 0, -1, -1,
                                    &s->hit_k[k], &s->hit_aux[k]);
         /* several samples share the pixel's shadow candidates too */
-        Blockers bl = {s->blockers, s->n_blockers, sc->n_prim};
+        Blockers bl = {s->blockers, s->n_blockers};
         int lists = listed && sc->shadows && sc->n_light > 0;
         if (lists)
             shadow_lists(sc, s->stack, spp, s->hit_k, s->hit_t, rx, ry, rz, ex, ey, ez, s->blockers, s->n_blockers);

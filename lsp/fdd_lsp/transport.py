@@ -48,9 +48,7 @@ class PipeReader:
 
     async def readexactly(self, n: int) -> bytes:
         stream = await self._open()
-        if isinstance(stream, StdinAsyncReader):
-            return await stream.readexactly(n)
         try:
             return await stream.readexactly(n)
-        except asyncio.IncompleteReadError as e:  # the input ended inside a body
+        except asyncio.IncompleteReadError as e:  # a pipe ended inside a body: short, as pygls reads it
             return e.partial

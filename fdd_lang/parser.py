@@ -232,11 +232,10 @@ def _j(a: Any, b: Any) -> RSpan:
     return (l0, c0, sb[2], sb[3])
 
 
-_tuple = tuple.__new__  # a syntax node (a NamedTuple) without its Python-level __new__, in hot callbacks
-
 
 def _num(t: Token) -> S.Num:
-    return _tuple(S.Num, (float(t), (t.line, t.column, t.end_line, t.end_column)))
+    """The `num` node of a number token (classic callbacks, which take numbers bare)."""
+    return _Build.num([t])
 
 
 class _Parent(NamedTuple):
@@ -281,27 +280,6 @@ def _curve_decl(kind: str, c: list) -> S.CurveDecl:
     return S.CurveDecl(kind, str(name), _sp(name), str(shape), _sp(shape), degree, parent, tuple(points),
                        tuple(blocks), times, times_span, _j(kw, c[-1]))
 
-
-
-class _TokenNode:
-    """A callback that makes the node of one token: `node(value(token), its span)` (`num`, `var`).
-
-    Lark's parser calls it; the C loop, which meets these for a third of all tokens, builds the same
-    tuple itself from `node` and `value` (`_rule`), without a call into Python."""
-
-    __slots__ = ("node", "value", "__name__")
-
-    def __init__(self, node: type, value: type) -> None:
-        if value is not float and value is not str:
-            raise ValueError(f"a token node takes float or str of its token, not {value!r}")
-        self.node, self.value = node, value
-
-    def __set_name__(self, owner: type, name: str) -> None:
-        self.__name__ = name  # the rule it builds (what `_spec` looks the callback up by)
-
-    def __call__(self, c: list) -> tuple:
-        t = c[0]
-        return _tuple(self.node, (self.value(t), (t.line, t.column, t.end_line, t.end_column)))
 
 
 class _Build:
@@ -442,37 +420,16 @@ class _Build:
     def param_value(self, c):
         return S.ValueItem(c[0], _sp(c[0]))
 
-    def at_state(self, c):
-        ta = c[1]
-        tb = None
-        k = 2
-        if isinstance(c[k], Token) and c[k].type == "DOTDOT":
-            tb = c[k + 1]
-            k += 2
-        first = c[0]  # the `at` token
-        items = tuple(c[k + 1 :])
-        end = items[-1].span if items else _sp(c[k])  # the last item, else the colon
-        return _tuple(S.State, (ta, tb, items, (first.line, first.column, end[2], end[3])))
-
-    surf_state = param_state = at_state
-
-    def pos_expr(self, c):
-        p, v = c[0], c[1]
-        end = v.span if v.__class__ is not Token else (0, 0, v.end_line, v.end_column)
-        return _tuple(S.PosItem, (v, (p.line, p.column, end[2], end[3])))
+    # `AT ta [.. tb] : items`: State(ta, tb or None, items, span)
+    at_state = surf_state = param_state = _cparse.Builder("state", S.State, "at_state")
+    pos_expr = _cparse.Builder("item", S.PosItem, "pos_expr")  # `p EXPR`
 
     def dis_ref(self, c):
         name = c[-1]
         return S.DisItem(str(name), _sp(name), None, _j(c[0], name))
 
-    def dis_call(self, c):
-        first, last = c[0], c[-1]  # tokens: `d` or the name, and `)`
-        k = 1 if first.type == "D" else 0
-        name = c[k]
-        args = c[k + 2] if len(c) > k + 3 else ()
-        gen_span = (name.line, name.column, name.end_line, name.end_column)
-        span = (first.line, first.column, last.end_line, last.end_column)
-        return _tuple(S.DisItem, (str(name), gen_span, tuple(args), span, False))
+    # `[d] NAME ( [args] )`: DisItem(name, its span, args, span, False)
+    dis_call = _cparse.Builder("dis_call", S.DisItem, "dis_call")
 
     def interp(self, c):
         return S.InterpItem(str(c[0]), _sp(c[0]))
@@ -514,8 +471,8 @@ class _Build:
     def unop(self, c):
         return S.UnOp(str(c[0]), c[1], _j(c[0], c[1]))
 
-    num = _TokenNode(S.Num, float)
-    var = _TokenNode(S.Var, str)
+    num = _cparse.Builder("num", S.Num, "num")  # Num(float(NUMBER), span)
+    var = _cparse.Builder("var", S.Var, "var")  # Var(NAME, span)
 
     def call(self, c):
         args = c[2] if len(c) == 4 else ()
@@ -524,12 +481,8 @@ class _Build:
     def paren(self, c):
         return c[1]
 
-    def vector(self, c):
-        a, b = c[0], c[6]  # the parentheses
-        return _tuple(S.Vector, ((c[1], c[3], c[5]), (a.line, a.column, b.end_line, b.end_column)))
-
-    def args(self, c):
-        return tuple(c[::2])  # `expr (COMMA expr)*`: the values and the commas alternate
+    vector = _cparse.Builder("vector", S.Vector, "vector")  # `( a , b , c )`: Vector((a, b, c), span)
+    args = _cparse.Builder("args", tuple, "args")  # `expr (COMMA expr)*`: the values, a tuple
 
 
 _BUILD = _Build()
@@ -674,7 +627,7 @@ def _tree(name: str, children: list) -> Any:
 
 
 # how the C loop reduces by a rule (`fdd_lang/native/_cparse.c`, enum of the same order)
-_PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER, _TOKEN_FLOAT, _TOKEN_STR = range(8)
+_PASS, _LIST, _BUILD_NODE, _GROW, _SELECT, _FILTER, _NATIVE = range(7)
 
 
 def _rule(spec: tuple | None, size: int, lhs: int, transformer: Any) -> tuple:
@@ -695,10 +648,8 @@ def _rule(spec: tuple | None, size: int, lhs: int, transformer: Any) -> tuple:
         build = partial(_tree, builder[1])
     else:
         raise ValueError(f"unknown callback builder {builder!r}")
-    if isinstance(build, _TokenNode):  # the node of one token, built in C
-        if to_include is not None or expand1 or size != 1:
-            raise ValueError(f"{build.__name__}: a token node's rule must have one symbol, kept")
-        return (size, lhs, _TOKEN_FLOAT if build.value is float else _TOKEN_STR, build.node, False, (), ())
+    if to_include is None and not expand1 and isinstance(build, _cparse.Builder):
+        return (size, lhs, _NATIVE, build, False, (), ())  # built in C from the children on the stack
     if to_include is None:
         return (size, lhs, _LIST if build is None else _BUILD_NODE, build, expand1, (), ())
     to_include = tuple((int(i), bool(x)) for i, x in to_include)

@@ -284,3 +284,45 @@ def test_the_plain_pass_misses_where_the_toy_grammar_rejects():
     table = recode(toy)
     assert _parse_plain(list(toy.lex("let x = ;")), table) is _MISS
     assert _parse_plain(list(toy.lex("group { 1;")), table) is _MISS
+
+
+def _decimal(sign: str, digits: str, point: int) -> str:
+    return sign + (digits[:point] + "." + digits[point:] if 0 < point < len(digits) else digits)
+
+
+_DECIMALS = st.builds(
+    _decimal,
+    st.sampled_from(["", "-", "+"]),
+    st.text("0123456789", min_size=1, max_size=19),
+    st.integers(0, 20),
+)
+
+
+@settings(max_examples=int(os.environ.get("FDD_HYPOTHESIS_EXAMPLES", "60")) * 50, deadline=None)
+@given(_DECIMALS)
+def test_a_number_node_holds_what_float_reads(text):
+    """The C number builder's fast path (m / 10^k for up to 15 digits) and its fallback to float()."""
+    from fdd_lang.parser import _BUILD, Token
+
+    node = _BUILD.num([Token("NUMBER", text, 2, 3, 2, 3 + len(text))])
+    assert repr(node.value) == repr(float(text)) and node.span == (2, 3, 2, 3 + len(text))
+
+
+@pytest.mark.parametrize("text", ["0", "-0", "0.1", "123456789012345", "1234567890123456", "9007199254740993",
+                                  "0.000000000000001", "1e5", "2.5E-3", "1e400", "007.50", "+3"])
+def test_a_number_node_holds_what_float_reads_at_the_edges(text):
+    from fdd_lang.parser import _BUILD, Token
+
+    assert repr(_BUILD.num([Token("NUMBER", text, 0, 0, 0, len(text))]).value) == repr(float(text))
+
+
+def test_a_native_builder_refuses_children_of_the_wrong_shape():
+    from fdd_lang.native import cparse
+    from fdd_lang.parser import _BUILD, Token
+
+    with pytest.raises(TypeError, match="vector takes 7 children, got 1"):
+        _BUILD.vector([Token("LPAR", "(", 0, 0, 0, 1)])
+    with pytest.raises(TypeError, match="a token was expected"):
+        _BUILD.num([("not", "a token")])
+    with pytest.raises(ValueError, match="no node builder of kind nothing"):
+        cparse.Builder("nothing", tuple, "nothing")

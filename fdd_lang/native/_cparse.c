@@ -1,11 +1,12 @@
 /* The front end's per-token loop in C: token conversion and the plain LALR pass (fdd_lang/parser.py).
 
-   Nothing here knows the FDD grammar. `Table` runs the LALR table Lark generates from
-   grammars/fdd.lark (parser.py recodes it once into arrays and hands it over), and a rule's
-   reduction does what Lark's tree builder does (the child filter, single-child expansion, the
-   inlined `_rules` and `x*` helpers as lists) before calling the rule's Python callback, the same
-   callback Lark's own parser calls on the recovery path. `convert` turns the lexer's line tokens
-   into the grammar tokens (parser.Token) both paths read.
+   The grammar is not here. `Table` runs the LALR table Lark generates from grammars/fdd.lark
+   (parser.py recodes it once into arrays and hands it over), and a rule's reduction does what
+   Lark's tree builder does (the child filter, single-child expansion, the inlined `_rules` and `x*`
+   helpers as lists) before calling the rule's callback, the same callback Lark's own parser calls
+   on the recovery path. The callbacks of the few rules that make most nodes are written here
+   (`Builder`); the rest are Python. `convert` turns the lexer's line tokens into the grammar tokens
+   (parser.Token) both paths read.
 
    Built at install (setup.py, `make setup`); parser.py refuses to start with a module older than
    this file. */
@@ -13,6 +14,7 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <structmember.h>
+#include <stdint.h>
 #include <string.h>
 
 /* ------------------------------------------------------------------ configuration (set once) */
@@ -26,7 +28,7 @@ static PyObject *k_word, *k_dotted, *k_number, *k_string, *k_ustring, *k_dotdot,
 static PyObject *header_prefix;
 static PyObject *miss;                    /* parser._MISS */
 static PyObject *t_number, *t_string, *t_header, *t_dotted, *t_dotdot, *t_interp, *t_name;
-static PyObject *s_e102, *s_e104, *s_e104_msg, *s_type;
+static PyObject *s_e102, *s_e104, *s_e104_msg, *s_type, *s_span, *t_d;
 
 static int configured = 0;
 
@@ -77,6 +79,8 @@ static PyObject *configure(PyObject *self, PyObject *args) {
     INTERN(s_e104, "E104");
     INTERN(s_e104_msg, "unterminated string: missing closing '\"'");
     INTERN(s_type, "type");
+    INTERN(s_span, "span");
+    INTERN(t_d, "D");
 #undef INTERN
     configured = 1;
     Py_RETURN_NONE;
@@ -638,14 +642,257 @@ static PyObject *configure_lexer(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* ------------------------------------------------------------------ native node builders
+
+   The callbacks of the rules that make most nodes of a scene (a number, a name, a vector, an AT
+   state and its items), written once, here: `Builder(kind, node)` is what parser._Build holds for
+   such a rule. Lark's parser calls it with the children as a list (the recovery path); the C loop
+   calls its function on the children where they lie on the stack, without a list or a call into
+   Python. A syntax node is a NamedTuple, made as `tuple.__new__(node, fields)` would make it. */
+
+typedef PyObject *(*build_fn)(PyTypeObject *node, PyObject *const *c, Py_ssize_t n);
+
+typedef struct {
+    PyObject_HEAD
+    build_fn fn;
+    PyTypeObject *node;
+    PyObject *name;
+    Py_ssize_t size; /* the children it takes: that many, or at least -size when negative */
+} Builder;
+
+static inline int is_token(PyObject *x) { return Py_IS_TYPE(x, token_type); }
+
+/* a node of the type with the fields given (stolen; NULL among them: an error already set) */
+static PyObject *make_node(PyTypeObject *node, Py_ssize_t n, PyObject **fields) {
+    PyObject *v = NULL;
+    for (Py_ssize_t i = 0; i < n; i++)
+        if (fields[i] == NULL) goto fail;
+    v = node->tp_alloc(node, n);
+    if (v == NULL) goto fail;
+    for (Py_ssize_t i = 0; i < n; i++) PyTuple_SET_ITEM(v, i, fields[i]);
+    return v;
+fail:
+    for (Py_ssize_t i = 0; i < n; i++) Py_XDECREF(fields[i]);
+    return NULL;
+}
+
+/* a token's span (line, column, end_line, end_column), or a node's own `span` */
+static PyObject *span_of(PyObject *x) {
+    if (is_token(x))
+        return PyTuple_Pack(4, SLOT(x, off_line), SLOT(x, off_column), SLOT(x, off_end_line), SLOT(x, off_end_column));
+    return PyObject_GetAttr(x, s_span);
+}
+
+/* parser._j: from where `a` starts to where `b` ends */
+static PyObject *joined(PyObject *a, PyObject *b) {
+    PyObject *sa = NULL, *sb = NULL, *v = NULL;
+    PyObject *l0, *c0, *l1, *c1;
+    if (is_token(a)) {
+        l0 = SLOT(a, off_line), c0 = SLOT(a, off_column);
+    } else {
+        if ((sa = PyObject_GetAttr(a, s_span)) == NULL) return NULL;
+        if (!PyTuple_Check(sa) || PyTuple_GET_SIZE(sa) != 4) goto bad;
+        l0 = PyTuple_GET_ITEM(sa, 0), c0 = PyTuple_GET_ITEM(sa, 1);
+    }
+    if (is_token(b)) {
+        l1 = SLOT(b, off_end_line), c1 = SLOT(b, off_end_column);
+    } else {
+        if ((sb = PyObject_GetAttr(b, s_span)) == NULL) goto done;
+        if (!PyTuple_Check(sb) || PyTuple_GET_SIZE(sb) != 4) goto bad;
+        l1 = PyTuple_GET_ITEM(sb, 2), c1 = PyTuple_GET_ITEM(sb, 3);
+    }
+    v = PyTuple_Pack(4, l0, c0, l1, c1);
+    goto done;
+bad:
+    PyErr_SetString(PyExc_TypeError, "a syntax node's span must be a tuple of four");
+done:
+    Py_XDECREF(sa);
+    Py_XDECREF(sb);
+    return v;
+}
+
+static PyObject *need_token(PyObject *x) {
+    if (is_token(x)) return x;
+    PyErr_SetString(PyExc_TypeError, "a token was expected");
+    return NULL;
+}
+
+/* float(text) for a number token. A plain decimal of at most 15 digits (`12`, `-1.25`: every number of
+   most scenes) is m / 10^k with m and 10^k exact doubles, so the one division rounds correctly and
+   gives what float() gives (Clinger's fast path); anything else is left to float() itself. */
+static PyObject *number_value(PyObject *text) {
+    static const double pow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                   1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    if (PyUnicode_KIND(text) == PyUnicode_1BYTE_KIND) {
+        const unsigned char *p = PyUnicode_1BYTE_DATA(text);
+        Py_ssize_t len = PyUnicode_GET_LENGTH(text), i = 0;
+        int neg = 0, digits = 0, frac = -1;
+        int64_t m = 0;
+        if (i < len && (p[i] == '-' || p[i] == '+')) neg = p[i++] == '-';
+        for (; i < len; i++) {
+            if (p[i] >= '0' && p[i] <= '9') {
+                m = m * 10 + (p[i] - '0');
+                digits++;
+                if (frac >= 0) frac++;
+            } else if (p[i] == '.' && frac < 0) {
+                frac = 0;
+            } else {
+                break;
+            }
+        }
+        if (i == len && digits > 0 && digits <= 15 && frac != 0) {
+            double v = (double)m / pow10[frac < 0 ? 0 : frac];
+            return PyFloat_FromDouble(neg ? -v : v);
+        }
+    }
+    return PyFloat_FromString(text);
+}
+
+/* num: NUMBER -> Num(float, span); var: NAME -> Var(str, span) */
+static PyObject *build_num(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    if (need_token(c[0]) == NULL) return NULL;
+    PyObject *f[2] = {number_value(c[0]), span_of(c[0])};
+    return make_node(node, 2, f);
+}
+
+static PyObject *build_var(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    if (need_token(c[0]) == NULL) return NULL;
+    PyObject *f[2] = {PyUnicode_FromObject(c[0]), span_of(c[0])};
+    return make_node(node, 2, f);
+}
+
+/* vector: ( a , b , c ) -> Vector((a, b, c), span) */
+static PyObject *build_vector(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    PyObject *f[2] = {PyTuple_Pack(3, c[1], c[3], c[5]), joined(c[0], c[6])};
+    return make_node(node, 2, f);
+}
+
+/* an item of one keyword and its value (`p EXPR`): Item(value, span) */
+static PyObject *build_item(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    PyObject *f[2] = {Py_NewRef(c[1]), joined(c[0], c[1])};
+    return make_node(node, 2, f);
+}
+
+/* at/surf/param states: AT ta [.. tb] : items... -> State(ta, tb or None, (items...), span) */
+static PyObject *build_state(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    Py_ssize_t k = 2;
+    PyObject *tb = Py_None;
+    if (is_token(c[2]) && PyUnicode_Compare(SLOT(c[2], off_type), t_dotdot) == 0) {
+        if (n < 5) goto short_;
+        tb = c[3];
+        k = 4;
+    }
+    PyObject *items = PyTuple_New(n - k - 1);
+    if (items != NULL)
+        for (Py_ssize_t i = k + 1; i < n; i++) PyTuple_SET_ITEM(items, i - k - 1, Py_NewRef(c[i]));
+    PyObject *f[4] = {Py_NewRef(c[1]), Py_NewRef(tb), items, joined(c[0], c[n - 1])};
+    return make_node(node, 4, f);
+short_:
+    PyErr_SetString(PyExc_TypeError, "a state's `..` needs its end time");
+    return NULL;
+}
+
+/* [d] NAME ( [args] ) -> DisItem(name, name's span, args, span, False) */
+static PyObject *build_dis_call(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    if (need_token(c[0]) == NULL) return NULL;
+    Py_ssize_t k = PyUnicode_Compare(SLOT(c[0], off_type), t_d) == 0 ? 1 : 0;
+    if (n < k + 3 || need_token(c[k]) == NULL) {
+        if (!PyErr_Occurred()) PyErr_SetString(PyExc_TypeError, "a displacement call is too short");
+        return NULL;
+    }
+    PyObject *args = n > k + 3 ? PySequence_Tuple(c[k + 2]) : PyTuple_New(0);
+    PyObject *f[5] = {PyUnicode_FromObject(c[k]), span_of(c[k]), args, joined(c[0], c[n - 1]), Py_NewRef(Py_False)};
+    return make_node(node, 5, f);
+}
+
+/* args: expr (, expr)* -> the values, a plain tuple (the node type is `tuple`) */
+static PyObject *build_args(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    PyObject *v = PyTuple_New((n + 1) / 2);
+    if (v == NULL) return NULL;
+    for (Py_ssize_t i = 0; i < n; i += 2) PyTuple_SET_ITEM(v, i / 2, Py_NewRef(c[i]));
+    return v;
+}
+
+static const struct {
+    const char *kind;
+    build_fn fn;
+    Py_ssize_t size;
+} builders[] = {
+    {"num", build_num, 1},     {"var", build_var, 1},   {"vector", build_vector, 7},
+    {"item", build_item, 2},   {"state", build_state, -3}, {"dis_call", build_dis_call, -3},
+    {"args", build_args, -1},
+};
+
+static int builder_fits(Builder *b, Py_ssize_t n) {
+    if (b->size >= 0 ? n == b->size : n >= -b->size) return 1;
+    PyErr_Format(PyExc_TypeError, "%U takes %s%zd children, got %zd", b->name, b->size >= 0 ? "" : "at least ",
+                 b->size >= 0 ? b->size : -b->size, n);
+    return 0;
+}
+
+static PyObject *builder_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
+    const char *kind;
+    PyObject *node, *name;
+    if (!PyArg_ParseTuple(args, "sO!U", &kind, &PyType_Type, &node, &name)) return NULL;
+    if (!PyType_IsSubtype((PyTypeObject *)node, &PyTuple_Type)) {
+        PyErr_SetString(PyExc_TypeError, "a builder's node type must be a tuple type");
+        return NULL;
+    }
+    for (size_t i = 0; i < sizeof builders / sizeof builders[0]; i++) {
+        if (strcmp(builders[i].kind, kind) != 0) continue;
+        Builder *b = (Builder *)type->tp_alloc(type, 0);
+        if (b == NULL) return NULL;
+        b->fn = builders[i].fn;
+        b->size = builders[i].size;
+        b->node = (PyTypeObject *)Py_NewRef(node);
+        b->name = Py_NewRef(name);
+        return (PyObject *)b;
+    }
+    PyErr_Format(PyExc_ValueError, "no node builder of kind %s", kind);
+    return NULL;
+}
+
+static void builder_dealloc(Builder *b) {
+    Py_XDECREF(b->node);
+    Py_XDECREF(b->name);
+    Py_TYPE(b)->tp_free((PyObject *)b);
+}
+
+/* builder(children): Lark's parser calls it with the children as a list */
+static PyObject *builder_call(Builder *b, PyObject *args, PyObject *kw) {
+    PyObject *c;
+    if (!PyArg_ParseTuple(args, "O!", &PyList_Type, &c)) return NULL;
+    Py_ssize_t n = PyList_GET_SIZE(c);
+    if (!builder_fits(b, n)) return NULL;
+    return b->fn(b->node, ((PyListObject *)c)->ob_item, n);
+}
+
+static PyMemberDef builder_members[] = {
+    {"__name__", T_OBJECT_EX, offsetof(Builder, name), READONLY, "the rule it builds"},
+    {"node", T_OBJECT_EX, offsetof(Builder, node), READONLY, "the syntax node type it makes"},
+    {NULL, 0, 0, 0, NULL},
+};
+
+static PyTypeObject BuilderType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "fdd_lang.native._cparse.Builder",
+    .tp_basicsize = sizeof(Builder),
+    .tp_dealloc = (destructor)builder_dealloc,
+    .tp_call = (ternaryfunc)builder_call,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "Builder(kind, node, name): a rule's callback written in C (num, var, vector, item, state, "
+              "dis_call, args)",
+    .tp_new = builder_new,
+    .tp_members = builder_members,
+};
+
 /* ------------------------------------------------------------------ the LALR table and its pass */
 
-enum { M_PASS, M_LIST, M_BUILD, M_GROW, M_SELECT, M_FILTER, M_TOKEN_FLOAT, M_TOKEN_STR };
+enum { M_PASS, M_LIST, M_BUILD, M_GROW, M_SELECT, M_FILTER, M_NATIVE };
 
 typedef struct {
     int size, lhs, mode, expand1;
-    PyObject *build;          /* the rule's callback, or NULL (the children as a list); M_TOKEN_*: the
-                                 node type (parser._TokenNode) */
+    PyObject *build;          /* the rule's callback, or NULL (the children as a list); a Builder in
+                                 M_NATIVE (and possibly in M_SELECT, M_FILTER) */
     Py_ssize_t nexp, ninc;
     int *expanded;            /* M_SELECT: children to splice, right to left */
     int *inc_index;           /* M_FILTER: (index, splice?) per kept child */
@@ -743,18 +990,16 @@ static PyObject *table_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
         if (!PyArg_ParseTuple(PyList_GET_ITEM(rules, i), "iiiOpOO", &r->size, &r->lhs, &r->mode, &build,
                               &r->expand1, &exp, &inc))
             goto fail;
-        if (r->size < 0 || r->lhs < 0 || r->lhs >= nsyms || r->mode < M_PASS || r->mode > M_TOKEN_STR ||
+        if (r->size < 0 || r->lhs < 0 || r->lhs >= nsyms || r->mode < M_PASS || r->mode > M_NATIVE ||
             (r->mode == M_PASS && r->size != 1) || (r->mode == M_GROW && r->size != 2)) {
             PyErr_Format(PyExc_ValueError, "rule %d is inconsistent", i);
             goto fail;
         }
         r->build = build == Py_None ? NULL : Py_NewRef(build);
-        if ((r->mode == M_TOKEN_FLOAT || r->mode == M_TOKEN_STR) &&
-            (r->size != 1 || r->build == NULL || !PyType_Check(build) ||
-             !PyType_IsSubtype((PyTypeObject *)build, &PyTuple_Type))) {
-            PyErr_Format(PyExc_ValueError, "rule %d: a token node needs one symbol and a tuple type", i);
-            goto fail;
-        }
+        if (r->mode == M_NATIVE &&
+            (r->build == NULL || !Py_IS_TYPE(build, &BuilderType) || r->expand1 ||
+             !builder_fits((Builder *)build, r->size)))
+            goto fail_native;
         if (int_list(exp, &r->nexp, &r->expanded) < 0) goto fail;
         PyObject *f = PySequence_Fast(inc, "to_include must be a sequence");
         if (f == NULL) goto fail;
@@ -795,6 +1040,8 @@ static PyObject *table_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
         }
     }
     return (PyObject *)t;
+fail_native:
+    if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "a native rule needs a Builder and no expansion");
 fail:
     Py_DECREF(t);
     return NULL;
@@ -808,40 +1055,20 @@ static PyObject *tail(Rule *r, PyObject *c) {
         Py_DECREF(c);
         return v;
     }
-    PyObject *v = PyObject_CallOneArg(r->build, c);
+    PyObject *v;
+    if (Py_IS_TYPE(r->build, &BuilderType)) {
+        Builder *b = (Builder *)r->build;
+        Py_ssize_t n = PyList_GET_SIZE(c);
+        v = builder_fits(b, n) ? b->fn(b->node, ((PyListObject *)c)->ob_item, n) : NULL;
+    } else {
+        v = PyObject_CallOneArg(r->build, c);
+    }
     Py_DECREF(c);
     return v;
 }
 
-/* parser._TokenNode: node(value(token), (line, column, end_line, end_column)) */
-static PyObject *token_node(Rule *r, PyObject *c) {
-    PyObject *t = PyList_GET_ITEM(c, 0), *v = NULL, *span = NULL, *node = NULL;
-    if (!Py_IS_TYPE(t, token_type)) {
-        PyErr_SetString(PyExc_TypeError, "a token node's child must be a Token");
-        goto done;
-    }
-    v = r->mode == M_TOKEN_FLOAT ? PyFloat_FromString(t) : PyUnicode_FromObject(t);
-    if (v == NULL) goto done;
-    span = PyTuple_Pack(4, SLOT(t, off_line), SLOT(t, off_column), SLOT(t, off_end_line), SLOT(t, off_end_column));
-    if (span == NULL) goto done;
-    PyTypeObject *tp = (PyTypeObject *)r->build;
-    node = tp->tp_alloc(tp, 2);
-    if (node == NULL) goto done;
-    PyTuple_SET_ITEM(node, 0, v);
-    PyTuple_SET_ITEM(node, 1, span);
-    v = span = NULL;
-done:
-    Py_XDECREF(v);
-    Py_XDECREF(span);
-    Py_DECREF(c);
-    return node;
-}
-
 static PyObject *reduce(Rule *r, PyObject *c) {
     switch (r->mode) {
-    case M_TOKEN_FLOAT:
-    case M_TOKEN_STR:
-        return token_node(r, c);
     case M_LIST:
         return c;
     case M_BUILD:
@@ -940,11 +1167,19 @@ static int do_reduce(Table *t, Stack *s, Rule *r) {
         PyErr_SetString(PyExc_SystemError, "LALR stack underflow");
         return -1;
     }
-    PyObject *c = PyList_New(r->size);
-    if (c == NULL) return -1;
-    s->n -= r->size;
-    for (int k = 0; k < r->size; k++) PyList_SET_ITEM(c, k, s->vs[s->n + k]);
-    PyObject *v = reduce(r, c);
+    PyObject *v;
+    if (r->mode == M_NATIVE) { /* the children where they lie: no list (the size was checked at load) */
+        Builder *b = (Builder *)r->build;
+        s->n -= r->size;
+        v = b->fn(b->node, s->vs + s->n, r->size);
+        for (int k = 0; k < r->size; k++) Py_DECREF(s->vs[s->n + k]);
+    } else {
+        PyObject *c = PyList_New(r->size);
+        if (c == NULL) return -1;
+        s->n -= r->size;
+        for (int k = 0; k < r->size; k++) PyList_SET_ITEM(c, k, s->vs[s->n + k]);
+        v = reduce(r, c);
+    }
     if (v == NULL) return -1;
     int g = t->act[s->ss[s->n] * t->nsyms + r->lhs];
     if (g <= 0) {
@@ -1121,10 +1356,11 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__cparse(void) {
-    if (PyType_Ready(&TableType) < 0) return NULL;
+    if (PyType_Ready(&TableType) < 0 || PyType_Ready(&BuilderType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
-    if (PyModule_AddObjectRef(m, "Table", (PyObject *)&TableType) < 0) {
+    if (PyModule_AddObjectRef(m, "Table", (PyObject *)&TableType) < 0 ||
+        PyModule_AddObjectRef(m, "Builder", (PyObject *)&BuilderType) < 0) {
         Py_DECREF(m);
         return NULL;
     }

@@ -128,32 +128,11 @@ class LineCache:
         in_comment: bool,
         into: dict[tuple[str, bool], LineScan],
     ) -> list[LineScan]:
-        old = self._cache
-        out: list[LineScan] = []
-        fast = self.fast
-        fresh_fast = 0
-        states_seen: dict = {}  # shared state nodes of this scan (fdd_lang.fastpath.classic_line)
-        for li in range(start, stop):
-            line = lines[li]
-            key = (line, in_comment)
-            s = into.get(key)
-            if s is None:
-                s = old.get(key)
-                if s is None:
-                    fl = (
-                        classic_line(line, states_seen)
-                        if fast and not in_comment and line.lstrip().startswith("NEW")
-                        else None
-                    )
-                    if fl is not None:
-                        s = LineScan((), False, -1, fl)
-                        fresh_fast += 1
-                    else:
-                        s = _scan_line(line, in_comment)
-                    self.scanned += 1
-                into[key] = s
-            out.append(s)
-            in_comment = s.in_comment_after
+        # the loop is C (cparse.scan_lines): a Python loop cost 1.2 us a line, as much as the scans
+        out, scanned, fresh_fast = cparse.scan_lines(
+            lines, start, stop, in_comment, into, self._cache, classic_line if self.fast else None, {}
+        )
+        self.scanned += scanned
         self.fresh_fast = fresh_fast
         return out
 

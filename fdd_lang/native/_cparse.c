@@ -531,14 +531,7 @@ static PyObject *line_scan(PyObject *toks, int in_comment, Py_ssize_t open_col) 
 }
 
 /* scan_line(line, in_comment) -> LineScan: the tokens of one line (see lexer.scan_line) */
-static PyObject *scan_line(PyObject *self, PyObject *args) {
-    PyObject *line;
-    int in_comment;
-    if (!PyArg_ParseTuple(args, "Up", &line, &in_comment)) return NULL;
-    if (linetok_type == NULL) {
-        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure_lexer was not called");
-        return NULL;
-    }
+static PyObject *scan_text(PyObject *line, int in_comment) {
     int kind = PyUnicode_KIND(line);
     const void *data = PyUnicode_DATA(line);
     Py_ssize_t n = PyUnicode_GET_LENGTH(line), pos = 0;
@@ -615,6 +608,107 @@ static PyObject *scan_line(PyObject *self, PyObject *args) {
     }
 #undef READ
 #undef ADD
+fail:
+    Py_DECREF(out);
+    return NULL;
+}
+
+static PyObject *scan_line(PyObject *self, PyObject *args) {
+    PyObject *line;
+    int in_comment;
+    if (!PyArg_ParseTuple(args, "Up", &line, &in_comment)) return NULL;
+    if (linetok_type == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure_lexer was not called");
+        return NULL;
+    }
+    return scan_text(line, in_comment);
+}
+
+/* The scan of one line the cache did not have: a classic line `classic(line, seen)` reads whole (when it
+   is given, the line is not in a comment and starts with NEW after white space, as str.lstrip has it),
+   else the tokens. *fast is set when the classic reader took it. */
+static PyObject *fresh_scan(PyObject *line, int in_comment, PyObject *classic, PyObject *seen, int *fast) {
+    *fast = 0;
+    if (classic != Py_None && !in_comment) {
+        int kind = PyUnicode_KIND(line);
+        const void *data = PyUnicode_DATA(line);
+        Py_ssize_t n = PyUnicode_GET_LENGTH(line), i = 0;
+        while (i < n && Py_UNICODE_ISSPACE(PyUnicode_READ(kind, data, i))) i++;
+        if (i + 3 <= n && PyUnicode_READ(kind, data, i) == 'N' && PyUnicode_READ(kind, data, i + 1) == 'E' &&
+            PyUnicode_READ(kind, data, i + 2) == 'W') {
+            PyObject *fl = PyObject_CallFunctionObjArgs(classic, line, seen, NULL);
+            if (fl == NULL) return NULL;
+            if (fl != Py_None) {
+                PyObject *empty = PyTuple_New(0), *col = empty ? PyLong_FromLong(-1) : NULL;
+                PyObject *sc = col ? linescan_type->tp_alloc(linescan_type, 4) : NULL;
+                if (sc == NULL) {
+                    Py_XDECREF(empty);
+                    Py_XDECREF(col);
+                    Py_DECREF(fl);
+                    return NULL;
+                }
+                PyTuple_SET_ITEM(sc, 0, empty);
+                PyTuple_SET_ITEM(sc, 1, Py_NewRef(Py_False));
+                PyTuple_SET_ITEM(sc, 2, col);
+                PyTuple_SET_ITEM(sc, 3, fl);
+                *fast = 1;
+                return sc;
+            }
+            Py_DECREF(fl);
+        }
+    }
+    return scan_text(line, in_comment);
+}
+
+/* scan_lines(lines, start, stop, in_comment, into, old, classic, seen) -> (scans, scanned, fast): the scans
+   of lines[start:stop] through the caches `into` and `old` (dicts (line, in_comment) -> LineScan; a
+   miss is scanned and stored in `into`), each line read in the comment state the one before left
+   (lexer.LineCache); `classic` is fastpath.classic_line or None. scanned: the misses; fast: those
+   the classic reader took. */
+static PyObject *scan_lines(PyObject *self, PyObject *args) {
+    PyObject *lines, *into, *old, *classic, *seen;
+    Py_ssize_t start, stop;
+    int in_comment;
+    if (!PyArg_ParseTuple(args, "O!nnpO!O!OO", &PyList_Type, &lines, &start, &stop, &in_comment, &PyDict_Type,
+                          &into, &PyDict_Type, &old, &classic, &seen))
+        return NULL;
+    if (linescan_type == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure_lexer was not called");
+        return NULL;
+    }
+    if (start < 0 || stop > PyList_GET_SIZE(lines) || start > stop) {
+        PyErr_SetString(PyExc_IndexError, "scan_lines: the range is outside the lines");
+        return NULL;
+    }
+    PyObject *out = PyList_New(stop - start);
+    if (out == NULL) return NULL;
+    Py_ssize_t scanned = 0, fast_count = 0;
+    for (Py_ssize_t li = start; li < stop; li++) {
+        PyObject *line = PyList_GET_ITEM(lines, li);
+        if (!PyUnicode_Check(line)) {
+            PyErr_SetString(PyExc_TypeError, "scan_lines: a line must be a str");
+            goto fail;
+        }
+        PyObject *key = PyTuple_Pack(2, line, in_comment ? Py_True : Py_False);
+        if (key == NULL) goto fail;
+        PyObject *sc = Py_XNewRef(PyDict_GetItemWithError(into, key));
+        if (sc == NULL && !PyErr_Occurred()) {
+            sc = Py_XNewRef(PyDict_GetItemWithError(old, key));
+            if (sc != NULL && PyDict_SetItem(into, key, sc) < 0) Py_CLEAR(sc);
+        }
+        if (sc == NULL && !PyErr_Occurred()) {
+            int fast;
+            sc = fresh_scan(line, in_comment, classic, seen, &fast);
+            if (sc != NULL && PyDict_SetItem(into, key, sc) < 0) Py_CLEAR(sc);
+            scanned++;
+            fast_count += fast;
+        }
+        Py_DECREF(key);
+        if (sc == NULL) goto fail;
+        PyList_SET_ITEM(out, li - start, sc);
+        if ((in_comment = PyObject_IsTrue(PyTuple_GET_ITEM(sc, 1))) < 0) goto fail;
+    }
+    return Py_BuildValue("(Nnn)", out, scanned, fast_count);
 fail:
     Py_DECREF(out);
     return NULL;
@@ -1340,6 +1434,8 @@ static PyMethodDef methods[] = {
     {"configure_lexer", configure_lexer, METH_VARARGS,
      "configure_lexer(LineTok, LineScan, kinds): the lexer's types and token kinds"},
     {"scan_line", scan_line, METH_VARARGS, "scan_line(line, in_comment) -> LineScan"},
+    {"scan_lines", scan_lines, METH_VARARGS,
+     "scan_lines(lines, start, stop, in_comment, into, old, classic, seen) -> (scans, scanned, fast)"},
     {"convert_range", convert_range, METH_VARARGS,
      "convert_range(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)"},
     {"summarize", summarize, METH_VARARGS, "summarize(tokens, depth, statement_words) -> LineSummary"},

@@ -22,7 +22,7 @@ from fdd_lang.diagnostics import Diagnostic, Severity
 from fdd_lang.expr import EvalError, Evaluator, Poisoned, Value, hint
 from fdd_lang.native import cparse
 from fdd_lang.sources import MAX_INCLUDE_DEPTH, SourceError
-from fdd_lang.span import Anchor, Span, anchored, shifted
+from fdd_lang.span import Anchor, Span, anchored, fast_new, shifted
 from fdd_lang.syntax import RSpan
 
 
@@ -86,6 +86,8 @@ _OBJECT_NODES = (S.ClassicNew, S.ObjectDecl, S.CurveDecl)
 #: the slot a renamed copy of an object differs in: `cparse.replaced` copies the rest as they are,
 #: 0.1 us an object against ~1 us in Python (what `dataclasses.replace(o, name=...)` makes)
 _NAME = ir.Object.__dict__["name"]
+#: every field positionally, straight into the slots (span.fast_new): what each AT state makes
+_ATSTATE, _POINT, _DISPLACEMENT = fast_new(ir.ATState), fast_new(ir.PointPosition), fast_new(ir.Displacement)
 
 
 def overgrown(entries: int, used: int) -> bool:
@@ -921,7 +923,7 @@ class Lowering:
                             anchored(file, anchor, item.span),
                         )
                     else:
-                        position = ir.PointPosition(self.vector(value), anchored(file, anchor, item.span))
+                        position = _POINT(self.vector(value), anchored(file, anchor, item.span))
                 elif t is S.InterpItem:
                     if not item.text:
                         continue  # inserted by error recovery
@@ -940,7 +942,7 @@ class Lowering:
                     va, vb = self.velocity(item, seen, va, vb)
             except _Skip:
                 pass
-        return ir.ATState(ta, tb, interp, position, look, tuple(dis), va, vb, anchored(file, anchor, st.span))
+        return _ATSTATE(ta, tb, interp, position, look, tuple(dis), va, vb, anchored(file, anchor, st.span))
 
     def _once(self, what: str, seen: set[str], r: RSpan) -> None:
         if what in seen:
@@ -973,7 +975,7 @@ class Lowering:
                 item.gen_span,
             )
         params = self.dis_params(item, gen)
-        return (ir.Displacement(gen.name, params, item.generator if item.classic else "", where),)
+        return (_DISPLACEMENT(gen.name, params, item.generator if item.classic else "", where),)
 
     def dis_params(self, item: S.DisItem, gen: kinds.DisplacementKind) -> tuple[float, ...]:
         args = item.args or ()

@@ -11,6 +11,8 @@ from dataclasses import MISSING, dataclass, fields, is_dataclass
 from types import UnionType
 from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_hints
 
+from fdd_lang.native import cparse
+
 T = TypeVar("T", bound=type)
 
 
@@ -42,6 +44,7 @@ def fast_init(cls: T) -> T:
     init = env["__init__"]
     init.__qualname__ = f"{cls.__qualname__}.__init__"
     cls.__init__ = init  # type: ignore[misc]
+    cls.__fast_init__ = True  # type: ignore[attr-defined]  # (fast_new may make it)
     return cls
 
 
@@ -157,17 +160,22 @@ class AnchoredSpan(Span):
 _set_file = Span.__dict__["file"].__set__
 _set_anchor = AnchoredSpan.__dict__["anchor"].__set__
 _set_r = AnchoredSpan.__dict__["r"].__set__
-_new = object.__new__
 
 
-def anchored(file: str, anchor: Anchor, r: tuple[int, int, int, int]) -> AnchoredSpan:
-    """`AnchoredSpan(file, anchor, *r)` without the call through `__init__`: lowering makes about 14
-    spans an object, and this keeps the syntax tree's `r` tuple instead of four new slots."""
-    s = _new(AnchoredSpan)
-    _set_file(s, file)
-    _set_anchor(s, anchor)
-    _set_r(s, r)
-    return s
+def fast_new(cls: type[T]) -> Callable[..., T]:
+    """A constructor of a `fast_init` class taking every field, positionally, and storing them
+    straight into the slots (C, `cparse.Maker`: a tenth of the time of a call through `__init__`):
+    for the few classes lowering makes for every state of a scene."""
+    if not getattr(cls, "__fast_init__", False):
+        raise TypeError(f"{cls.__name__}: fast_new is for fast_init classes (their __init__ only stores)")
+    return cparse.Maker(cls, tuple(f.name for f in fields(cls) if f.init))
+
+
+#: `AnchoredSpan(file, anchor, *r)` without the call through `__init__`: lowering makes about 14
+#: spans an object, and this keeps the syntax tree's `r` tuple instead of four new slots.
+anchored: Callable[[str, Anchor, tuple[int, int, int, int]], AnchoredSpan] = cparse.Maker(
+    AnchoredSpan, ("file", "anchor", "r")
+)
 
 
 def shift_span(s: Span, lines: int) -> Span:

@@ -45,3 +45,24 @@ def test_unknown_version_is_refused():
     d["version"] = 99
     with pytest.raises(ValueError, match="version"):
         ir.Scene.from_json(d)
+
+
+def test_fast_new_makes_what_init_makes_and_refuses_what_it_cannot():
+    from fdd_lang.span import Anchor, AnchoredSpan, anchored, fast_new
+
+    where = anchored("f.fdd", Anchor(3), (0, 1, 2, 4))
+    assert where == AnchoredSpan("f.fdd", Anchor(3), 0, 1, 2, 4) and where.end.line == 5
+    make = fast_new(ir.ATState)
+    args = (0.5, 2.0, "C0", ir.PointPosition((1.0, 2.0, 3.0), where), None, (), 1.0, 2.0, where)
+    assert make(*args) == ir.ATState(*args)
+    with pytest.raises(TypeError, match="takes 9 positional values"):
+        make(0.5, 2.0)
+    with pytest.raises(TypeError, match="keywords"):
+        make(*args[:8], span=where)
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Plain:
+        x: int
+
+    with pytest.raises(TypeError, match="fast_new is for fast_init classes"):
+        fast_new(Plain)

@@ -979,6 +979,95 @@ static PyTypeObject BuilderType = {
     .tp_members = builder_members,
 };
 
+/* ------------------------------------------------------------------ slotted objects made fast
+
+   `Maker(cls, names)`: a constructor taking one positional value per name and storing each into that
+   slot of a new `cls` (span.fast_new: the IR's frozen slotted dataclasses and spans, whose __init__
+   only stores its fields). Lowering makes some 25 of these an object; a type call through the
+   Python __init__ costs ~10 times as much. */
+
+typedef struct {
+    PyObject_HEAD
+    vectorcallfunc vectorcall;
+    PyTypeObject *cls;
+    PyObject *names;
+    Py_ssize_t n;
+    Py_ssize_t offs[16];
+} Maker;
+
+static PyObject *maker_call(Maker *m, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+    Py_ssize_t n = PyVectorcall_NARGS(nargsf);
+    if ((kwnames != NULL && PyTuple_GET_SIZE(kwnames)) || n != m->n) {
+        PyErr_Format(PyExc_TypeError, "%s() takes %zd positional values (%R), got %zd%s", m->cls->tp_name, m->n,
+                     m->names, n, kwnames != NULL && PyTuple_GET_SIZE(kwnames) ? " and keywords" : "");
+        return NULL;
+    }
+    PyObject *o = m->cls->tp_alloc(m->cls, 0);
+    if (o == NULL) return NULL;
+    for (Py_ssize_t i = 0; i < n; i++) SLOT(o, m->offs[i]) = Py_NewRef(args[i]);
+    return o;
+}
+
+static PyObject *maker_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
+    PyObject *cls, *names;
+    if (!PyArg_ParseTuple(args, "O!O!", &PyType_Type, &cls, &PyTuple_Type, &names)) return NULL;
+    Py_ssize_t n = PyTuple_GET_SIZE(names);
+    if (n > 16) {
+        PyErr_SetString(PyExc_ValueError, "a Maker stores at most 16 slots");
+        return NULL;
+    }
+    if (((PyTypeObject *)cls)->tp_dictoffset != 0) {
+        PyErr_Format(PyExc_TypeError, "%R has a __dict__: a Maker is for slotted classes", cls);
+        return NULL;
+    }
+    Maker *m = (Maker *)type->tp_alloc(type, 0);
+    if (m == NULL) return NULL;
+    m->vectorcall = (vectorcallfunc)maker_call;
+    m->cls = (PyTypeObject *)Py_NewRef(cls);
+    m->names = Py_NewRef(names);
+    m->n = n;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *d = PyObject_GetAttr(cls, PyTuple_GET_ITEM(names, i));
+        if (d == NULL) goto fail;
+        int ok = Py_IS_TYPE(d, &PyMemberDescr_Type) &&
+                 ((PyMemberDescrObject *)d)->d_member->type == T_OBJECT_EX;
+        if (ok) m->offs[i] = ((PyMemberDescrObject *)d)->d_member->offset;
+        Py_DECREF(d);
+        if (!ok) {
+            PyErr_Format(PyExc_TypeError, "%R.%U is not an object slot", cls, PyTuple_GET_ITEM(names, i));
+            goto fail;
+        }
+    }
+    return (PyObject *)m;
+fail:
+    Py_DECREF(m);
+    return NULL;
+}
+
+static void maker_dealloc(Maker *m) {
+    Py_XDECREF(m->cls);
+    Py_XDECREF(m->names);
+    Py_TYPE(m)->tp_free((PyObject *)m);
+}
+
+static PyMemberDef maker_members[] = {
+    {"cls", T_OBJECT_EX, offsetof(Maker, cls), READONLY, "the class it makes"},
+    {"names", T_OBJECT_EX, offsetof(Maker, names), READONLY, "the slots it stores, in order"},
+    {NULL, 0, 0, 0, NULL},
+};
+
+static PyTypeObject MakerType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "fdd_lang.native._cparse.Maker",
+    .tp_basicsize = sizeof(Maker),
+    .tp_dealloc = (destructor)maker_dealloc,
+    .tp_call = PyVectorcall_Call,
+    .tp_vectorcall_offset = offsetof(Maker, vectorcall),
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_VECTORCALL,
+    .tp_doc = "Maker(cls, names): make(*values) -> a new cls with each named slot set to its value",
+    .tp_new = maker_new,
+    .tp_members = maker_members,
+};
+
 /* ------------------------------------------------------------------ the LALR table and its pass */
 
 enum { M_PASS, M_LIST, M_BUILD, M_GROW, M_SELECT, M_FILTER, M_NATIVE };
@@ -1452,11 +1541,13 @@ static struct PyModuleDef module = {
 };
 
 PyMODINIT_FUNC PyInit__cparse(void) {
-    if (PyType_Ready(&TableType) < 0 || PyType_Ready(&BuilderType) < 0) return NULL;
+    if (PyType_Ready(&TableType) < 0 || PyType_Ready(&BuilderType) < 0 || PyType_Ready(&MakerType) < 0)
+        return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
     if (PyModule_AddObjectRef(m, "Table", (PyObject *)&TableType) < 0 ||
-        PyModule_AddObjectRef(m, "Builder", (PyObject *)&BuilderType) < 0) {
+        PyModule_AddObjectRef(m, "Builder", (PyObject *)&BuilderType) < 0 ||
+        PyModule_AddObjectRef(m, "Maker", (PyObject *)&MakerType) < 0) {
         Py_DECREF(m);
         return NULL;
     }

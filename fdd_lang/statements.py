@@ -71,46 +71,8 @@ def walk(
     unchanged tail is the one an earlier split found there (DocumentParser splices it in). Otherwise
     the third value is None. The second is the (line, col) of a terminating `~`.
     """
-    stmts: list[Stmt] = []
-    depth = 0
-    cur: list[int] | None = None  # [line, index, end_line, end_index, junk]
-    tilde = None
-    synced = None
-    summary = summarize
-    for li in range(start, len(scans)):
-        scan = scans[li]
-        if scan.fast is not None:
-            if sync_from is not None and li >= sync_from:
-                synced = li
-                break
-            if cur is not None:
-                stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
-                cur = None
-            stmts.append(Stmt(li, -1, li, -1, False, True))
-            depth = 0
-            continue
-        if not scan.tokens:
-            continue
-        pre_first, pre_last, starts, depth, col = summary(scan, depth)
-        if sync_from is not None and li >= sync_from and pre_first < 0 and starts:
-            synced = li
-            break
-        if pre_first >= 0:
-            if cur is None:
-                cur = [li, pre_first, li, pre_last, 1]
-            else:
-                cur[2] = li
-                cur[3] = pre_last
-        for ti, last in starts:
-            if cur is not None:
-                stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
-            cur = [li, ti, li, last, 0]
-        if col >= 0:
-            tilde = (li, col)
-            break
-    if cur is not None:
-        stmts.append(Stmt(cur[0], cur[1], cur[2], cur[3], bool(cur[4])))
-    return stmts, tilde, synced
+    # C (cparse.walk, with summarize's walk over each line): a Python loop over the lines cost as much
+    return cparse.walk(scans, start, -1 if sync_from is None else sync_from, STATEMENT_WORDS, Stmt)
 
 
 def open_comment_of(scans: list[LineScan], tilde: tuple[int, int] | None) -> tuple[int, int, int] | None:

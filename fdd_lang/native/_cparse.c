@@ -381,36 +381,48 @@ done:
 }
 
 /* Append the pair (a, b) to list; -1 with the error set when that fails. */
-static int append_pair(PyObject *list, Py_ssize_t a, Py_ssize_t b) {
-    PyObject *pair = Py_BuildValue("(nn)", a, b);
-    int rc = pair == NULL ? -1 : PyList_Append(list, pair);
-    Py_XDECREF(pair);
-    return rc;
+
+/* One line's part in the split (statements.summarize): the first and last significant token before
+   its first statement start (-1, -1), the (first, last) token of each statement that starts on it (in
+   `starts`, 2 per statement, `*nstarts` of them), the depth at its end and the column of a `~` (-1). */
+typedef struct {
+    Py_ssize_t pre_first, pre_last, depth, tilde, nstarts, cap;
+    Py_ssize_t *starts;
+} Summary;
+
+static int add_start(Summary *m, Py_ssize_t a, Py_ssize_t b) {
+    if (m->nstarts * 2 + 2 > m->cap) {
+        Py_ssize_t cap = m->cap ? 2 * m->cap : 16;
+        Py_ssize_t *p = PyMem_Realloc(m->starts, cap * sizeof *p);
+        if (p == NULL) {
+            PyErr_NoMemory();
+            return -1;
+        }
+        m->starts = p;
+        m->cap = cap;
+    }
+    m->starts[2 * m->nstarts] = a;
+    m->starts[2 * m->nstarts + 1] = b;
+    m->nstarts++;
+    return 0;
 }
 
-/* summarize(tokens, depth, statement_words) -> statements.LineSummary: one line's part in the split
-   (see statements.summarize) */
-static PyObject *summarize(PyObject *self, PyObject *args) {
-    PyObject *toks, *words;
-    Py_ssize_t depth;
-    if (!PyArg_ParseTuple(args, "O!nO!", &PyTuple_Type, &toks, &depth, &PySet_Type, &words)) return NULL;
-    if (check_configured() < 0) return NULL;
-    Py_ssize_t pre_first = -1, pre_last = -1, tilde = -1, n = PyTuple_GET_SIZE(toks);
+static int summary_of(PyObject *toks, Py_ssize_t depth, PyObject *words, Summary *m) {
+    Py_ssize_t n = PyTuple_GET_SIZE(toks), cur_a = -1, cur_b = -1;
     int first = 1;
-    PyObject *starts = PyList_New(0), *cur = NULL; /* cur: the [first, last] of the last start */
-    Py_ssize_t cur_a = -1, cur_b = -1;
-    if (starts == NULL) return NULL;
+    m->pre_first = m->pre_last = m->tilde = -1;
+    m->nstarts = 0;
     for (Py_ssize_t ti = 0; ti < n; ti++) {
         PyObject *tok = PyTuple_GET_ITEM(toks, ti);
         if (!PyTuple_Check(tok) || PyTuple_GET_SIZE(tok) != 4) {
             PyErr_SetString(PyExc_TypeError, "a line's tokens must be LineToks");
-            goto fail;
+            return -1;
         }
         PyObject *kind = PyTuple_GET_ITEM(tok, 0), *text = PyTuple_GET_ITEM(tok, 1);
         if (kind == k_comment) continue;
         if (!PyUnicode_Check(text)) {
             PyErr_SetString(PyExc_TypeError, "a token's text must be a str");
-            goto fail;
+            return -1;
         }
         if (kind == k_punct) {
             Py_UCS4 c = PyUnicode_GET_LENGTH(text) == 1 ? PyUnicode_READ_CHAR(text, 0) : 0;
@@ -419,23 +431,16 @@ static PyObject *summarize(PyObject *self, PyObject *args) {
             } else if (c == ')' || c == '}') {
                 if (depth) depth--;
             } else if (c == '~' && (depth == 0 || first)) {
-                PyObject *col = PyTuple_GET_ITEM(tok, 2);
-                tilde = PyLong_AsSsize_t(col);
-                if (tilde == -1 && PyErr_Occurred()) goto fail;
+                m->tilde = PyLong_AsSsize_t(PyTuple_GET_ITEM(tok, 2));
+                if (m->tilde == -1 && PyErr_Occurred()) return -1;
                 break;
             }
         } else if (kind == k_word || kind == k_dotted) {
-            int start;
-            if (kind == k_word) {
-                start = PySet_Contains(words, text);
-            } else {
-                start = PyUnicode_Tailmatch(text, header_prefix, 0, PY_SSIZE_T_MAX, -1);
-            }
-            if (start < 0) goto fail;
+            int start = kind == k_word ? PySet_Contains(words, text)
+                                       : PyUnicode_Tailmatch(text, header_prefix, 0, PY_SSIZE_T_MAX, -1);
+            if (start < 0) return -1;
             if (start && (depth == 0 || first)) {
-                if (cur_a >= 0) {
-                    if (append_pair(starts, cur_a, cur_b) < 0) goto fail;
-                }
+                if (cur_a >= 0 && add_start(m, cur_a, cur_b) < 0) return -1;
                 cur_a = cur_b = ti;
                 depth = 0;
                 first = 0;
@@ -444,22 +449,125 @@ static PyObject *summarize(PyObject *self, PyObject *args) {
         }
         if (cur_a >= 0)
             cur_b = ti;
-        else if (pre_first < 0)
-            pre_first = pre_last = ti;
+        else if (m->pre_first < 0)
+            m->pre_first = m->pre_last = ti;
         else
-            pre_last = ti;
+            m->pre_last = ti;
         first = 0;
     }
-    if (cur_a >= 0) {
-        if (append_pair(starts, cur_a, cur_b) < 0) goto fail;
+    if (cur_a >= 0 && add_start(m, cur_a, cur_b) < 0) return -1;
+    m->depth = depth;
+    return 0;
+}
+
+/* summarize(tokens, depth, statement_words) -> (pre_first, pre_last, ((first, last), ...), depth, tilde) */
+static PyObject *summarize(PyObject *self, PyObject *args) {
+    PyObject *toks, *words;
+    Py_ssize_t depth;
+    if (!PyArg_ParseTuple(args, "O!nO!", &PyTuple_Type, &toks, &depth, &PySet_Type, &words)) return NULL;
+    if (check_configured() < 0) return NULL;
+    Summary m = {0};
+    PyObject *starts = NULL, *v = NULL;
+    if (summary_of(toks, depth, words, &m) < 0) goto done;
+    if ((starts = PyTuple_New(m.nstarts)) == NULL) goto done;
+    for (Py_ssize_t i = 0; i < m.nstarts; i++) {
+        PyObject *pair = Py_BuildValue("(nn)", m.starts[2 * i], m.starts[2 * i + 1]);
+        if (pair == NULL) goto done;
+        PyTuple_SET_ITEM(starts, i, pair);
     }
-    cur = PyList_AsTuple(starts);
-    Py_DECREF(starts);
-    if (cur == NULL) return NULL;
-    return Py_BuildValue("(nnNnn)", pre_first, pre_last, cur, depth, tilde);
-fail:
-    Py_DECREF(starts);
-    return NULL;
+    v = Py_BuildValue("(nnOnn)", m.pre_first, m.pre_last, starts, m.depth, m.tilde);
+done:
+    Py_XDECREF(starts);
+    PyMem_Free(m.starts);
+    return v;
+}
+
+static PyObject *make_node(PyTypeObject *node, Py_ssize_t n, PyObject **fields);
+
+/* Stmt(line, index, end_line, end_index, junk, fast) appended to `out` */
+static int add_stmt(PyObject *out, PyTypeObject *stmt, Py_ssize_t l0, Py_ssize_t i0, Py_ssize_t l1, Py_ssize_t i1,
+                    int junk, int fast) {
+    PyObject *f[6] = {PyLong_FromSsize_t(l0), PyLong_FromSsize_t(i0), PyLong_FromSsize_t(l1),
+                      PyLong_FromSsize_t(i1), PyBool_FromLong(junk), PyBool_FromLong(fast)};
+    PyObject *v = make_node(stmt, 6, f);
+    if (v == NULL) return -1;
+    int r = PyList_Append(out, v);
+    Py_DECREF(v);
+    return r;
+}
+
+/* walk(scans, start, sync_from, statement_words, Stmt) -> (statements, tilde, synced): statements.walk,
+   whose docstring says what it does (sync_from -1: none; tilde and synced None when there is none) */
+static PyObject *walk(PyObject *self, PyObject *args) {
+    PyObject *scans, *words, *stmt;
+    Py_ssize_t start, sync_from;
+    if (!PyArg_ParseTuple(args, "O!nnO!O!", &PyList_Type, &scans, &start, &sync_from, &PySet_Type, &words,
+                          &PyType_Type, &stmt))
+        return NULL;
+    if (check_configured() < 0) return NULL;
+    if (!PyType_IsSubtype((PyTypeObject *)stmt, &PyTuple_Type)) {
+        PyErr_SetString(PyExc_TypeError, "Stmt must be a tuple type");
+        return NULL;
+    }
+    PyTypeObject *st = (PyTypeObject *)stmt;
+    PyObject *out = PyList_New(0), *v = NULL;
+    if (out == NULL) return NULL;
+    Summary m = {0};
+    Py_ssize_t depth = 0, n = PyList_GET_SIZE(scans), tilde_line = -1, tilde_col = -1, synced = -1;
+    Py_ssize_t cur[4];
+    int have = 0, junk = 0;
+#define FLUSH() if (have && add_stmt(out, st, cur[0], cur[1], cur[2], cur[3], junk, 0) < 0) goto done
+    for (Py_ssize_t li = start < 0 ? 0 : start; li < n; li++) {
+        PyObject *scan = PyList_GET_ITEM(scans, li);
+        if (!PyTuple_Check(scan) || PyTuple_GET_SIZE(scan) != 4 || !PyTuple_Check(PyTuple_GET_ITEM(scan, 0))) {
+            PyErr_SetString(PyExc_TypeError, "walk: a scan must be a LineScan");
+            goto done;
+        }
+        if (PyTuple_GET_ITEM(scan, 3) != Py_None) { /* a fast line: a whole statement */
+            if (sync_from >= 0 && li >= sync_from) {
+                synced = li;
+                break;
+            }
+            FLUSH();
+            have = 0;
+            if (add_stmt(out, st, li, -1, li, -1, 0, 1) < 0) goto done;
+            depth = 0;
+            continue;
+        }
+        PyObject *toks = PyTuple_GET_ITEM(scan, 0);
+        if (PyTuple_GET_SIZE(toks) == 0) continue;
+        if (summary_of(toks, depth, words, &m) < 0) goto done;
+        depth = m.depth;
+        if (sync_from >= 0 && li >= sync_from && m.pre_first < 0 && m.nstarts) {
+            synced = li;
+            break;
+        }
+        if (m.pre_first >= 0) {
+            if (!have) {
+                cur[0] = li, cur[1] = m.pre_first, junk = 1, have = 1;
+            }
+            cur[2] = li, cur[3] = m.pre_last;
+        }
+        for (Py_ssize_t k = 0; k < m.nstarts; k++) {
+            FLUSH();
+            cur[0] = cur[2] = li, cur[1] = m.starts[2 * k], cur[3] = m.starts[2 * k + 1], junk = 0, have = 1;
+        }
+        if (m.tilde >= 0) {
+            tilde_line = li, tilde_col = m.tilde;
+            break;
+        }
+    }
+    FLUSH();
+#undef FLUSH
+    PyObject *tilde = tilde_line >= 0 ? Py_BuildValue("(nn)", tilde_line, tilde_col) : Py_NewRef(Py_None);
+    PyObject *sync = tilde ? (synced >= 0 ? PyLong_FromSsize_t(synced) : Py_NewRef(Py_None)) : NULL;
+    if (sync != NULL) v = PyTuple_Pack(3, out, tilde, sync);
+    Py_XDECREF(tilde);
+    Py_XDECREF(sync);
+done:
+    Py_DECREF(out);
+    PyMem_Free(m.starts);
+    return v;
 }
 
 /* ------------------------------------------------------------------ the lexer (fdd_lang/lexer.py) */
@@ -1528,6 +1636,7 @@ static PyMethodDef methods[] = {
     {"convert_range", convert_range, METH_VARARGS,
      "convert_range(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)"},
     {"summarize", summarize, METH_VARARGS, "summarize(tokens, depth, statement_words) -> LineSummary"},
+    {"walk", walk, METH_VARARGS, "walk(scans, start, sync_from, statement_words, Stmt) -> (stmts, tilde, synced)"},
     {"convert", convert, METH_VARARGS,
      "convert(rel_tokens, classic, words, puncts) -> (tokens, diags, tainted)"},
     {"replaced", replaced, METH_VARARGS,

@@ -965,10 +965,23 @@ def parse_statement(rel_tokens: list[tuple[int, LineTok]], *, fast: bool = True)
 
 def parse_statement_at(scans: list[LineScan], st: Stmt, *, fast: bool = True) -> ParsedStatement:
     """`parse_statement` of the statement `st` of a file's line scans, its tokens read from them in C
-    (what `statements.statement_tokens` and `convert` do, without the pairs between them)."""
-    tokens, lex_diags, tainted, classic = _cparse.convert_range(
-        scans, st.line, st.index, st.end_line, st.end_index, _CLASSIC_TYPES, _EXTENDED_TYPES, _PUNCT_TYPES
-    )
+    (what `statements.statement_tokens` and `convert` do, without the pairs between them).
+
+    With `fast`, conversion and the plain pass run in one C call (`Table.parse_at`), where a token
+    becomes a `Token` only if a Python callback takes it (most are read by the C builders alone);
+    a statement the table rejects comes back with all its tokens, for the recovery."""
+    where = (scans, st.line, st.index, st.end_line, st.end_index,
+             _CLASSIC_TYPES, _EXTENDED_TYPES, _PUNCT_TYPES)
+    if fast:
+        try:
+            node, tokens, lex_diags, tainted, classic = _table().parse_at(*where)
+        except Exception:  # noqa: BLE001 - reported by _parse_converted, from the tokens alone
+            tokens, lex_diags, tainted, classic = _cparse.convert_range(*where)
+            return _parse_converted(tokens, lex_diags, tainted, classic, True)
+        if node is not _MISS:
+            return ParsedStatement(node, tuple(lex_diags), None, None)
+        return _parse_converted(tokens, lex_diags, tainted, classic, False)
+    tokens, lex_diags, tainted, classic = _cparse.convert_range(*where)
     return _parse_converted(tokens, lex_diags, tainted, classic, fast)
 
 

@@ -21,7 +21,8 @@ from lark import Transformer
 
 from fdd_lang import compile_text
 from fdd_lang.compiler import IncrementalParser
-from fdd_lang.lexer import normalize, scan_line
+from fdd_lang.lexer import normalize, scan_line, scan_lines
+from fdd_lang.native import cparse
 from fdd_lang.parser import _MISS, _parse_plain, convert, parse_tokens
 from fdd_lang.statements import split, statement_tokens
 
@@ -69,11 +70,39 @@ def _compare(text: str) -> tuple[int, int]:
     return plain, rejected
 
 
+def _compare_at(text: str) -> int:
+    """`Table.parse_at` (tokens made objects only where Python takes them) against conversion and the
+    plain pass over Token objects, statement by statement; the statements it parsed."""
+    from fdd_lang.parser import _CLASSIC_TYPES, _EXTENDED_TYPES, _PUNCT_TYPES, _table
+
+    scans = scan_lines(normalize(text).split("\n"))
+    parsed = 0
+    for stmt in split(scans).statements:
+        if stmt.junk or stmt.fast:
+            continue
+        where = (scans, stmt.line, stmt.index, stmt.end_line, stmt.end_index, _CLASSIC_TYPES, _EXTENDED_TYPES,
+                 _PUNCT_TYPES)
+        node, tokens, diags, tainted, classic = _table().parse_at(*where)
+        ref_tokens, ref_diags, ref_tainted, ref_classic = cparse.convert_range(*where)
+        ref = _parse_plain(ref_tokens) if ref_tokens else _MISS
+        assert (diags, tainted, classic) == (ref_diags, ref_tainted, ref_classic)
+        if ref is _MISS:
+            assert node is _MISS and tokens == ref_tokens
+            assert [(t.type, t.line, t.column, t.end_line, t.end_column) for t in tokens] == [
+                (t.type, t.line, t.column, t.end_line, t.end_column) for t in ref_tokens]
+        else:
+            assert node == ref and tokens is None
+            parsed += 1
+    return parsed
+
+
 @pytest.mark.parametrize("path", EXAMPLES)
 def test_plain_pass_equals_lark_on_examples(path):
     with open(path, encoding="utf-8") as f:
-        plain, rejected = _compare(f.read())
+        text = f.read()
+    plain, rejected = _compare(text)
     assert plain > 0 and rejected == 0
+    assert _compare_at(text) == plain
 
 
 @pytest.mark.parametrize(
@@ -89,6 +118,7 @@ def test_plain_pass_equals_lark_on_examples(path):
 def test_plain_pass_equals_lark_on_benchmark_scenes(text):
     plain, rejected = _compare(text)
     assert plain > 30 and rejected == 0
+    assert _compare_at(text) == plain
     assert compile_text(text).ok
 
 
@@ -114,7 +144,8 @@ _WORDS = [
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.sampled_from(_WORDS), max_size=50).map(" ".join))
 def test_plain_pass_equals_lark_on_any_text(text):
-    _compare(text)
+    plain, _ = _compare(text)
+    assert _compare_at(text) == plain
     a = IncrementalParser(fast=True).update(text)
     b = IncrementalParser(fast=False).update(text)
     assert a.scene == b.scene and a.diagnostics == b.diagnostics

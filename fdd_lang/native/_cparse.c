@@ -156,14 +156,79 @@ typedef struct {
     PyObject *line, *tok; /* borrowed: the relative line (an int) and the LineTok */
 } Item;
 
-/* parser.convert's work over a statement's tokens: (tokens, diags, tainted) */
-static PyObject *convert_items(Item *items, Py_ssize_t n, int classic, PyObject *words, PyObject *puncts) {
-    PyObject *out = PyList_New(0), *diags = PyList_New(0), *tainted = PySet_New(NULL);
+/* A grammar token before (or without) its parser.Token: what the plain pass reads of it. `text` is
+   owned; the positions are borrowed (from the LineToks and the relative line numbers, which outlive
+   the parse); `obj` is the Token once one was made (owned), made only where a Python callback or the
+   recovery path needs it: most tokens are read by the C builders and never become objects. */
+typedef struct {
+    PyObject *type, *text, *line, *col, *end, *obj;
+} GTok;
+
+typedef struct {
+    GTok *t;
+    Py_ssize_t n, cap;
+} GToks;
+
+static void gtoks_clear(GToks *g) {
+    for (Py_ssize_t i = 0; i < g->n; i++) {
+        Py_XDECREF(g->t[i].text);
+        Py_XDECREF(g->t[i].obj);
+    }
+    PyMem_Free(g->t);
+    g->t = NULL;
+    g->n = g->cap = 0;
+}
+
+/* append a token (text stolen) */
+static int gtoks_add(GToks *g, PyObject *type, PyObject *text, PyObject *line, PyObject *col, PyObject *end) {
+    if (g->n == g->cap) {
+        Py_ssize_t cap = g->cap ? 2 * g->cap : 128;
+        GTok *t = PyMem_Realloc(g->t, cap * sizeof *t);
+        if (t == NULL) {
+            Py_DECREF(text);
+            PyErr_NoMemory();
+            return -1;
+        }
+        g->t = t;
+        g->cap = cap;
+    }
+    g->t[g->n++] = (GTok){type, text, line, col, end, NULL};
+    return 0;
+}
+
+/* the Token of g (a new reference; made once) */
+static PyObject *gtok_object(GTok *g) {
+    if (g->obj == NULL && (g->obj = new_token(g->type, g->text, g->line, g->col, g->end)) == NULL) return NULL;
+    return Py_NewRef(g->obj);
+}
+
+/* every token as a Token, in a list (the recovery path, and convert's callers) */
+static PyObject *gtoks_list(GToks *g) {
+    PyObject *out = PyList_New(g->n);
+    if (out == NULL) return NULL;
+    for (Py_ssize_t i = 0; i < g->n; i++) {
+        PyObject *t = gtok_object(&g->t[i]);
+        if (t == NULL) {
+            Py_DECREF(out);
+            return NULL;
+        }
+        PyList_SET_ITEM(out, i, t);
+    }
+    return out;
+}
+
+static int same_place(PyObject *line_a, PyObject *col_a, PyObject *line_b, PyObject *col_b) {
+    int a = PyObject_RichCompareBool(line_a, line_b, Py_EQ);
+    return a > 0 ? PyObject_RichCompareBool(col_a, col_b, Py_EQ) : a;
+}
+
+/* parser.convert's work over a statement's tokens, into `out`; the lexical diagnostics into `diags`
+   and the indexes of tokens a lexical error touches into `tainted` */
+static int convert_items(Item *items, Py_ssize_t n, int classic, PyObject *words, PyObject *puncts, GToks *out,
+                         PyObject *diags, PyObject *tainted) {
     PyObject *text = NULL;
-    if (out == NULL || diags == NULL || tainted == NULL) goto fail;
     Py_ssize_t i = 0;
-    long bad_line = -1, bad_end = -1;
-    int last_bad = 0;
+    PyObject *bad_line = NULL, *bad_end = NULL; /* where the last BAD character ended, when just before */
     while (i < n) {
         PyObject *line = items[i].line, *tok = items[i].tok;
         i++;
@@ -186,10 +251,9 @@ static PyObject *convert_items(Item *items, Py_ssize_t n, int classic, PyObject 
                 Py_UCS4 ch = PyUnicode_READ_CHAR(text, 0);
                 if (ch == '-' || ch == '+') {
                     PyObject *nline = items[i].line, *ntok = items[i].tok;
-                    int same_line = PyObject_RichCompareBool(nline, line, Py_EQ);
-                    int touching = PyObject_RichCompareBool(PyTuple_GET_ITEM(ntok, 2), end, Py_EQ);
-                    if (same_line < 0 || touching < 0) goto fail;
-                    if (PyTuple_GET_ITEM(ntok, 0) == k_number && same_line && touching) {
+                    int touching = same_place(nline, PyTuple_GET_ITEM(ntok, 2), line, end);
+                    if (touching < 0) goto fail;
+                    if (PyTuple_GET_ITEM(ntok, 0) == k_number && touching) {
                         i++;
                         PyObject *merged = ch == '-' ? PyUnicode_Concat(text, PyTuple_GET_ITEM(ntok, 1))
                                                      : Py_NewRef(PyTuple_GET_ITEM(ntok, 1));
@@ -215,18 +279,14 @@ static PyObject *convert_items(Item *items, Py_ssize_t n, int classic, PyObject 
             int r = add_diag(diags, s_e102, msg, line, col, end);
             Py_DECREF(msg);
             if (r < 0) goto fail;
-            Py_ssize_t m = PyList_GET_SIZE(out);
-            if (m) {
-                PyObject *prev = PyList_GET_ITEM(out, m - 1);
-                int a = PyObject_RichCompareBool(SLOT(prev, off_line), line, Py_EQ);
-                int b = a > 0 ? PyObject_RichCompareBool(SLOT(prev, off_end_column), col, Py_EQ) : a;
+            if (out->n) {
+                GTok *prev = &out->t[out->n - 1];
+                int b = same_place(prev->line, prev->end, line, col);
                 if (b < 0) goto fail;
-                if (b && add_index(tainted, m - 1) < 0) goto fail;
+                if (b && add_index(tainted, out->n - 1) < 0) goto fail;
             }
-            bad_line = PyLong_AsLong(line);
-            bad_end = PyLong_AsLong(end);
-            if (PyErr_Occurred()) goto fail;
-            last_bad = 1;
+            bad_line = line;
+            bad_end = end;
             Py_CLEAR(text);
             continue;
         } else if (kind == k_string) {
@@ -238,7 +298,7 @@ static PyObject *convert_items(Item *items, Py_ssize_t n, int classic, PyObject 
             Py_SETREF(text, PyUnicode_Substring(text, 1, PyUnicode_GET_LENGTH(text)));
             if (text == NULL) goto fail;
             ttype = t_string;
-            if (add_index(tainted, PyList_GET_SIZE(out)) < 0) goto fail;
+            if (add_index(tainted, out->n) < 0) goto fail;
         } else if (kind == k_dotted) {
             int h = PyUnicode_Tailmatch(text, header_prefix, 0, PY_SSIZE_T_MAX, -1);
             if (h < 0) goto fail;
@@ -249,26 +309,34 @@ static PyObject *convert_items(Item *items, Py_ssize_t n, int classic, PyObject 
             PyErr_Format(PyExc_ValueError, "unknown token kind %R", kind);
             goto fail;
         }
-        PyObject *t = new_token(ttype, text, line, col, end);
-        Py_CLEAR(text);
-        if (t == NULL) goto fail;
-        int r = PyList_Append(out, t);
-        Py_DECREF(t);
+        int r = gtoks_add(out, ttype, text, line, col, end);
+        text = NULL;
         if (r < 0) goto fail;
-        if (last_bad) {
-            long l = PyLong_AsLong(line), c = PyLong_AsLong(col);
-            if (PyErr_Occurred()) goto fail;
-            if (l == bad_line && c == bad_end && add_index(tainted, PyList_GET_SIZE(out) - 1) < 0) goto fail;
-            last_bad = 0;
+        if (bad_line != NULL) {
+            int b = same_place(bad_line, bad_end, line, col);
+            if (b < 0) goto fail;
+            if (b && add_index(tainted, out->n - 1) < 0) goto fail;
+            bad_line = bad_end = NULL;
         }
     }
-    return Py_BuildValue("(NNN)", out, diags, tainted);
+    return 0;
 fail:
     Py_XDECREF(text);
-    Py_XDECREF(out);
+    return -1;
+}
+
+/* (tokens, diags, tainted) as parser.convert gives them */
+static PyObject *converted(Item *items, Py_ssize_t n, int classic, PyObject *words, PyObject *puncts) {
+    GToks g = {0};
+    PyObject *diags = PyList_New(0), *tainted = PySet_New(NULL), *v = NULL;
+    if (diags != NULL && tainted != NULL && convert_items(items, n, classic, words, puncts, &g, diags, tainted) == 0) {
+        PyObject *toks = gtoks_list(&g);
+        if (toks != NULL) v = Py_BuildValue("(NOO)", toks, diags, tainted);
+    }
     Py_XDECREF(diags);
     Py_XDECREF(tainted);
-    return NULL;
+    gtoks_clear(&g);
+    return v;
 }
 
 static int check_configured(void) {
@@ -295,7 +363,7 @@ static PyObject *convert(PyObject *self, PyObject *args) {
             PyMem_Free(items);
             return NULL;
         }
-    PyObject *r = convert_items(items, n, classic, words, puncts);
+    PyObject *r = converted(items, n, classic, words, puncts);
     PyMem_Free(items);
     return r;
 }
@@ -310,73 +378,86 @@ static int scan_tokens(PyObject *scans, Py_ssize_t li, PyObject **tokens) {
     return 0;
 }
 
-/* convert_range(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)
-   -> (tokens, diags, tainted, classic): a statement's grammar tokens straight from the line scans
-   (statements.statement_tokens and parser.convert in one), in the dialect its first word names */
-static PyObject *convert_range(PyObject *self, PyObject *args) {
-    PyObject *scans, *cwords, *ewords, *puncts;
-    Py_ssize_t line, index, end_line, end_index;
-    if (!PyArg_ParseTuple(args, "O!nnnnO!O!O!", &PyList_Type, &scans, &line, &index, &end_line, &end_index,
-                          &PyDict_Type, &cwords, &PyDict_Type, &ewords, &PyDict_Type, &puncts))
-        return NULL;
-    if (check_configured() < 0) return NULL;
+/* The (relative line, LineTok) items of the statement at [line, index] .. [end_line, end_index] of the
+   scans, comments included, and whether its first significant word is NEW (a classic statement).
+   *items and *lines (the relative line numbers the items borrow) are the caller's to free. */
+static int range_items(PyObject *scans, Py_ssize_t line, Py_ssize_t index, Py_ssize_t end_line,
+                       Py_ssize_t end_index, Item **items, Py_ssize_t *count, PyObject **lines, int *classic) {
+    *items = NULL;
+    *lines = NULL;
     Py_ssize_t nscans = PyList_GET_SIZE(scans);
     if (line < 0 || end_line < line || end_line >= nscans) {
         PyErr_SetString(PyExc_IndexError, "statement outside the scans");
-        return NULL;
+        return -1;
     }
     Py_ssize_t n = 0;
     for (Py_ssize_t li = line; li <= end_line; li++) {
         PyObject *toks;
-        if (scan_tokens(scans, li, &toks) < 0) return NULL;
+        if (scan_tokens(scans, li, &toks) < 0) return -1;
         Py_ssize_t a = li == line ? index : 0, b = li == end_line ? end_index + 1 : PyTuple_GET_SIZE(toks);
         if (a < 0 || b > PyTuple_GET_SIZE(toks)) {
             PyErr_SetString(PyExc_IndexError, "statement outside its line's tokens");
-            return NULL;
+            return -1;
         }
         if (b > a) n += b - a;
     }
-    Item *items = PyMem_Malloc((n ? n : 1) * sizeof(Item));
-    PyObject *lines = PyList_New(end_line - line + 1), *r = NULL;
-    if (items == NULL || lines == NULL) {
-        PyMem_Free(items);
-        Py_XDECREF(lines);
-        return PyErr_NoMemory();
+    *items = PyMem_Malloc((n ? n : 1) * sizeof(Item));
+    *lines = PyList_New(end_line - line + 1);
+    if (*items == NULL || *lines == NULL) {
+        PyErr_NoMemory();
+        return -1;
     }
     Py_ssize_t k = 0;
-    int classic = -1;
+    *classic = -1;
     for (Py_ssize_t li = line; li <= end_line; li++) {
         PyObject *toks, *rel = PyLong_FromSsize_t(li - line);
-        if (rel == NULL) goto done;
-        PyList_SET_ITEM(lines, li - line, rel);
+        if (rel == NULL) return -1;
+        PyList_SET_ITEM(*lines, li - line, rel);
         scan_tokens(scans, li, &toks);
         Py_ssize_t a = li == line ? index : 0, b = li == end_line ? end_index + 1 : PyTuple_GET_SIZE(toks);
         for (Py_ssize_t j = a; j < b; j++) {
             PyObject *tok = PyTuple_GET_ITEM(toks, j);
             if (!PyTuple_Check(tok) || PyTuple_GET_SIZE(tok) != 4) {
                 PyErr_SetString(PyExc_TypeError, "a line's tokens must be LineToks");
-                goto done;
+                return -1;
             }
-            if (classic < 0 && PyTuple_GET_ITEM(tok, 0) != k_comment) {
+            if (*classic < 0 && PyTuple_GET_ITEM(tok, 0) != k_comment) {
                 PyObject *text = PyTuple_GET_ITEM(tok, 1);
-                classic = PyTuple_GET_ITEM(tok, 0) == k_word && PyUnicode_Check(text) &&
-                          PyUnicode_CompareWithASCIIString(text, "NEW") == 0;
+                *classic = PyTuple_GET_ITEM(tok, 0) == k_word && PyUnicode_Check(text) &&
+                           PyUnicode_CompareWithASCIIString(text, "NEW") == 0;
             }
-            items[k].line = rel;
-            items[k].tok = tok;
+            (*items)[k].line = rel;
+            (*items)[k].tok = tok;
             k++;
         }
     }
-    if (classic < 0) classic = 0;
-    PyObject *conv = convert_items(items, k, classic, classic ? cwords : ewords, puncts);
-    if (conv != NULL) {
-        r = Py_BuildValue("(OOOO)", PyTuple_GET_ITEM(conv, 0), PyTuple_GET_ITEM(conv, 1), PyTuple_GET_ITEM(conv, 2),
-                          classic ? Py_True : Py_False);
-        Py_DECREF(conv);
+    if (*classic < 0) *classic = 0;
+    *count = k;
+    return 0;
+}
+
+/* convert_range(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)
+   -> (tokens, diags, tainted, classic): a statement's grammar tokens straight from the line scans
+   (statements.statement_tokens and parser.convert in one), in the dialect its first word names */
+static PyObject *convert_range(PyObject *self, PyObject *args) {
+    PyObject *scans, *cwords, *ewords, *puncts, *lines, *r = NULL;
+    Py_ssize_t line, index, end_line, end_index, k;
+    Item *items;
+    int classic;
+    if (!PyArg_ParseTuple(args, "O!nnnnO!O!O!", &PyList_Type, &scans, &line, &index, &end_line, &end_index,
+                          &PyDict_Type, &cwords, &PyDict_Type, &ewords, &PyDict_Type, &puncts))
+        return NULL;
+    if (check_configured() < 0) return NULL;
+    if (range_items(scans, line, index, end_line, end_index, &items, &k, &lines, &classic) == 0) {
+        PyObject *conv = converted(items, k, classic, classic ? cwords : ewords, puncts);
+        if (conv != NULL) {
+            r = Py_BuildValue("(OOOO)", PyTuple_GET_ITEM(conv, 0), PyTuple_GET_ITEM(conv, 1),
+                              PyTuple_GET_ITEM(conv, 2), classic ? Py_True : Py_False);
+            Py_DECREF(conv);
+        }
     }
-done:
     PyMem_Free(items);
-    Py_DECREF(lines);
+    Py_XDECREF(lines);
     return r;
 }
 
@@ -852,7 +933,38 @@ static PyObject *configure_lexer(PyObject *self, PyObject *args) {
    calls its function on the children where they lie on the stack, without a list or a call into
    Python. A syntax node is a NamedTuple, made as `tuple.__new__(node, fields)` would make it. */
 
-typedef PyObject *(*build_fn)(PyTypeObject *node, PyObject *const *c, Py_ssize_t n);
+/* On the plain pass's stack a token is its index into the statement's GToks, tagged (odd); it becomes a
+   parser.Token only when Python needs it (a Python callback's children, the recovery). Lark passes
+   Tokens. A builder reads either through `view`. */
+#define TAGGED(i) ((PyObject *)(((uintptr_t)(i) << 1) | 1))
+#define IS_TAGGED(p) (((uintptr_t)(p)) & 1)
+#define UNTAG(p) ((Py_ssize_t)(((uintptr_t)(p)) >> 1))
+
+typedef struct {
+    PyObject *type, *text, *line, *col, *end_line, *end_col;
+} TokView;
+
+/* x as a token (1), or 0 when it is a node; toks: the tagged tokens' GToks (NULL: none are) */
+static inline int view(GToks *toks, PyObject *x, TokView *v) {
+    if (IS_TAGGED(x)) {
+        GTok *g = &toks->t[UNTAG(x)];
+        *v = (TokView){g->type, g->text, g->line, g->col, g->line, g->end};
+        return 1;
+    }
+    if (Py_IS_TYPE(x, token_type)) {
+        *v = (TokView){SLOT(x, off_type),     x, SLOT(x, off_line), SLOT(x, off_column), SLOT(x, off_end_line),
+                       SLOT(x, off_end_column)};
+        return 1;
+    }
+    return 0;
+}
+
+/* x as a value a node may hold (a new reference): a tagged token becomes its Token */
+static PyObject *held(GToks *toks, PyObject *x) {
+    return IS_TAGGED(x) ? gtok_object(&toks->t[UNTAG(x)]) : Py_NewRef(x);
+}
+
+typedef PyObject *(*build_fn)(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n);
 
 typedef struct {
     PyObject_HEAD
@@ -861,8 +973,6 @@ typedef struct {
     PyObject *name;
     Py_ssize_t size; /* the children it takes: that many, or at least -size when negative */
 } Builder;
-
-static inline int is_token(PyObject *x) { return Py_IS_TYPE(x, token_type); }
 
 /* a node of the type with the fields given (stolen; NULL among them: an error already set) */
 static PyObject *make_node(PyTypeObject *node, Py_ssize_t n, PyObject **fields) {
@@ -879,25 +989,26 @@ fail:
 }
 
 /* a token's span (line, column, end_line, end_column), or a node's own `span` */
-static PyObject *span_of(PyObject *x) {
-    if (is_token(x))
-        return PyTuple_Pack(4, SLOT(x, off_line), SLOT(x, off_column), SLOT(x, off_end_line), SLOT(x, off_end_column));
+static PyObject *span_of(GToks *toks, PyObject *x) {
+    TokView v;
+    if (view(toks, x, &v)) return PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col);
     return PyObject_GetAttr(x, s_span);
 }
 
 /* parser._j: from where `a` starts to where `b` ends */
-static PyObject *joined(PyObject *a, PyObject *b) {
+static PyObject *joined(GToks *toks, PyObject *a, PyObject *b) {
     PyObject *sa = NULL, *sb = NULL, *v = NULL;
     PyObject *l0, *c0, *l1, *c1;
-    if (is_token(a)) {
-        l0 = SLOT(a, off_line), c0 = SLOT(a, off_column);
+    TokView t;
+    if (view(toks, a, &t)) {
+        l0 = t.line, c0 = t.col;
     } else {
         if ((sa = PyObject_GetAttr(a, s_span)) == NULL) return NULL;
         if (!PyTuple_Check(sa) || PyTuple_GET_SIZE(sa) != 4) goto bad;
         l0 = PyTuple_GET_ITEM(sa, 0), c0 = PyTuple_GET_ITEM(sa, 1);
     }
-    if (is_token(b)) {
-        l1 = SLOT(b, off_end_line), c1 = SLOT(b, off_end_column);
+    if (view(toks, b, &t)) {
+        l1 = t.end_line, c1 = t.end_col;
     } else {
         if ((sb = PyObject_GetAttr(b, s_span)) == NULL) goto done;
         if (!PyTuple_Check(sb) || PyTuple_GET_SIZE(sb) != 4) goto bad;
@@ -913,10 +1024,15 @@ done:
     return v;
 }
 
-static PyObject *need_token(PyObject *x) {
-    if (is_token(x)) return x;
+static int need_token(GToks *toks, PyObject *x, TokView *v) {
+    if (view(toks, x, v)) return 0;
     PyErr_SetString(PyExc_TypeError, "a token was expected");
-    return NULL;
+    return -1;
+}
+
+static int is_type(GToks *toks, PyObject *x, PyObject *type) {
+    TokView v;
+    return view(toks, x, &v) && PyUnicode_Compare(v.type, type) == 0;
 }
 
 /* float(text) for a number token. A plain decimal of at most 15 digits (`12`, `-1.25`: every number of
@@ -951,67 +1067,91 @@ static PyObject *number_value(PyObject *text) {
 }
 
 /* num: NUMBER -> Num(float, span); var: NAME -> Var(str, span) */
-static PyObject *build_num(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
-    if (need_token(c[0]) == NULL) return NULL;
-    PyObject *f[2] = {number_value(c[0]), span_of(c[0])};
+static PyObject *build_num(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    TokView v;
+    if (need_token(toks, c[0], &v) < 0) return NULL;
+    PyObject *f[2] = {number_value(v.text), PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col)};
     return make_node(node, 2, f);
 }
 
-static PyObject *build_var(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
-    if (need_token(c[0]) == NULL) return NULL;
-    PyObject *f[2] = {PyUnicode_FromObject(c[0]), span_of(c[0])};
+static PyObject *build_var(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    TokView v;
+    if (need_token(toks, c[0], &v) < 0) return NULL;
+    PyObject *f[2] = {PyUnicode_FromObject(v.text), PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col)};
     return make_node(node, 2, f);
 }
 
 /* vector: ( a , b , c ) -> Vector((a, b, c), span) */
-static PyObject *build_vector(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
-    PyObject *f[2] = {PyTuple_Pack(3, c[1], c[3], c[5]), joined(c[0], c[6])};
+static PyObject *build_vector(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    PyObject *a = held(toks, c[1]), *b = held(toks, c[3]), *d = held(toks, c[5]), *items = NULL;
+    if (a != NULL && b != NULL && d != NULL) items = PyTuple_Pack(3, a, b, d);
+    Py_XDECREF(a);
+    Py_XDECREF(b);
+    Py_XDECREF(d);
+    PyObject *f[2] = {items, joined(toks, c[0], c[6])};
     return make_node(node, 2, f);
 }
 
 /* an item of one keyword and its value (`p EXPR`): Item(value, span) */
-static PyObject *build_item(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
-    PyObject *f[2] = {Py_NewRef(c[1]), joined(c[0], c[1])};
+static PyObject *build_item(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    PyObject *f[2] = {held(toks, c[1]), joined(toks, c[0], c[1])};
     return make_node(node, 2, f);
 }
 
 /* at/surf/param states: AT ta [.. tb] : items... -> State(ta, tb or None, (items...), span) */
-static PyObject *build_state(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_state(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
     Py_ssize_t k = 2;
     PyObject *tb = Py_None;
-    if (is_token(c[2]) && PyUnicode_Compare(SLOT(c[2], off_type), t_dotdot) == 0) {
-        if (n < 5) goto short_;
+    if (is_type(toks, c[2], t_dotdot)) {
+        if (n < 5) {
+            PyErr_SetString(PyExc_TypeError, "a state's `..` needs its end time");
+            return NULL;
+        }
         tb = c[3];
         k = 4;
     }
     PyObject *items = PyTuple_New(n - k - 1);
     if (items != NULL)
-        for (Py_ssize_t i = k + 1; i < n; i++) PyTuple_SET_ITEM(items, i - k - 1, Py_NewRef(c[i]));
-    PyObject *f[4] = {Py_NewRef(c[1]), Py_NewRef(tb), items, joined(c[0], c[n - 1])};
+        for (Py_ssize_t i = k + 1; i < n; i++) {
+            PyObject *x = held(toks, c[i]);
+            if (x == NULL) {
+                Py_CLEAR(items);
+                break;
+            }
+            PyTuple_SET_ITEM(items, i - k - 1, x);
+        }
+    PyObject *f[4] = {held(toks, c[1]), held(toks, tb), items, joined(toks, c[0], c[n - 1])};
     return make_node(node, 4, f);
-short_:
-    PyErr_SetString(PyExc_TypeError, "a state's `..` needs its end time");
-    return NULL;
 }
 
 /* [d] NAME ( [args] ) -> DisItem(name, name's span, args, span, False) */
-static PyObject *build_dis_call(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
-    if (need_token(c[0]) == NULL) return NULL;
-    Py_ssize_t k = PyUnicode_Compare(SLOT(c[0], off_type), t_d) == 0 ? 1 : 0;
-    if (n < k + 3 || need_token(c[k]) == NULL) {
-        if (!PyErr_Occurred()) PyErr_SetString(PyExc_TypeError, "a displacement call is too short");
+static PyObject *build_dis_call(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+    TokView first, name;
+    if (need_token(toks, c[0], &first) < 0) return NULL;
+    Py_ssize_t k = PyUnicode_Compare(first.type, t_d) == 0 ? 1 : 0;
+    if (n < k + 3) {
+        PyErr_SetString(PyExc_TypeError, "a displacement call is too short");
         return NULL;
     }
+    if (need_token(toks, c[k], &name) < 0) return NULL;
     PyObject *args = n > k + 3 ? PySequence_Tuple(c[k + 2]) : PyTuple_New(0);
-    PyObject *f[5] = {PyUnicode_FromObject(c[k]), span_of(c[k]), args, joined(c[0], c[n - 1]), Py_NewRef(Py_False)};
+    PyObject *f[5] = {PyUnicode_FromObject(name.text), PyTuple_Pack(4, name.line, name.col, name.end_line, name.end_col),
+                      args, joined(toks, c[0], c[n - 1]), Py_NewRef(Py_False)};
     return make_node(node, 5, f);
 }
 
 /* args: expr (, expr)* -> the values, a plain tuple (the node type is `tuple`) */
-static PyObject *build_args(PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_args(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
     PyObject *v = PyTuple_New((n + 1) / 2);
     if (v == NULL) return NULL;
-    for (Py_ssize_t i = 0; i < n; i += 2) PyTuple_SET_ITEM(v, i / 2, Py_NewRef(c[i]));
+    for (Py_ssize_t i = 0; i < n; i += 2) {
+        PyObject *x = held(toks, c[i]);
+        if (x == NULL) {
+            Py_DECREF(v);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(v, i / 2, x);
+    }
     return v;
 }
 
@@ -1066,7 +1206,7 @@ static PyObject *builder_call(Builder *b, PyObject *args, PyObject *kw) {
     if (!PyArg_ParseTuple(args, "O!", &PyList_Type, &c)) return NULL;
     Py_ssize_t n = PyList_GET_SIZE(c);
     if (!builder_fits(b, n)) return NULL;
-    return b->fn(b->node, ((PyListObject *)c)->ob_item, n);
+    return b->fn(NULL, b->node, ((PyListObject *)c)->ob_item, n);
 }
 
 static PyMemberDef builder_members[] = {
@@ -1350,7 +1490,7 @@ static PyObject *tail(Rule *r, PyObject *c) {
     if (Py_IS_TYPE(r->build, &BuilderType)) {
         Builder *b = (Builder *)r->build;
         Py_ssize_t n = PyList_GET_SIZE(c);
-        v = builder_fits(b, n) ? b->fn(b->node, ((PyListObject *)c)->ob_item, n) : NULL;
+        v = builder_fits(b, n) ? b->fn(NULL, b->node, ((PyListObject *)c)->ob_item, n) : NULL;
     } else {
         v = PyObject_CallOneArg(r->build, c);
     }
@@ -1437,13 +1577,52 @@ static int push(Stack *s, int state, PyObject *value) { /* steals value */
     s->ss[++s->n] = state;
     return 0;
 nomem:
-    Py_DECREF(value);
+    if (!IS_TAGGED(value)) Py_DECREF(value);
     PyErr_NoMemory();
     return -1;
 }
 
+static inline void drop(PyObject *x) {
+    if (!IS_TAGGED(x)) Py_DECREF(x);
+}
+
+/* A Builder's reduction of children on the stack, the inlined lists among them (`expanded`) spliced into
+   a C array instead of a Python list: the tokens stay tagged. The children are dropped. */
+static PyObject *native_select(GToks *toks, Rule *r, PyObject **c) {
+    Builder *b = (Builder *)r->build;
+    Py_ssize_t m = 0;
+    PyObject *small[32], **flat = small, *v = NULL;
+    for (int k = 0; k < r->size; k++) {
+        int spliced = 0;
+        for (Py_ssize_t e = 0; e < r->nexp; e++) spliced |= r->expanded[e] == k;
+        if (spliced && !PyList_Check(c[k])) {
+            PyErr_SetString(PyExc_SystemError, "an inlined rule's value is not a list");
+            goto done;
+        }
+        m += spliced ? PyList_GET_SIZE(c[k]) : 1;
+    }
+    if (m > 32 && (flat = PyMem_Malloc(m * sizeof *flat)) == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    Py_ssize_t j = 0;
+    for (int k = 0; k < r->size; k++) {
+        int spliced = 0;
+        for (Py_ssize_t e = 0; e < r->nexp; e++) spliced |= r->expanded[e] == k;
+        if (spliced)
+            for (Py_ssize_t i = 0; i < PyList_GET_SIZE(c[k]); i++) flat[j++] = PyList_GET_ITEM(c[k], i);
+        else
+            flat[j++] = c[k];
+    }
+    if (builder_fits(b, m)) v = b->fn(toks, b->node, flat, m);
+done:
+    if (flat != small) PyMem_Free(flat);
+    for (int k = 0; k < r->size; k++) drop(c[k]);
+    return v;
+}
+
 /* Reduce by rule r: pop its children, build its value, push the goto. 0, or -1 with an exception. */
-static int do_reduce(Table *t, Stack *s, Rule *r) {
+static int do_reduce(Table *t, Stack *s, Rule *r, GToks *toks) {
     if (r->mode == M_PASS) { /* a `?rule` of one symbol: the child stays, only the state moves */
         if (s->n < 1) {
             PyErr_SetString(PyExc_SystemError, "LALR stack underflow");
@@ -1459,17 +1638,31 @@ static int do_reduce(Table *t, Stack *s, Rule *r) {
         return -1;
     }
     PyObject *v;
+    s->n -= r->size;
+    PyObject **c = s->vs + s->n;
     if (r->mode == M_NATIVE) { /* the children where they lie: no list (the size was checked at load) */
         Builder *b = (Builder *)r->build;
-        s->n -= r->size;
-        v = b->fn(b->node, s->vs + s->n, r->size);
-        for (int k = 0; k < r->size; k++) Py_DECREF(s->vs[s->n + k]);
-    } else {
-        PyObject *c = PyList_New(r->size);
-        if (c == NULL) return -1;
-        s->n -= r->size;
-        for (int k = 0; k < r->size; k++) PyList_SET_ITEM(c, k, s->vs[s->n + k]);
-        v = reduce(r, c);
+        v = b->fn(toks, b->node, c, r->size);
+        for (int k = 0; k < r->size; k++) drop(c[k]);
+    } else if (r->mode == M_SELECT && r->build != NULL && Py_IS_TYPE(r->build, &BuilderType) && !r->expand1) {
+        v = native_select(toks, r, c);
+    } else { /* a list of the children, each token a Token: what Lark's callbacks take */
+        PyObject *list = PyList_New(r->size);
+        if (list == NULL) {
+            for (int k = 0; k < r->size; k++) drop(c[k]);
+            return -1;
+        }
+        int failed = 0;
+        for (int k = 0; k < r->size; k++) { /* the children are moved into it (a slot left NULL on failure) */
+            PyObject *x = c[k];
+            if (IS_TAGGED(x) && (x = gtok_object(&toks->t[UNTAG(x)])) == NULL) failed = 1;
+            PyList_SET_ITEM(list, k, x);
+        }
+        if (failed) {
+            Py_DECREF(list);
+            return -1;
+        }
+        v = reduce(r, list);
     }
     if (v == NULL) return -1;
     int g = t->act[s->ss[s->n] * t->nsyms + r->lhs];
@@ -1483,30 +1676,25 @@ bad_goto:
     return -1;
 }
 
-static int symbol_of(Table *t, PyObject *tok) {
-    PyObject *ttype;
-    if (Py_IS_TYPE(tok, token_type)) {
-        ttype = Py_NewRef(SLOT(tok, off_type));
-    } else if ((ttype = PyObject_GetAttr(tok, s_type)) == NULL) {
-        return -2;
-    }
+static int symbol_for(Table *t, PyObject *ttype) {
     PyObject *v = PyDict_GetItemWithError(t->symbols, ttype);
-    Py_DECREF(ttype);
     if (v == NULL) return PyErr_Occurred() ? -2 : -1;
     return (int)PyLong_AsLong(v);
 }
 
-/* parse(tokens) -> the start rule's value, or parser._MISS at the first token the table rejects */
-static PyObject *table_parse(Table *t, PyObject *tokens) {
-    if (!PyList_Check(tokens)) {
-        PyErr_SetString(PyExc_TypeError, "parse takes a list of tokens");
-        return NULL;
-    }
-    if (!configured) {
-        PyErr_SetString(PyExc_RuntimeError, "_cparse.configure was not called");
-        return NULL;
-    }
-    Py_ssize_t n = PyList_GET_SIZE(tokens);
+static int symbol_of(Table *t, PyObject *tok) {
+    if (Py_IS_TYPE(tok, token_type)) return symbol_for(t, SLOT(tok, off_type));
+    PyObject *ttype = PyObject_GetAttr(tok, s_type);
+    if (ttype == NULL) return -2;
+    int sym = symbol_for(t, ttype);
+    Py_DECREF(ttype);
+    return sym;
+}
+
+/* The LALR pass over a statement's tokens: the objects of `tokens` (a list), or else those of `toks`,
+   which are pushed tagged. The start rule's value, or parser._MISS at the first token the table rejects. */
+static PyObject *run(Table *t, PyObject *tokens, GToks *toks) {
+    Py_ssize_t n = tokens != NULL ? PyList_GET_SIZE(tokens) : toks->n;
     Stack s = {NULL, NULL, 0, n + 16};
     PyObject *result = NULL;
     s.ss = PyMem_Malloc((s.cap + 1) * sizeof(int));
@@ -1518,27 +1706,28 @@ static PyObject *table_parse(Table *t, PyObject *tokens) {
     s.ss[0] = t->start;
     int nsyms = t->nsyms;
     for (Py_ssize_t i = 0; i < n; i++) {
-        PyObject *tok = PyList_GET_ITEM(tokens, i);
-        int sym = symbol_of(t, tok);
+        PyObject *tok = tokens != NULL ? PyList_GET_ITEM(tokens, i) : TAGGED(i);
+        int sym = tokens != NULL ? symbol_of(t, tok) : symbol_for(t, toks->t[i].type);
         if (sym == -2) goto done;
         if (sym < 0 || sym >= nsyms) goto missed;
         for (;;) {
             int a = t->act[s.ss[s.n] * nsyms + sym];
             if (a > 0) {
-                if (push(&s, a - 1, Py_NewRef(tok)) < 0) goto done;
+                if (push(&s, a - 1, tokens != NULL ? Py_NewRef(tok) : tok) < 0) goto done;
                 break;
             }
             if (a == 0) goto missed;
-            if (do_reduce(t, &s, &t->rules[-1 - a]) < 0) goto done;
+            if (do_reduce(t, &s, &t->rules[-1 - a], toks) < 0) goto done;
         }
     }
     for (;;) { /* the end of the statement: reduce until the start symbol is reduced */
         int a = t->act[s.ss[s.n] * nsyms + t->end_sym];
         if (a >= 0) goto missed;
         Rule *r = &t->rules[-1 - a];
-        if (do_reduce(t, &s, r) < 0) goto done;
+        if (do_reduce(t, &s, r, toks) < 0) goto done;
         if (r->mode != M_PASS && s.ss[s.n] == t->end) {
-            result = Py_NewRef(s.vs[s.n - 1]);
+            PyObject *v = s.vs[s.n - 1];
+            result = IS_TAGGED(v) ? gtok_object(&toks->t[UNTAG(v)]) : Py_NewRef(v);
             goto done;
         }
     }
@@ -1546,15 +1735,62 @@ missed:
     result = Py_NewRef(miss);
 done:
     if (s.vs)
-        for (Py_ssize_t k = 0; k < s.n; k++) Py_DECREF(s.vs[k]);
+        for (Py_ssize_t k = 0; k < s.n; k++) drop(s.vs[k]);
     PyMem_Free(s.ss);
     PyMem_Free(s.vs);
     return result;
 }
 
+/* parse(tokens) -> the start rule's value, or parser._MISS at the first token the table rejects */
+static PyObject *table_parse(Table *t, PyObject *tokens) {
+    if (!PyList_Check(tokens)) {
+        PyErr_SetString(PyExc_TypeError, "parse takes a list of tokens");
+        return NULL;
+    }
+    if (check_configured() < 0) return NULL;
+    return run(t, tokens, NULL);
+}
+
+/* parse_at(scans, line, index, end_line, end_index, classic_words, extended_words, puncts)
+   -> (node, tokens, diags, tainted, classic): convert_range and parse in one, the tokens made objects
+   only where Python needs them. node is parser._MISS where the table rejects the statement (or it has
+   no tokens); then `tokens` holds them all (for the recovery), else it is None. */
+static PyObject *table_parse_at(Table *t, PyObject *args) {
+    PyObject *scans, *cwords, *ewords, *puncts, *lines = NULL, *r = NULL;
+    Py_ssize_t line, index, end_line, end_index, k;
+    Item *items = NULL;
+    int classic;
+    GToks g = {0};
+    if (!PyArg_ParseTuple(args, "O!nnnnO!O!O!", &PyList_Type, &scans, &line, &index, &end_line, &end_index,
+                          &PyDict_Type, &cwords, &PyDict_Type, &ewords, &PyDict_Type, &puncts))
+        return NULL;
+    if (check_configured() < 0) return NULL;
+    PyObject *diags = PyList_New(0), *tainted = PySet_New(NULL), *node = NULL, *toks = NULL;
+    if (diags == NULL || tainted == NULL) goto done;
+    if (range_items(scans, line, index, end_line, end_index, &items, &k, &lines, &classic) < 0) goto done;
+    if (convert_items(items, k, classic, classic ? cwords : ewords, puncts, &g, diags, tainted) < 0) goto done;
+    node = g.n ? run(t, NULL, &g) : Py_NewRef(miss);
+    if (node == NULL) goto done;
+    toks = node == miss ? gtoks_list(&g) : Py_NewRef(Py_None);
+    if (toks == NULL) goto done;
+    r = PyTuple_Pack(5, node, toks, diags, tainted, classic ? Py_True : Py_False);
+done:
+    Py_XDECREF(node);
+    Py_XDECREF(toks);
+    Py_XDECREF(diags);
+    Py_XDECREF(tainted);
+    gtoks_clear(&g);
+    PyMem_Free(items);
+    Py_XDECREF(lines);
+    return r;
+}
+
 static PyMethodDef table_methods[] = {
     {"parse", (PyCFunction)table_parse, METH_O,
      "parse(tokens): the statement's node, or parser._MISS where the table rejects a token"},
+    {"parse_at", (PyCFunction)table_parse_at, METH_VARARGS,
+     "parse_at(scans, line, index, end_line, end_index, classic_words, extended_words, puncts) -> "
+     "(node, tokens, diags, tainted, classic)"},
     {NULL, NULL, 0, NULL},
 };
 

@@ -156,10 +156,17 @@ def run_check(args: argparse.Namespace) -> int:
         return _check(args)
 
 
+#: The last scene `fddc check` compiled, kept until the next check or the process's end: `fddc` leaves
+#: through os._exit (cli.run), so its last scene is never freed object by object (~40 ms of a 1 s
+#: check at 10,000 objects). One scene at most: each file's replaces the one before.
+_LAST: list[object] = []
+
+
 def _check(args: argparse.Namespace) -> int:
     all_diags: list[Diagnostic] = []
     io_failed = False
     roots = allowed_roots(args)
+    _LAST.clear()
     for path in args.files:
         try:
             result = compile_file(path, allow_roots=roots)
@@ -168,6 +175,7 @@ def _check(args: argparse.Namespace) -> int:
             io_failed = True
             continue
         all_diags.extend(result.diagnostics)
+        _LAST[:] = [result.scene]
     try:
         if args.json:
             json.dump({"diagnostics": [d.to_json() for d in all_diags]}, sys.stdout, indent=2)

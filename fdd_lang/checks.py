@@ -135,8 +135,11 @@ def _num(x: float) -> str:
     return f"{x:g}"
 
 
-def _finite(values: Iterable[float]) -> bool:
-    return all(map(_isfinite, values))
+def _finite(values: Sequence[float]) -> bool:
+    """All finite. A finite sum says so at once (inf - inf and NaN are NaN, which equals nothing); a
+    sum that overflowed, or any other, is read value by value."""
+    total = sum(values)
+    return total - total == 0.0 or all(map(_isfinite, values))
 
 
 def _finite_vecs(vecs: Iterable[Sequence[float]]) -> bool:

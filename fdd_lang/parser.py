@@ -288,8 +288,7 @@ class _Build:
     Lark calls a transformer's method by rule name; a rule without one gets Lark's `Tree` (no FDD
     rule does once pass-through `?rules` are folded)."""
 
-    def start(self, c):
-        return c[0]
+    start = _cparse.Builder("first", tuple, "start")  # the statement
 
     # classic
     def header(self, c):
@@ -372,8 +371,7 @@ class _Build:
     def setting_string(self, c):
         return S.Setting(str(c[0]), _sp(c[0]), (S.Var(str(c[1]), _sp(c[1])),), _j(c[0], c[1]))
 
-    def object_kind(self, c):
-        return c[0]
+    object_kind = _cparse.Builder("first", tuple, "object_kind")  # the keyword's token
 
     def object_stmt(self, c):
         kind, name = c[0], c[1]
@@ -391,8 +389,8 @@ class _Build:
             str(kind), _sp(kind), str(name), _sp(name), tuple(params), parent, blocks, _j(kind, c[-1])
         )
 
-    def oparam_expr(self, c):
-        return S.Param(str(c[0]), _sp(c[0]), (c[1],), _j(c[0], c[1]))
+    # `KEY EXPR`: Param(key, its span, (value,), span)
+    oparam_expr = _cparse.Builder("param", S.Param, "oparam_expr")
 
     def oparam_size(self, c):
         return S.Param("size", _sp(c[0]), (c[1], c[2]), _j(c[0], c[2]))
@@ -403,14 +401,12 @@ class _Build:
     def parent(self, c):
         return _Parent(str(c[1]), _sp(c[1]), _j(c[0], c[1]))
 
-    def body(self, c):
-        return _Body(tuple(c[1:-1]), _j(c[0], c[-1]))
-
-    def track_block(self, c):
-        return S.Block("track", tuple(c[2:-1]), _j(c[0], c[-1]))
-
-    def surface_block(self, c):
-        return S.Block("surface", tuple(c[2:-1]), _j(c[0], c[-1]))
+    body = _cparse.Builder("inner", _Body, "body")  # `{ blocks }`: _Body(blocks, span)
+    # `track { states }`, `surface { states }`: Block(kind, states, span, the defaults of the rest)
+    track_block = _cparse.Builder("block", S.Block, "track_block",
+                                  ("track", *S.Block._field_defaults.values()))
+    surface_block = _cparse.Builder("block", S.Block, "surface_block",
+                                    ("surface", *S.Block._field_defaults.values()))
 
     def param_block(self, c):
         return S.Block("param", tuple(c[2:-1]), _j(c[0], c[-1]), str(c[0]), _sp(c[0]))

@@ -357,3 +357,7 @@ def test_a_native_builder_refuses_children_of_the_wrong_shape():
         _BUILD.num([("not", "a token")])
     with pytest.raises(ValueError, match="no node builder of kind nothing"):
         cparse.Builder("nothing", tuple, "nothing")
+    with pytest.raises(ValueError, match="a block builder needs fixed fields"):
+        cparse.Builder("block", tuple, "track_block")
+    with pytest.raises(ValueError, match="a vector builder takes no fixed fields"):
+        cparse.Builder("vector", tuple, "vector", ("x",))

@@ -964,13 +964,15 @@ static PyObject *held(GToks *toks, PyObject *x) {
     return IS_TAGGED(x) ? gtok_object(&toks->t[UNTAG(x)]) : Py_NewRef(x);
 }
 
-typedef PyObject *(*build_fn)(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n);
+struct Builder;
+typedef PyObject *(*build_fn)(GToks *toks, struct Builder *b, PyObject *const *c, Py_ssize_t n);
 
-typedef struct {
+typedef struct Builder {
     PyObject_HEAD
     build_fn fn;
     PyTypeObject *node;
     PyObject *name;
+    PyObject *fixed; /* a tuple: the fields it fills with constants (`block`: its kind, then the defaults) */
     Py_ssize_t size; /* the children it takes: that many, or at least -size when negative */
 } Builder;
 
@@ -1067,14 +1069,16 @@ static PyObject *number_value(PyObject *text) {
 }
 
 /* num: NUMBER -> Num(float, span); var: NAME -> Var(str, span) */
-static PyObject *build_num(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_num(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyTypeObject *node = b->node;
     TokView v;
     if (need_token(toks, c[0], &v) < 0) return NULL;
     PyObject *f[2] = {number_value(v.text), PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col)};
     return make_node(node, 2, f);
 }
 
-static PyObject *build_var(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_var(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyTypeObject *node = b->node;
     TokView v;
     if (need_token(toks, c[0], &v) < 0) return NULL;
     PyObject *f[2] = {PyUnicode_FromObject(v.text), PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col)};
@@ -1082,24 +1086,27 @@ static PyObject *build_var(GToks *toks, PyTypeObject *node, PyObject *const *c, 
 }
 
 /* vector: ( a , b , c ) -> Vector((a, b, c), span) */
-static PyObject *build_vector(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
-    PyObject *a = held(toks, c[1]), *b = held(toks, c[3]), *d = held(toks, c[5]), *items = NULL;
-    if (a != NULL && b != NULL && d != NULL) items = PyTuple_Pack(3, a, b, d);
-    Py_XDECREF(a);
-    Py_XDECREF(b);
-    Py_XDECREF(d);
+static PyObject *build_vector(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyTypeObject *node = b->node;
+    PyObject *x = held(toks, c[1]), *y = held(toks, c[3]), *z = held(toks, c[5]), *items = NULL;
+    if (x != NULL && y != NULL && z != NULL) items = PyTuple_Pack(3, x, y, z);
+    Py_XDECREF(x);
+    Py_XDECREF(y);
+    Py_XDECREF(z);
     PyObject *f[2] = {items, joined(toks, c[0], c[6])};
     return make_node(node, 2, f);
 }
 
 /* an item of one keyword and its value (`p EXPR`): Item(value, span) */
-static PyObject *build_item(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_item(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyTypeObject *node = b->node;
     PyObject *f[2] = {held(toks, c[1]), joined(toks, c[0], c[1])};
     return make_node(node, 2, f);
 }
 
 /* at/surf/param states: AT ta [.. tb] : items... -> State(ta, tb or None, (items...), span) */
-static PyObject *build_state(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_state(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyTypeObject *node = b->node;
     Py_ssize_t k = 2;
     PyObject *tb = Py_None;
     if (is_type(toks, c[2], t_dotdot)) {
@@ -1125,7 +1132,8 @@ static PyObject *build_state(GToks *toks, PyTypeObject *node, PyObject *const *c
 }
 
 /* [d] NAME ( [args] ) -> DisItem(name, name's span, args, span, False) */
-static PyObject *build_dis_call(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_dis_call(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyTypeObject *node = b->node;
     TokView first, name;
     if (need_token(toks, c[0], &first) < 0) return NULL;
     Py_ssize_t k = PyUnicode_Compare(first.type, t_d) == 0 ? 1 : 0;
@@ -1141,7 +1149,7 @@ static PyObject *build_dis_call(GToks *toks, PyTypeObject *node, PyObject *const
 }
 
 /* args: expr (, expr)* -> the values, a plain tuple (the node type is `tuple`) */
-static PyObject *build_args(GToks *toks, PyTypeObject *node, PyObject *const *c, Py_ssize_t n) {
+static PyObject *build_args(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
     PyObject *v = PyTuple_New((n + 1) / 2);
     if (v == NULL) return NULL;
     for (Py_ssize_t i = 0; i < n; i += 2) {
@@ -1155,6 +1163,55 @@ static PyObject *build_args(GToks *toks, PyTypeObject *node, PyObject *const *c,
     return v;
 }
 
+/* start, object_kind: the one child itself */
+static PyObject *build_first(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    return held(toks, c[0]);
+}
+
+/* KEY EXPR (an object parameter of one value) -> Param(key, its span, (value,), span) */
+static PyObject *build_param(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    TokView key;
+    if (need_token(toks, c[0], &key) < 0) return NULL;
+    PyObject *value = held(toks, c[1]);
+    PyObject *f[4] = {PyUnicode_FromObject(key.text), PyTuple_Pack(4, key.line, key.col, key.end_line, key.end_col),
+                      value ? PyTuple_Pack(1, value) : NULL, joined(toks, c[0], c[1])};
+    Py_XDECREF(value);
+    return make_node(b->node, 4, f);
+}
+
+/* the children between the first `skip` and the last, as a tuple */
+static PyObject *between(GToks *toks, PyObject *const *c, Py_ssize_t n, Py_ssize_t skip) {
+    PyObject *v = PyTuple_New(n - skip - 1);
+    if (v == NULL) return NULL;
+    for (Py_ssize_t i = skip; i < n - 1; i++) {
+        PyObject *x = held(toks, c[i]);
+        if (x == NULL) {
+            Py_DECREF(v);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(v, i - skip, x);
+    }
+    return v;
+}
+
+/* body: { blocks... } -> node((blocks...), span) */
+static PyObject *build_inner(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    PyObject *f[2] = {between(toks, c, n, 1), joined(toks, c[0], c[n - 1])};
+    return make_node(b->node, 2, f);
+}
+
+/* WORD { states... } -> Block(kind, (states...), span, defaults...): fixed = (kind, defaults...) */
+static PyObject *build_block(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
+    Py_ssize_t m = PyTuple_GET_SIZE(b->fixed);
+    if (m < 1 || m + 2 > 8) {
+        PyErr_SetString(PyExc_ValueError, "a block builder takes its kind and its defaults as fixed fields");
+        return NULL;
+    }
+    PyObject *f[8] = {Py_NewRef(PyTuple_GET_ITEM(b->fixed, 0)), between(toks, c, n, 2), joined(toks, c[0], c[n - 1])};
+    for (Py_ssize_t i = 1; i < m; i++) f[i + 2] = Py_NewRef(PyTuple_GET_ITEM(b->fixed, i));
+    return make_node(b->node, m + 2, f);
+}
+
 static const struct {
     const char *kind;
     build_fn fn;
@@ -1162,7 +1219,8 @@ static const struct {
 } builders[] = {
     {"num", build_num, 1},     {"var", build_var, 1},   {"vector", build_vector, 7},
     {"item", build_item, 2},   {"state", build_state, -3}, {"dis_call", build_dis_call, -3},
-    {"args", build_args, -1},
+    {"args", build_args, -1},  {"first", build_first, 1}, {"param", build_param, 2},
+    {"inner", build_inner, -2}, {"block", build_block, -3},
 };
 
 static int builder_fits(Builder *b, Py_ssize_t n) {
@@ -1174,20 +1232,30 @@ static int builder_fits(Builder *b, Py_ssize_t n) {
 
 static PyObject *builder_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
     const char *kind;
-    PyObject *node, *name;
-    if (!PyArg_ParseTuple(args, "sO!U", &kind, &PyType_Type, &node, &name)) return NULL;
+    PyObject *node, *name, *fixed = NULL;
+    if (!PyArg_ParseTuple(args, "sO!U|O!", &kind, &PyType_Type, &node, &name, &PyTuple_Type, &fixed)) return NULL;
     if (!PyType_IsSubtype((PyTypeObject *)node, &PyTuple_Type)) {
         PyErr_SetString(PyExc_TypeError, "a builder's node type must be a tuple type");
         return NULL;
     }
     for (size_t i = 0; i < sizeof builders / sizeof builders[0]; i++) {
         if (strcmp(builders[i].kind, kind) != 0) continue;
+        if ((builders[i].fn == build_block) != (fixed != NULL && PyTuple_GET_SIZE(fixed) > 0)) {
+            PyErr_Format(PyExc_ValueError, "a %s builder %s fixed fields", kind,
+                         builders[i].fn == build_block ? "needs" : "takes no");
+            return NULL;
+        }
         Builder *b = (Builder *)type->tp_alloc(type, 0);
         if (b == NULL) return NULL;
         b->fn = builders[i].fn;
         b->size = builders[i].size;
         b->node = (PyTypeObject *)Py_NewRef(node);
         b->name = Py_NewRef(name);
+        b->fixed = fixed ? Py_NewRef(fixed) : PyTuple_New(0);
+        if (b->fixed == NULL) {
+            Py_DECREF(b);
+            return NULL;
+        }
         return (PyObject *)b;
     }
     PyErr_Format(PyExc_ValueError, "no node builder of kind %s", kind);
@@ -1197,6 +1265,7 @@ static PyObject *builder_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
 static void builder_dealloc(Builder *b) {
     Py_XDECREF(b->node);
     Py_XDECREF(b->name);
+    Py_XDECREF(b->fixed);
     Py_TYPE(b)->tp_free((PyObject *)b);
 }
 
@@ -1206,7 +1275,7 @@ static PyObject *builder_call(Builder *b, PyObject *args, PyObject *kw) {
     if (!PyArg_ParseTuple(args, "O!", &PyList_Type, &c)) return NULL;
     Py_ssize_t n = PyList_GET_SIZE(c);
     if (!builder_fits(b, n)) return NULL;
-    return b->fn(NULL, b->node, ((PyListObject *)c)->ob_item, n);
+    return b->fn(NULL, b, ((PyListObject *)c)->ob_item, n);
 }
 
 static PyMemberDef builder_members[] = {
@@ -1221,8 +1290,8 @@ static PyTypeObject BuilderType = {
     .tp_dealloc = (destructor)builder_dealloc,
     .tp_call = (ternaryfunc)builder_call,
     .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "Builder(kind, node, name): a rule's callback written in C (num, var, vector, item, state, "
-              "dis_call, args)",
+    .tp_doc = "Builder(kind, node, name[, fixed]): a rule's callback written in C (num, var, vector, item, "
+              "state, dis_call, args, first, param, inner, block: fixed = its kind and the node's defaults)",
     .tp_new = builder_new,
     .tp_members = builder_members,
 };
@@ -1490,7 +1559,7 @@ static PyObject *tail(Rule *r, PyObject *c) {
     if (Py_IS_TYPE(r->build, &BuilderType)) {
         Builder *b = (Builder *)r->build;
         Py_ssize_t n = PyList_GET_SIZE(c);
-        v = builder_fits(b, n) ? b->fn(NULL, b->node, ((PyListObject *)c)->ob_item, n) : NULL;
+        v = builder_fits(b, n) ? b->fn(NULL, b, ((PyListObject *)c)->ob_item, n) : NULL;
     } else {
         v = PyObject_CallOneArg(r->build, c);
     }
@@ -1614,7 +1683,7 @@ static PyObject *native_select(GToks *toks, Rule *r, PyObject **c) {
         else
             flat[j++] = c[k];
     }
-    if (builder_fits(b, m)) v = b->fn(toks, b->node, flat, m);
+    if (builder_fits(b, m)) v = b->fn(toks, b, flat, m);
 done:
     if (flat != small) PyMem_Free(flat);
     for (int k = 0; k < r->size; k++) drop(c[k]);
@@ -1642,7 +1711,7 @@ static int do_reduce(Table *t, Stack *s, Rule *r, GToks *toks) {
     PyObject **c = s->vs + s->n;
     if (r->mode == M_NATIVE) { /* the children where they lie: no list (the size was checked at load) */
         Builder *b = (Builder *)r->build;
-        v = b->fn(toks, b->node, c, r->size);
+        v = b->fn(toks, b, c, r->size);
         for (int k = 0; k < r->size; k++) drop(c[k]);
     } else if (r->mode == M_SELECT && r->build != NULL && Py_IS_TYPE(r->build, &BuilderType) && !r->expand1) {
         v = native_select(toks, r, c);

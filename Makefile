@@ -7,10 +7,9 @@ EXT     := vscode-extension
 
 .PHONY: setup demo test fuzz lint bench ext ext-test e2e llvm bytecode clean
 
-# The editable install also compiles the C extensions (setup.py: the render kernel, the parser's
-# token loop and the arena allocator), so a changed C source reinstalls.
-NATIVE_C := $(wildcard fdd_engine/render/*.c fdd_engine/render/*.h fdd_engine/shapes/*.c fdd_lang/native/*.c \
-                       fdd_engine/*.c)
+# The editable install also compiles the C extensions (setup.py: the render kernel and the parser's
+# token loop), so a changed C source reinstalls.
+NATIVE_C := $(wildcard fdd_engine/render/*.c fdd_engine/render/*.h fdd_engine/shapes/*.c fdd_lang/native/*.c)
 $(STAMP): pyproject.toml setup.py $(NATIVE_C)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip

@@ -40,8 +40,6 @@ EXTENSIONS = [
     ),
     # fdd_lang/parser.py: token conversion and the plain LALR pass
     Extension("fdd_lang.native._cparse", ["fdd_lang/native/_cparse.c"], extra_compile_args=PARSER_FLAGS),
-    # fdd_engine/arenas.py: pymalloc's arenas on huge pages, for the fddc and fdd-lsp processes
-    Extension("fdd_engine._arenas", ["fdd_engine/_arenas.c"], extra_compile_args=PARSER_FLAGS),
 ]
 
 setup(ext_modules=EXTENSIONS)

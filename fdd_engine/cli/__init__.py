@@ -18,8 +18,6 @@ import sys
 import threading
 from typing import NoReturn
 
-from fdd_engine.arenas import use_huge_arenas
-
 # numpy's OpenBLAS starts a thread per core when numpy is imported, and those threads spin: ~0.1 of
 # the ~0.35 CPU-s of `fddc`'s start-up on a 2-core machine. fddc's matrices are 4x4 (and stacks of
 # them, which numpy loops over itself), so one BLAS thread loses nothing; a user's setting stands.
@@ -104,8 +102,7 @@ def run() -> NoReturn:
     caches, numpy, OpenImageIO: 30-50 ms, 5 % of a 640x480 render). What teardown is for is done
     first: the output streams flushed and the atexit handlers run (temporary folders, pools,
     logging). Where another non-daemon thread still runs, or a stream cannot be flushed, the exit
-    is the ordinary one. pymalloc's arenas come from huge pages (fdd_engine.arenas)."""
-    use_huge_arenas()
+    is the ordinary one."""
     code = main()
     others = [t for t in threading.enumerate() if t is not threading.main_thread() and not t.daemon]
     if others or not _flushed():

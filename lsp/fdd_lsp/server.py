@@ -15,7 +15,6 @@ from lsprotocol import types
 from pygls.lsp.server import LanguageServer
 from pygls.server import StdoutWriter, run_async
 
-from fdd_engine.arenas import use_huge_arenas
 from fdd_lsp.analysis import Analysis, DocumentStore
 from fdd_lsp.diagnostics import to_lsp
 from fdd_lsp.features import FEATURES
@@ -92,6 +91,5 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--log-level", default="WARNING", help="Python logging level for stderr")
     args = ap.parse_args(argv)
     logging.basicConfig(level=args.log_level.upper(), stream=sys.stderr)
-    use_huge_arenas()  # a large document's first parse faults in far fewer pages (fdd_engine.arenas)
     build_server().start_io()
     return 0

@@ -117,6 +117,7 @@ class DocumentParser:
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
         self.stats = ParseStats()
         self._last: _Version | None = None
+        self._open_comment: tuple[int, int, int] | None = None  # one-shot: found before the scans go
 
     def parse(self, text: str, base_dir: str) -> SourceFile:
         text = normalize(text)
@@ -150,7 +151,7 @@ class DocumentParser:
             nounit = [i for i, r in enumerate(recs) if r.unit is None]
         self._last = None if self.one_shot else _Version(lines, scans, recs, tilde, units, nounit)
         diags = [d for r in recs if r.diags for d in _diags_now(r)]
-        open_comment = open_comment_of(scans, tilde)
+        open_comment = self._open_comment if self.one_shot else open_comment_of(scans, tilde)
         if open_comment is not None:
             li, c0, c1 = open_comment
             diags.append(
@@ -168,7 +169,12 @@ class DocumentParser:
         return SourceFile(self.file, base_dir, units, diags, splice)
 
     def _whole(self, lines: list[str]) -> _Parsed:
-        """Every line through the caches: scan, split and the statements' parses."""
+        """Every line through the caches: scan, split and the statements' parses.
+
+        One-shot, a line's scan is let go as soon as the statements on it are parsed (the caches
+        keep none: there is no next version): the tokens of a file take as much memory as its
+        syntax trees, which then reuse it instead of faulting in fresh pages. The scans returned
+        are then None; `_open_comment` holds what the end-of-file check needs of them."""
         scans = self.lines.scan(lines)
         if self.fast:
             self.lines.unfast(lines, scans)
@@ -177,10 +183,21 @@ class DocumentParser:
         reparsed = self.lines.fresh_fast
         old, new = self.cache, {}
         recs: list[_Rec] = []
+        streamed = self.one_shot
+        if streamed:
+            self._open_comment = open_comment_of(scans, tilde)
+            self.lines.release()
+        done = 0  # scans[:done] are let go
+        n = len(stmts)
         for k, st in enumerate(stmts):
             rec, parsed = self._statement(k, st, stmts, scans, lines, tilde, new, old)
             recs.append(rec)
             reparsed += parsed
+            if streamed:  # up to the next statement's first line, which its end error may read
+                stop = stmts[k + 1].line if k + 1 < n else len(scans)
+                while done < stop:
+                    scans[done] = None  # type: ignore[call-overload]
+                    done += 1
         self.cache = new
         return scans, recs, tilde, reparsed
 

@@ -116,6 +116,12 @@ class LineCache:
         keeps what it had (the lines outside the range are still in use) and grows by these."""
         return self._scan(lines, start, stop, in_comment, self._cache)
 
+    def release(self) -> None:
+        """Keep no scans (a one-shot parse lets each go once its statements are parsed); the
+        counters stay."""
+        self._cache = {}
+        self._slow = {}
+
     def __len__(self) -> int:
         """Distinct (line, comment state) scans kept, and slow rescans of fast lines kept."""
         return len(self._cache) + len(self._slow)

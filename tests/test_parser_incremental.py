@@ -93,3 +93,25 @@ def test_changing_a_constant_relowers_the_statements_using_it():
     r = ip.update(text.replace("let r = 1", "let r = 5"))
     assert r.scene.object("a").geometry.radius == 5.0
     assert ip.stats.reparsed == 1
+
+
+def test_a_one_shot_parse_lets_the_line_scans_go_and_finds_the_same():
+    """One-shot, each line's scan is let go once its statements are parsed: the same units and
+    diagnostics, the unterminated comment at the end (E104) included."""
+    from fdd_lang.compiler import DocumentParser
+
+    text = (
+        "sphere a radius 1 { track { at 0: p (0, 0, 0) } } sphere b radius 2\n"
+        "# a comment between statements\n"
+        "light sun at (0, 0, 9)\n"
+        "cylinder c radius 1 height\n"
+        "  2 { track { at 0: p (1, 2, 3)\n"
+        "at 1: p (3, 2, 1) } }\n"
+        "sphere d radius (* still open\n"
+        "and on\n"
+    )
+    streamed, kept = DocumentParser(one_shot=True), DocumentParser()
+    a, b = streamed.parse(text, "."), kept.parse(text, ".")
+    assert [u.node for u in a.units] == [u.node for u in b.units] and len(a.units) == 5
+    assert a.diagnostics == b.diagnostics and any(d.code == "E104" for d in a.diagnostics)
+    assert len(streamed.lines) == 0 and len(kept.lines) > 0

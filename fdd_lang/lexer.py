@@ -152,9 +152,9 @@ class LineCache:
             slow_old, self._slow = self._slow, {}
         else:
             slow_old = self._slow
-        for i in range(start, n if stop is None else stop):
-            if scans[i].fast is None:
-                continue
+        end = n if stop is None else stop
+        i = cparse.next_fast(scans, start, end)  # C: an extended file has none, and 80,000 lines cost 5 ms
+        while i < end:
             j = i + 1
             while j < n:
                 sj = scans[j]
@@ -171,3 +171,4 @@ class LineCache:
                     scans[i] = scan_line(lines[i], False)
                     break
                 j += 1
+            i = cparse.next_fast(scans, i + 1, end)

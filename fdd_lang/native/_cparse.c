@@ -849,6 +849,25 @@ static PyObject *fresh_scan(PyObject *line, int in_comment, PyObject *classic, P
     return scan_text(line, in_comment);
 }
 
+/* next_fast(scans, start, stop) -> the first index in [start, stop) whose LineScan is a fast classic line
+   (its `fast` set), else stop */
+static PyObject *next_fast(PyObject *self, PyObject *args) {
+    PyObject *scans;
+    Py_ssize_t start, stop;
+    if (!PyArg_ParseTuple(args, "O!nn", &PyList_Type, &scans, &start, &stop)) return NULL;
+    if (start < 0) start = 0;
+    if (stop > PyList_GET_SIZE(scans)) stop = PyList_GET_SIZE(scans);
+    for (Py_ssize_t i = start; i < stop; i++) {
+        PyObject *sc = PyList_GET_ITEM(scans, i);
+        if (!PyTuple_Check(sc) || PyTuple_GET_SIZE(sc) != 4) {
+            PyErr_SetString(PyExc_TypeError, "next_fast: a scan must be a LineScan");
+            return NULL;
+        }
+        if (PyTuple_GET_ITEM(sc, 3) != Py_None) return PyLong_FromSsize_t(i);
+    }
+    return PyLong_FromSsize_t(stop > start ? stop : start);
+}
+
 /* scan_lines(lines, start, stop, in_comment, into, old, classic, seen) -> (scans, scanned, fast): the scans
    of lines[start:stop] through the caches `into` and `old` (dicts (line, in_comment) -> LineScan; a
    miss is scanned and stored in `into`), each line read in the comment state the one before left
@@ -1936,6 +1955,7 @@ static PyMethodDef methods[] = {
     {"configure_lexer", configure_lexer, METH_VARARGS,
      "configure_lexer(LineTok, LineScan, kinds): the lexer's types and token kinds"},
     {"scan_line", scan_line, METH_VARARGS, "scan_line(line, in_comment) -> LineScan"},
+    {"next_fast", next_fast, METH_VARARGS, "next_fast(scans, start, stop) -> the first fast line's index, or stop"},
     {"scan_lines", scan_lines, METH_VARARGS,
      "scan_lines(lines, start, stop, in_comment, into, old, classic, seen) -> (scans, scanned, fast)"},
     {"convert_range", convert_range, METH_VARARGS,

@@ -595,7 +595,7 @@ static PyObject *walk(PyObject *self, PyObject *args) {
     if (out == NULL) return NULL;
     Summary m = {0};
     Py_ssize_t depth = 0, n = PyList_GET_SIZE(scans), tilde_line = -1, tilde_col = -1, synced = -1;
-    Py_ssize_t cur[4];
+    Py_ssize_t cur[4] = {0, 0, 0, 0};
     int have = 0, junk = 0;
 #define FLUSH() if (have && add_stmt(out, st, cur[0], cur[1], cur[2], cur[3], junk, 0) < 0) goto done
     for (Py_ssize_t li = start < 0 ? 0 : start; li < n; li++) {
@@ -1009,12 +1009,9 @@ fail:
     return NULL;
 }
 
-/* a token's span (line, column, end_line, end_column), or a node's own `span` */
-static PyObject *span_of(GToks *toks, PyObject *x) {
-    TokView v;
-    if (view(toks, x, &v)) return PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col);
-    return PyObject_GetAttr(x, s_span);
-}
+/* a token's span: (line, column, end_line, end_column) */
+static PyObject *view_span(TokView *v) { return PyTuple_Pack(4, v->line, v->col, v->end_line, v->end_col); }
+
 
 /* parser._j: from where `a` starts to where `b` ends */
 static PyObject *joined(GToks *toks, PyObject *a, PyObject *b) {
@@ -1087,21 +1084,21 @@ static PyObject *number_value(PyObject *text) {
     return PyFloat_FromString(text);
 }
 
+/* the node of one token: node(value(text), span) */
+static PyObject *token_node(GToks *toks, Builder *b, PyObject *tok, PyObject *(*value)(PyObject *)) {
+    TokView v;
+    if (need_token(toks, tok, &v) < 0) return NULL;
+    PyObject *f[2] = {value(v.text), view_span(&v)};
+    return make_node(b->node, 2, f);
+}
+
 /* num: NUMBER -> Num(float, span); var: NAME -> Var(str, span) */
 static PyObject *build_num(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyTypeObject *node = b->node;
-    TokView v;
-    if (need_token(toks, c[0], &v) < 0) return NULL;
-    PyObject *f[2] = {number_value(v.text), PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col)};
-    return make_node(node, 2, f);
+    return token_node(toks, b, c[0], number_value);
 }
 
 static PyObject *build_var(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyTypeObject *node = b->node;
-    TokView v;
-    if (need_token(toks, c[0], &v) < 0) return NULL;
-    PyObject *f[2] = {PyUnicode_FromObject(v.text), PyTuple_Pack(4, v.line, v.col, v.end_line, v.end_col)};
-    return make_node(node, 2, f);
+    return token_node(toks, b, c[0], PyUnicode_FromObject);
 }
 
 /* vector: ( a , b , c ) -> Vector((a, b, c), span) */
@@ -1162,7 +1159,7 @@ static PyObject *build_dis_call(GToks *toks, Builder *b, PyObject *const *c, Py_
     }
     if (need_token(toks, c[k], &name) < 0) return NULL;
     PyObject *args = n > k + 3 ? PySequence_Tuple(c[k + 2]) : PyTuple_New(0);
-    PyObject *f[5] = {PyUnicode_FromObject(name.text), PyTuple_Pack(4, name.line, name.col, name.end_line, name.end_col),
+    PyObject *f[5] = {PyUnicode_FromObject(name.text), view_span(&name),
                       args, joined(toks, c[0], c[n - 1]), Py_NewRef(Py_False)};
     return make_node(node, 5, f);
 }
@@ -1192,7 +1189,7 @@ static PyObject *build_param(GToks *toks, Builder *b, PyObject *const *c, Py_ssi
     TokView key;
     if (need_token(toks, c[0], &key) < 0) return NULL;
     PyObject *value = held(toks, c[1]);
-    PyObject *f[4] = {PyUnicode_FromObject(key.text), PyTuple_Pack(4, key.line, key.col, key.end_line, key.end_col),
+    PyObject *f[4] = {PyUnicode_FromObject(key.text), view_span(&key),
                       value ? PyTuple_Pack(1, value) : NULL, joined(toks, c[0], c[1])};
     Py_XDECREF(value);
     return make_node(b->node, 4, f);

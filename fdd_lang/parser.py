@@ -232,7 +232,6 @@ def _j(a: Any, b: Any) -> RSpan:
     return (l0, c0, sb[2], sb[3])
 
 
-
 def _num(t: Token) -> S.Num:
     """The `num` node of a number token (classic callbacks, which take numbers bare)."""
     return _Build.num([t])

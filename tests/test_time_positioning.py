@@ -507,18 +507,3 @@ def test_fddc_render_does_not_import_numpy_ma(tmp_path) -> None:
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "False"
-
-
-@pytest.mark.parametrize("kind", ["wheel", "salto"])
-def test_a_displacement_of_more_turns_than_a_double_resolves_holds_still(kind):
-    """1e308 turns (a second) are whole turns at a double's precision: no rotation, not inf and NaN."""
-    d = D(kind, 1, 1, 1, 1e308)
-    scene = ir.Scene(objects=(obj("a", S(0, 4, position=P(1, 2, 3), displacements=(d,))),))
-    for t in (0.0, 1.5, 4.0):
-        np.testing.assert_array_equal(world(scene, "a", t)[:3, :3], np.eye(3))
-        np.testing.assert_array_equal(world(scene, "a", t)[:3, 3], [1, 2, 3])
-    small = D(kind, 0, 0, 1, 2.5)  # an ordinary one: the same angle as 2 pi * turns
-    scene = ir.Scene(objects=(obj("a", S(0, 4, position=P(0, 0, 0), displacements=(small,))),))
-    u = 0.5 if kind == "salto" else 1.0
-    turns = 2.5 * (3 * u**2 - 2 * u**3) if kind == "salto" else 2.5 * 2.0
-    np.testing.assert_allclose(world(scene, "a", 2.0)[:3, :3], rot_z(2 * math.pi * turns), atol=1e-12)

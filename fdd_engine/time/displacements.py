@@ -32,21 +32,6 @@ def smoothstep(u: Array) -> Array:
     return u * u * (3.0 - 2.0 * u)
 
 
-#: From 2**52 on a double holds whole numbers only: so many turns are whole turns, no rotation.
-_WHOLE_TURNS = 2.0**52
-
-
-def _turn_angles(rate: Array, factor: Array) -> Array:
-    """The angle of rate * factor turns, 2 pi * rate * factor (in that order, as always), where
-    |rate * factor| < 2**52; else 0: a double that large is a whole number of turns, and 2 pi * rate
-    could overflow (a wheel of 1e308 turns a second gave inf, then NaN rotations)."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        angle = 2.0 * np.pi * rate * factor
-        turns = rate * factor
-        angle = np.where(np.isfinite(angle), angle, 2.0 * np.pi * turns)  # 2 pi * rate overflowed alone
-        return np.where(np.abs(turns) < _WHOLE_TURNS, angle, 0.0)
-
-
 def _rotations(axes: Array, angle: Array) -> Array:
     """(G, k, 3, 3) rotations about per-member axes (G, 3) by angles (G, k), right-hand rule. A zero
     axis defines no rotation: it holds still."""
@@ -75,9 +60,9 @@ def stack(states: list[ir.ATState], t: Array) -> tuple[Array | None, Array | Non
             move = step if move is None else move + step
             continue
         if d.kind == "wheel":
-            r = _rotations(p[:, :3], _turn_angles(p[:, 3:4], (t - st.ta)[None, :]))
+            r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * (t - st.ta)[None, :])
         elif d.kind == "salto":
-            r = _rotations(p[:, :3], _turn_angles(p[:, 3:4], smoothstep(state_fraction(st, t))[None, :]))
+            r = _rotations(p[:, :3], 2.0 * np.pi * p[:, 3:4] * smoothstep(state_fraction(st, t))[None, :])
         elif d.kind == "rotate":  # constant per member
             r = np.broadcast_to(_rotations(p[:, :3], np.deg2rad(p[:, 3:4])), (g, k, 3, 3))
         else:

@@ -146,6 +146,16 @@ def test_eval_prints_no_float_noise_and_never_non_json(tmp_path: Path) -> None:
         assert_clean_failure(r, 1)
         assert r.stdout == "" and "non-finite" in r.stderr and "RuntimeWarning" not in r.stderr
     assert not (tmp_path / "x.npz").exists()
+    # a salto's angle overflowing the same way (math.cos(inf) raised), and both rendered
+    (tmp_path / "salto.fdd").write_text(LIGHT + wheel.replace("wheel", "salto") % "1e308")
+    r = fddc("eval", tmp_path / "salto.fdd", "--time", "1")
+    assert_clean_failure(r, 1)
+    assert "object 'q' has a non-finite transform" in r.stderr
+    for scene in ("nan.fdd", "salto.fdd"):
+        r = fddc("render", tmp_path / scene, "-o", tmp_path / "x.png", "--size", "32x24")
+        assert_clean_failure(r, 1)
+        assert "object 'q': its transform or size is not finite" in r.stderr, r.stderr
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_sizes_counts_and_numbers_have_limits(tmp_path: Path) -> None:

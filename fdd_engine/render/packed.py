@@ -164,7 +164,10 @@ def _cull_spheres(shapes: list[ModuleType], params: Array, worlds: Array, prims:
         local, r = shape.bounds(params[idx])
         lin = worlds[idx, :3, :3]
         centre[idx] = np.matmul(lin, local[:, :, None])[:, :, 0] + worlds[idx, :3, 3]
-        radius[idx] = r * np.linalg.norm(lin, 2, axis=(1, 2))
+        # a non-finite transform has no norm (the SVD fails): NaN, which flatten then reports by name
+        ok = np.all(np.isfinite(lin), axis=(1, 2))
+        radius[idx] = np.nan
+        radius[idx[ok]] = r[ok] * np.linalg.norm(lin[ok], 2, axis=(1, 2))
     radius = radius * (1.0 + CULL_REL) + CULL_ABS * (1.0 + np.max(np.abs(centre), axis=1, initial=0.0))
     return centre, radius * radius
 
@@ -277,12 +280,12 @@ def flatten(frame: FrameState, view: View, prims: list[Primitive], pictures: Pic
     lights = point_lights(frame)
     light_rows = np.array([[*lt.position, *lt.radiance] for lt in lights], dtype=np.float64).reshape(-1, 6)
     cam = _camera_row(view)
-    if not np.all(np.isfinite(cam)):
-        raise RenderError(f"camera '{frame.camera.obj.name}': its position or parameters are not finite")
     bad = np.flatnonzero(~np.all(np.isfinite(prim_f), axis=1))
-    if bad.size:
+    if bad.size:  # first: the default camera is placed from the objects, so it inherits their NaN
         name = prims[int(bad[0])].state.obj.name
         raise RenderError(f"object '{name}': its transform or size is not finite")
+    if not np.all(np.isfinite(cam)):
+        raise RenderError(f"camera '{frame.camera.obj.name}': its position or parameters are not finite")
     if not np.all(np.isfinite(light_rows)):
         raise RenderError("a light's position, colour or intensity is not finite")
     _check_reach(frame, prims, prim_f, light_rows, cam)

@@ -63,6 +63,8 @@ def exp(w: Array) -> Array:
 def _exp_row(x: float, y: float, z: float) -> list[list[float]]:
     th2 = x * x + y * y + z * z
     th = math.sqrt(th2)
+    if not math.isfinite(th):  # an angle that overflowed: NaN, as the array path gives, for the callers'
+        return [[math.nan] * 3 for _ in range(3)]  # non-finite checks (math.cos(inf) would raise)
     c = math.cos(th)
     if th < 1e-4:
         a = 1.0 - th2 / 6.0 + th2 * th2 / 120.0

@@ -527,13 +527,17 @@ class _Checker:
             if not (lo <= va <= hi and lo <= vb <= hi):  # NaN fails every comparison
                 self.check_velocity(obj, st)
             pos = st.position
-            if pos is not None and pos.__class__ is not ir.RefPosition and not _finite(pos.point):  # type: ignore[union-attr]
-                self.err("E405", f"position is not finite {pos.point}",  # type: ignore[union-attr]
-                         (pos.span, st.span, obj.span))
+            if pos is not None and pos.__class__ is not ir.RefPosition:
+                point = pos.point  # type: ignore[union-attr]
+                total = sum(point)  # _finite's first test, inline: a finite sum needs no call
+                if total - total != 0.0 and not _finite(point):
+                    self.err("E405", f"position is not finite {point}", (pos.span, st.span, obj.span))
             for d in st.displacements:
                 params = d.params
-                if not _finite(params) or (len(params) >= 3 and d.kind != "translation"
-                                           and not (params[0] or params[1] or params[2])):
+                total = sum(params)
+                if (total - total != 0.0 and not _finite(params)) or (
+                        len(params) >= 3 and d.kind != "translation"
+                        and not (params[0] or params[1] or params[2])):
                     self.check_displacement(obj, st, d)
 
     def check_at_references(self, obj: ir.Object, deps: list[str]) -> None:

@@ -74,7 +74,8 @@ def _diags_now(rec: _Rec) -> tuple[Diagnostic, ...]:
     return rec.diags if d == 0 or not rec.diags else tuple(shifted(x, d) for x in rec.diags)
 
 
-_Parsed = tuple[list[LineScan], list["_Rec"], tuple[int, int] | None, int]  # scans, records, `~`, parsed
+# scans, records, `~`, statements parsed, and the `(*` still open at the end (line, columns) or None
+_Parsed = tuple[list[LineScan], list["_Rec"], tuple[int, int] | None, int, tuple[int, int, int] | None]
 _Kept = tuple[int, int, int]  # a splice's kept records: the first k, the last t (old index j0 on)
 
 
@@ -117,7 +118,6 @@ class DocumentParser:
         self.cache: dict[tuple[int, str], ParsedStatement] = {}
         self.stats = ParseStats()
         self._last: _Version | None = None
-        self._open_comment: tuple[int, int, int] | None = None  # one-shot: found before the scans go
 
     def parse(self, text: str, base_dir: str) -> SourceFile:
         text = normalize(text)
@@ -131,7 +131,7 @@ class DocumentParser:
                 done = self._whole(lines)
             else:
                 done, kept = done
-            scans, recs, tilde, reparsed = done
+            scans, recs, tilde, reparsed, open_comment = done
         splice = None
         if kept is not None and last is not None:
             # the kept records' units are the last version's: sliced, not collected again
@@ -151,7 +151,6 @@ class DocumentParser:
             nounit = [i for i, r in enumerate(recs) if r.unit is None]
         self._last = None if self.one_shot else _Version(lines, scans, recs, tilde, units, nounit)
         diags = [d for r in recs if r.diags for d in _diags_now(r)]
-        open_comment = self._open_comment if self.one_shot else open_comment_of(scans, tilde)
         if open_comment is not None:
             li, c0, c1 = open_comment
             diags.append(
@@ -174,7 +173,7 @@ class DocumentParser:
         One-shot, a line's scan is let go as soon as the statements on it are parsed (the caches
         keep none: there is no next version): the tokens of a file take as much memory as its
         syntax trees, which then reuse it instead of faulting in fresh pages. The scans returned
-        are then None; `_open_comment` holds what the end-of-file check needs of them."""
+        are then None; the open comment at the end is found before they go."""
         scans = self.lines.scan(lines)
         if self.fast:
             self.lines.unfast(lines, scans)
@@ -183,9 +182,9 @@ class DocumentParser:
         reparsed = self.lines.fresh_fast
         old, new = self.cache, {}
         recs: list[_Rec] = []
+        open_comment = open_comment_of(scans, tilde)
         streamed = self.one_shot
         if streamed:
-            self._open_comment = open_comment_of(scans, tilde)
             self.lines.release()
         done = 0  # scans[:done] are let go
         n = len(stmts)
@@ -199,7 +198,7 @@ class DocumentParser:
                     scans[done] = None  # type: ignore[call-overload]
                     done += 1
         self.cache = new
-        return scans, recs, tilde, reparsed
+        return scans, recs, tilde, reparsed, open_comment
 
     def _splice(self, lines: list[str]) -> tuple[_Parsed, _Kept] | None:
         """The new version from the last one and the region between their common first and last
@@ -219,7 +218,8 @@ class DocumentParser:
             p += 1
         if p == n_old == n_new:
             self.stats.walked = 0
-            return (old_scans, old_recs, None, 0), (len(old_recs), 0, len(old_recs))
+            same = (old_scans, old_recs, None, 0, open_comment_of(old_scans, None))
+            return same, (len(old_recs), 0, len(old_recs))
         s = 0
         while s < m - p and lines[n_new - 1 - s] == old_lines[n_old - 1 - s]:
             s += 1
@@ -270,7 +270,7 @@ class DocumentParser:
             recs.append(rec)
             reparsed += parsed
         recs.extend(tail)
-        return (scans, recs, tilde, reparsed), (head, len(tail), j0)
+        return (scans, recs, tilde, reparsed, open_comment_of(scans, tilde)), (head, len(tail), j0)
 
     def _statement(
         self,

@@ -340,6 +340,7 @@ def test_a_number_node_holds_what_float_reads(text):
 
 
 @pytest.mark.parametrize("text", ["0", "-0", "0.1", "123456789012345", "1234567890123456", "9007199254740993",
+                                  "12345678901234567890123.5",
                                   "0.000000000000001", "1e5", "2.5E-3", "1e400", "007.50", "+3"])
 def test_a_number_node_holds_what_float_reads_at_the_edges(text):
     from fdd_lang.parser import _BUILD, Token
@@ -357,7 +358,9 @@ def test_a_native_builder_refuses_children_of_the_wrong_shape():
         _BUILD.num([("not", "a token")])
     with pytest.raises(ValueError, match="no node builder of kind nothing"):
         cparse.Builder("nothing", tuple, "nothing")
-    with pytest.raises(ValueError, match="a block builder needs fixed fields"):
+    with pytest.raises(ValueError, match="a block builder needs 1 to 6 fixed fields"):
         cparse.Builder("block", tuple, "track_block")
+    with pytest.raises(ValueError, match="a block builder needs 1 to 6 fixed fields"):
+        cparse.Builder("block", tuple, "track_block", tuple("seven!!"))
     with pytest.raises(ValueError, match="a vector builder takes no fixed fields"):
         cparse.Builder("vector", tuple, "vector", ("x",))

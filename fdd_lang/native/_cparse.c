@@ -702,7 +702,9 @@ static int add_linetok(PyObject *out, PyObject *kind, PyObject *line, Py_ssize_t
     return r;
 }
 
-static PyObject *line_scan(PyObject *toks, int in_comment, Py_ssize_t open_col) { /* steals toks (a list) */
+/* LineScan(tuple(toks), in_comment, open_col, fast): steals toks (a list) and fast (None, or the syntax
+   node of a line the classic reader took whole) */
+static PyObject *make_scan(PyObject *toks, int in_comment, Py_ssize_t open_col, PyObject *fast) {
     PyObject *tup = toks ? PyList_AsTuple(toks) : NULL;
     Py_XDECREF(toks);
     PyObject *col = tup ? PyLong_FromSsize_t(open_col) : NULL;
@@ -710,13 +712,18 @@ static PyObject *line_scan(PyObject *toks, int in_comment, Py_ssize_t open_col) 
     if (s == NULL) {
         Py_XDECREF(tup);
         Py_XDECREF(col);
+        Py_DECREF(fast);
         return NULL;
     }
     PyTuple_SET_ITEM(s, 0, tup);
     PyTuple_SET_ITEM(s, 1, PyBool_FromLong(in_comment));
     PyTuple_SET_ITEM(s, 2, col);
-    PyTuple_SET_ITEM(s, 3, Py_NewRef(Py_None));
+    PyTuple_SET_ITEM(s, 3, fast);
     return s;
+}
+
+static PyObject *line_scan(PyObject *toks, int in_comment, Py_ssize_t open_col) { /* steals toks (a list) */
+    return make_scan(toks, in_comment, open_col, Py_NewRef(Py_None));
 }
 
 /* scan_line(line, in_comment) -> LineScan: the tokens of one line (see lexer.scan_line) */
@@ -828,20 +835,8 @@ static PyObject *fresh_scan(PyObject *line, int in_comment, PyObject *classic, P
             PyObject *fl = PyObject_CallFunctionObjArgs(classic, line, seen, NULL);
             if (fl == NULL) return NULL;
             if (fl != Py_None) {
-                PyObject *empty = PyTuple_New(0), *col = empty ? PyLong_FromLong(-1) : NULL;
-                PyObject *sc = col ? linescan_type->tp_alloc(linescan_type, 4) : NULL;
-                if (sc == NULL) {
-                    Py_XDECREF(empty);
-                    Py_XDECREF(col);
-                    Py_DECREF(fl);
-                    return NULL;
-                }
-                PyTuple_SET_ITEM(sc, 0, empty);
-                PyTuple_SET_ITEM(sc, 1, Py_NewRef(Py_False));
-                PyTuple_SET_ITEM(sc, 2, col);
-                PyTuple_SET_ITEM(sc, 3, fl);
                 *fast = 1;
-                return sc;
+                return make_scan(PyList_New(0), 0, -1, fl);
             }
             Py_DECREF(fl);
         }
@@ -865,7 +860,7 @@ static PyObject *next_fast(PyObject *self, PyObject *args) {
         }
         if (PyTuple_GET_ITEM(sc, 3) != Py_None) return PyLong_FromSsize_t(i);
     }
-    return PyLong_FromSsize_t(stop > start ? stop : start);
+    return PyLong_FromSsize_t(stop);
 }
 
 /* scan_lines(lines, start, stop, in_comment, into, old, classic, seen) -> (scans, scanned, fast): the scans
@@ -1012,6 +1007,20 @@ fail:
 /* a token's span: (line, column, end_line, end_column) */
 static PyObject *view_span(TokView *v) { return PyTuple_Pack(4, v->line, v->col, v->end_line, v->end_col); }
 
+/* (c[from], c[from + step], ...) below c[to], each a value a node may hold */
+static PyObject *held_tuple(GToks *toks, PyObject *const *c, Py_ssize_t from, Py_ssize_t to, Py_ssize_t step) {
+    PyObject *v = PyTuple_New(to > from ? (to - from + step - 1) / step : 0);
+    if (v == NULL) return NULL;
+    for (Py_ssize_t i = from, j = 0; i < to; i += step, j++) {
+        PyObject *x = held(toks, c[i]);
+        if (x == NULL) {
+            Py_DECREF(v);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(v, j, x);
+    }
+    return v;
+}
 
 /* parser._j: from where `a` starts to where `b` ends */
 static PyObject *joined(GToks *toks, PyObject *a, PyObject *b) {
@@ -1067,8 +1076,7 @@ static PyObject *number_value(PyObject *text) {
         if (i < len && (p[i] == '-' || p[i] == '+')) neg = p[i++] == '-';
         for (; i < len; i++) {
             if (p[i] >= '0' && p[i] <= '9') {
-                m = m * 10 + (p[i] - '0');
-                digits++;
+                if (++digits <= 15) m = m * 10 + (p[i] - '0'); /* more: float() below; m must not overflow */
                 if (frac >= 0) frac++;
             } else if (p[i] == '.' && frac < 0) {
                 frac = 0;
@@ -1103,26 +1111,23 @@ static PyObject *build_var(GToks *toks, Builder *b, PyObject *const *c, Py_ssize
 
 /* vector: ( a , b , c ) -> Vector((a, b, c), span) */
 static PyObject *build_vector(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyTypeObject *node = b->node;
     PyObject *x = held(toks, c[1]), *y = held(toks, c[3]), *z = held(toks, c[5]), *items = NULL;
     if (x != NULL && y != NULL && z != NULL) items = PyTuple_Pack(3, x, y, z);
     Py_XDECREF(x);
     Py_XDECREF(y);
     Py_XDECREF(z);
     PyObject *f[2] = {items, joined(toks, c[0], c[6])};
-    return make_node(node, 2, f);
+    return make_node(b->node, 2, f);
 }
 
 /* an item of one keyword and its value (`p EXPR`): Item(value, span) */
 static PyObject *build_item(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyTypeObject *node = b->node;
     PyObject *f[2] = {held(toks, c[1]), joined(toks, c[0], c[1])};
-    return make_node(node, 2, f);
+    return make_node(b->node, 2, f);
 }
 
 /* at/surf/param states: AT ta [.. tb] : items... -> State(ta, tb or None, (items...), span) */
 static PyObject *build_state(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyTypeObject *node = b->node;
     Py_ssize_t k = 2;
     PyObject *tb = Py_None;
     if (is_type(toks, c[2], t_dotdot)) {
@@ -1133,23 +1138,13 @@ static PyObject *build_state(GToks *toks, Builder *b, PyObject *const *c, Py_ssi
         tb = c[3];
         k = 4;
     }
-    PyObject *items = PyTuple_New(n - k - 1);
-    if (items != NULL)
-        for (Py_ssize_t i = k + 1; i < n; i++) {
-            PyObject *x = held(toks, c[i]);
-            if (x == NULL) {
-                Py_CLEAR(items);
-                break;
-            }
-            PyTuple_SET_ITEM(items, i - k - 1, x);
-        }
-    PyObject *f[4] = {held(toks, c[1]), held(toks, tb), items, joined(toks, c[0], c[n - 1])};
-    return make_node(node, 4, f);
+    PyObject *f[4] = {held(toks, c[1]), held(toks, tb), held_tuple(toks, c, k + 1, n, 1),
+                      joined(toks, c[0], c[n - 1])};
+    return make_node(b->node, 4, f);
 }
 
 /* [d] NAME ( [args] ) -> DisItem(name, name's span, args, span, False) */
 static PyObject *build_dis_call(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyTypeObject *node = b->node;
     TokView first, name;
     if (need_token(toks, c[0], &first) < 0) return NULL;
     Py_ssize_t k = PyUnicode_Compare(first.type, t_d) == 0 ? 1 : 0;
@@ -1161,22 +1156,12 @@ static PyObject *build_dis_call(GToks *toks, Builder *b, PyObject *const *c, Py_
     PyObject *args = n > k + 3 ? PySequence_Tuple(c[k + 2]) : PyTuple_New(0);
     PyObject *f[5] = {PyUnicode_FromObject(name.text), view_span(&name),
                       args, joined(toks, c[0], c[n - 1]), Py_NewRef(Py_False)};
-    return make_node(node, 5, f);
+    return make_node(b->node, 5, f);
 }
 
 /* args: expr (, expr)* -> the values, a plain tuple (the node type is `tuple`) */
 static PyObject *build_args(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyObject *v = PyTuple_New((n + 1) / 2);
-    if (v == NULL) return NULL;
-    for (Py_ssize_t i = 0; i < n; i += 2) {
-        PyObject *x = held(toks, c[i]);
-        if (x == NULL) {
-            Py_DECREF(v);
-            return NULL;
-        }
-        PyTuple_SET_ITEM(v, i / 2, x);
-    }
-    return v;
+    return held_tuple(toks, c, 0, n, 2);
 }
 
 /* start, object_kind: the one child itself */
@@ -1195,35 +1180,17 @@ static PyObject *build_param(GToks *toks, Builder *b, PyObject *const *c, Py_ssi
     return make_node(b->node, 4, f);
 }
 
-/* the children between the first `skip` and the last, as a tuple */
-static PyObject *between(GToks *toks, PyObject *const *c, Py_ssize_t n, Py_ssize_t skip) {
-    PyObject *v = PyTuple_New(n - skip - 1);
-    if (v == NULL) return NULL;
-    for (Py_ssize_t i = skip; i < n - 1; i++) {
-        PyObject *x = held(toks, c[i]);
-        if (x == NULL) {
-            Py_DECREF(v);
-            return NULL;
-        }
-        PyTuple_SET_ITEM(v, i - skip, x);
-    }
-    return v;
-}
-
 /* body: { blocks... } -> node((blocks...), span) */
 static PyObject *build_inner(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    PyObject *f[2] = {between(toks, c, n, 1), joined(toks, c[0], c[n - 1])};
+    PyObject *f[2] = {held_tuple(toks, c, 1, n - 1, 1), joined(toks, c[0], c[n - 1])};
     return make_node(b->node, 2, f);
 }
 
 /* WORD { states... } -> Block(kind, (states...), span, defaults...): fixed = (kind, defaults...) */
 static PyObject *build_block(GToks *toks, Builder *b, PyObject *const *c, Py_ssize_t n) {
-    Py_ssize_t m = PyTuple_GET_SIZE(b->fixed);
-    if (m < 1 || m + 2 > 8) {
-        PyErr_SetString(PyExc_ValueError, "a block builder takes its kind and its defaults as fixed fields");
-        return NULL;
-    }
-    PyObject *f[8] = {Py_NewRef(PyTuple_GET_ITEM(b->fixed, 0)), between(toks, c, n, 2), joined(toks, c[0], c[n - 1])};
+    Py_ssize_t m = PyTuple_GET_SIZE(b->fixed); /* 1 to 6: checked by builder_new */
+    PyObject *f[8] = {Py_NewRef(PyTuple_GET_ITEM(b->fixed, 0)), held_tuple(toks, c, 2, n - 1, 1),
+                      joined(toks, c[0], c[n - 1])};
     for (Py_ssize_t i = 1; i < m; i++) f[i + 2] = Py_NewRef(PyTuple_GET_ITEM(b->fixed, i));
     return make_node(b->node, m + 2, f);
 }
@@ -1256,9 +1223,10 @@ static PyObject *builder_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
     }
     for (size_t i = 0; i < sizeof builders / sizeof builders[0]; i++) {
         if (strcmp(builders[i].kind, kind) != 0) continue;
-        if ((builders[i].fn == build_block) != (fixed != NULL && PyTuple_GET_SIZE(fixed) > 0)) {
+        Py_ssize_t nfixed = fixed != NULL ? PyTuple_GET_SIZE(fixed) : 0;
+        if ((builders[i].fn == build_block) != (nfixed > 0) || nfixed > 6) { /* a Block's fields: 8 at most */
             PyErr_Format(PyExc_ValueError, "a %s builder %s fixed fields", kind,
-                         builders[i].fn == build_block ? "needs" : "takes no");
+                         builders[i].fn == build_block ? "needs 1 to 6" : "takes no");
             return NULL;
         }
         Builder *b = (Builder *)type->tp_alloc(type, 0);
@@ -1285,13 +1253,17 @@ static void builder_dealloc(Builder *b) {
     Py_TYPE(b)->tp_free((PyObject *)b);
 }
 
+/* the Builder on a list of children (Tokens and nodes, none tagged) */
+static PyObject *build_from_list(Builder *b, PyObject *c) {
+    Py_ssize_t n = PyList_GET_SIZE(c);
+    return builder_fits(b, n) ? b->fn(NULL, b, ((PyListObject *)c)->ob_item, n) : NULL;
+}
+
 /* builder(children): Lark's parser calls it with the children as a list */
 static PyObject *builder_call(Builder *b, PyObject *args, PyObject *kw) {
     PyObject *c;
     if (!PyArg_ParseTuple(args, "O!", &PyList_Type, &c)) return NULL;
-    Py_ssize_t n = PyList_GET_SIZE(c);
-    if (!builder_fits(b, n)) return NULL;
-    return b->fn(NULL, b, ((PyListObject *)c)->ob_item, n);
+    return build_from_list(b, c);
 }
 
 static PyMemberDef builder_members[] = {
@@ -1573,9 +1545,7 @@ static PyObject *tail(Rule *r, PyObject *c) {
     }
     PyObject *v;
     if (Py_IS_TYPE(r->build, &BuilderType)) {
-        Builder *b = (Builder *)r->build;
-        Py_ssize_t n = PyList_GET_SIZE(c);
-        v = builder_fits(b, n) ? b->fn(NULL, b, ((PyListObject *)c)->ob_item, n) : NULL;
+        v = build_from_list((Builder *)r->build, c);
     } else {
         v = PyObject_CallOneArg(r->build, c);
     }
@@ -1647,6 +1617,10 @@ typedef struct {
     Py_ssize_t n, cap; /* ss holds n + 1 states (the start below), vs n values */
 } Stack;
 
+static inline void drop(PyObject *x) { /* a stack value let go: a tagged token holds no reference */
+    if (!IS_TAGGED(x)) Py_DECREF(x);
+}
+
 static int push(Stack *s, int state, PyObject *value) { /* steals value */
     if (s->n + 1 >= s->cap) {
         Py_ssize_t cap = s->cap * 2;
@@ -1662,13 +1636,9 @@ static int push(Stack *s, int state, PyObject *value) { /* steals value */
     s->ss[++s->n] = state;
     return 0;
 nomem:
-    if (!IS_TAGGED(value)) Py_DECREF(value);
+    drop(value);
     PyErr_NoMemory();
     return -1;
-}
-
-static inline void drop(PyObject *x) {
-    if (!IS_TAGGED(x)) Py_DECREF(x);
 }
 
 /* A Builder's reduction of children on the stack, the inlined lists among them (`expanded`) spliced into
